@@ -1,0 +1,164 @@
+"""The graph's contract: topic names, message types, QoS, frames, units and sign conventions.
+
+This is the one place where these facts live (stdlib only, imported by every package). The README's
+topic table is generated from :data:`TOPICS` and a test checks that the two agree.
+
+Conventions
+-----------
+* Units are SI (REP-103): metres, seconds, radians, m/s, rad/s.
+* Primary odometry follows REP-103/105: world frame ``odom`` is ENU (x east, y north, z up), body frame
+  ``base_link`` is FLU (x forward, y left, z up).
+* The marine twin follows the REP-156 draft: ``odom_ned`` (x north, y east, z down) and
+  ``base_link_fsd`` (x forward, y starboard, z down). The vehicle model itself is written in NED/FSD
+  (Prestero 2001), so ``odom_ned`` carries the model's state without conversion.
+* Yaw in NED is the compass heading psi (0 = north, positive turning to starboard); in ENU the yaw is
+  pi/2 - psi. Depth is the NED z coordinate, positive down.
+* Fin angles follow Prestero (2001): a positive stern-plane angle (trailing edge down) pitches the nose
+  DOWN; a positive rudder angle (trailing edge to port) yaws the nose to PORT (NED yaw rate r < 0).
+  Both are limited to +-13.8 deg (the paper's value) by the simulator.
+* Lockstep: every message of tick k carries the same ``header.stamp`` (the sim time of tick k). A
+  command answers tick k by carrying tick k's stamp.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+FRAME_ODOM = "odom"
+"""REP-105 world frame, ENU."""
+FRAME_BASE = "base_link"
+"""REP-105 body frame, FLU."""
+FRAME_ODOM_NED = "odom_ned"
+"""REP-156 (draft) world frame, NED; same origin as ``odom``."""
+FRAME_BASE_FSD = "base_link_fsd"
+"""REP-156 (draft) body frame, forward-starboard-down; same origin as ``base_link`` (the CB)."""
+
+FIN_RUDDER = "rudder"
+"""Joint name of the rudder pair in fin command and state messages."""
+FIN_STERN = "stern_plane"
+"""Joint name of the stern-plane pair in fin command and state messages."""
+
+REF_DEPTH = "depth"
+"""Joint name of the depth reference [m, positive down] in the reference message."""
+REF_YAW = "yaw"
+"""Joint name of the NED yaw reference [rad, unwrapped: 4*pi is two full turns]."""
+
+FIN_LIMIT_DEFAULT = math.radians(13.8)
+"""Fin saturation of the paper (Sect. 4: 13.8 deg, 'in accordance with Prestero') [rad]."""
+
+
+@dataclass(frozen=True)
+class Qos:
+    """A QoS profile as plain data (the recorder writes it into ``offered_qos_profiles``)."""
+
+    reliability: str = "reliable"  # reliable | best_effort
+    durability: str = "volatile"  # volatile | transient_local
+    depth: int = 10  # keep_last depth
+
+
+RELIABLE = Qos()
+LATCHED = Qos(durability="transient_local", depth=1)
+CLOCK_QOS = Qos(reliability="best_effort", depth=1)
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One topic of the graph."""
+
+    name: str
+    """Name relative to the node namespace (``/clock`` is absolute)."""
+    msg_type: str
+    """ROS 2 interface name, e.g. ``nav_msgs/msg/Odometry``."""
+    qos: Qos
+    publisher: str
+    """Which node publishes it."""
+    doc: str
+    """Meaning, frames, units and sign convention."""
+
+
+ODOM = Topic(
+    "odom",
+    "nav_msgs/msg/Odometry",
+    RELIABLE,
+    "auv_sim",
+    "REP-105 odometry: pose of base_link (FLU) in odom (ENU) [m, quaternion]; twist in base_link "
+    "[m/s, rad/s]. One message per tick.",
+)
+ODOM_NED = Topic(
+    "odom_ned",
+    "nav_msgs/msg/Odometry",
+    RELIABLE,
+    "auv_sim",
+    "Marine twin (REP-156 draft): pose of base_link_fsd in odom_ned (NED) [m, quaternion]; twist "
+    "(u, v, w, p, q, r) in base_link_fsd [m/s, rad/s]; position.z is depth, positive down.",
+)
+FIN_STATE = Topic(
+    "fins/state",
+    "sensor_msgs/msg/JointState",
+    RELIABLE,
+    "auv_sim",
+    "Fin angles actually applied during the tick that starts at the stamp (after NaN rejection, "
+    "saturation and optional fin dynamics): names [rudder, stern_plane], position [rad].",
+)
+RUDDER_CMD = Topic(
+    "fins/rudder_cmd",
+    "sensor_msgs/msg/JointState",
+    RELIABLE,
+    "heading controller",
+    "Rudder command: name [rudder], position [rad]; positive = trailing edge to port (nose to "
+    "port). header.stamp = stamp of the odometry tick it answers.",
+)
+STERN_CMD = Topic(
+    "fins/stern_cmd",
+    "sensor_msgs/msg/JointState",
+    RELIABLE,
+    "depth controller",
+    "Stern-plane command: name [stern_plane], position [rad]; positive = trailing edge down (nose "
+    "down). header.stamp = stamp of the odometry tick it answers.",
+)
+REFERENCE = Topic(
+    "guidance/reference",
+    "sensor_msgs/msg/JointState",
+    RELIABLE,
+    "guidance",
+    "References: names [depth, yaw]; position [m positive down, rad NED yaw unwrapped]; velocity "
+    "[m/s, rad/s] feed-forward rates.",
+)
+SIM_STATUS = Topic(
+    "sim/status",
+    "diagnostic_msgs/msg/DiagnosticStatus",
+    LATCHED,
+    "auv_sim",
+    "Run status: level OK while running/finished, ERROR on a fault (message says which); values "
+    "carry tick, sim time, rejected and saturated command counts, and timeouts.",
+)
+CLOCK = Topic(
+    "/clock",
+    "rosgraph_msgs/msg/Clock",
+    CLOCK_QOS,
+    "auv_sim",
+    "Sim time for use_sim_time nodes; one message per tick, equal to the tick's stamp.",
+)
+
+TOPICS: tuple[Topic, ...] = (
+    ODOM,
+    ODOM_NED,
+    FIN_STATE,
+    RUDDER_CMD,
+    STERN_CMD,
+    REFERENCE,
+    SIM_STATUS,
+    CLOCK,
+)
+"""Every topic of the spiral-dive graph, in README order."""
+
+
+def stamp_to_ns(sec: int, nanosec: int) -> int:
+    """A ``builtin_interfaces/Time`` as integer nanoseconds."""
+    return sec * 1_000_000_000 + nanosec
+
+
+def ns_to_stamp(ns: int) -> tuple[int, int]:
+    """Integer nanoseconds as ``(sec, nanosec)`` of a ``builtin_interfaces/Time``."""
+    return divmod(ns, 1_000_000_000)
