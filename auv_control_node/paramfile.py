@@ -1,0 +1,118 @@
+"""Load and validate the controllers' ROS parameter files (``auv_control_node/params/*.yaml``).
+
+File shape (one file serves both controller nodes; ROS turns nested maps into dotted names such
+as ``heading.alpha``)::
+
+    /**:
+      ros__parameters:
+        controller_type: sifoflc
+        heading: {alpha: 1.08, r: 131.02}
+        depth: {alpha: 1.21, r: -102.50}
+
+Each axis section is validated by building the controller's config (unknown keys and out-of-range
+values are errors). Float fields must be written as floats (``0.0``, not ``0``), because ROS types
+a parameter from its YAML value and would declare ``0`` as an integer.
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib.resources
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import yaml
+
+from auv_control_node.registry import CONTROLLER_TYPES, config_class, make_config
+from auv_sim_node.errors import ConfigError
+from auv_sim_node.paramspec import fields_of
+
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
+
+AXES = ("heading", "depth")
+"""Axis sections of a controller parameter file."""
+
+
+def packaged_param_file(type_name: str) -> Traversable:
+    """The parameter file shipped for ``type_name`` (paper Table 3 values)."""
+    config_class(type_name)  # unknown names raise ConfigError
+    return importlib.resources.files("auv_control_node") / "params" / f"{type_name}.yaml"
+
+
+def _check_section(path: str, type_name: str, axis: str, section: object) -> None:
+    where = f"{path}: {axis}"
+    if not isinstance(section, Mapping):
+        raise ConfigError(f"{where}: expected a mapping of parameters, got {section!r}")
+    kinds = {info.name: info.kind for info in fields_of(config_class(type_name))}
+    for key, value in section.items():
+        if kinds.get(key) is float and isinstance(value, int) and not isinstance(value, bool):
+            raise ConfigError(f"{where}.{key} = {value!r}: write {float(value)!r} (ROS double)")
+    make_config(type_name, section, source=where)
+
+
+def validate_params(params: Mapping[str, Any], *, source: str = "<params>") -> dict[str, Any]:
+    """Check a ``ros__parameters`` mapping and return a deep copy of it.
+
+    Raises:
+        ConfigError: naming ``source`` and the offending key.
+    """
+    type_name = params.get("controller_type")
+    if type_name not in CONTROLLER_TYPES:
+        raise ConfigError(
+            f"{source}: controller_type = {type_name!r}; expected one of: "
+            f"{', '.join(CONTROLLER_TYPES)}"
+        )
+    for key, value in params.items():
+        if isinstance(value, Mapping) and key not in AXES:
+            raise ConfigError(f"{source}: unknown section {key!r}; expected {', '.join(AXES)}")
+    axes = [key for key in params if key in AXES]
+    if not axes:
+        raise ConfigError(f"{source}: no axis section; expected {' and/or '.join(AXES)}")
+    for axis in axes:
+        _check_section(source, type_name, axis, params[axis])
+    return copy.deepcopy(dict(params))
+
+
+def load_param_file(path: str | Path | Traversable) -> dict[str, Any]:
+    """Parse a controller parameter file and return its ``ros__parameters`` mapping.
+
+    Raises:
+        ConfigError: the file cannot be read, is not YAML, lacks ``<node>: ros__parameters:``, or
+            holds an invalid controller type or axis parameter (the message names the file).
+    """
+    name = str(path)
+    try:
+        source = Path(path) if isinstance(path, str) else path
+        doc = yaml.safe_load(source.read_text(encoding="utf-8"))
+    except OSError as err:
+        raise ConfigError(f"{name}: cannot read parameter file ({err.strerror or err})") from err
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{name}: not valid YAML ({err})") from err
+    if not isinstance(doc, Mapping) or len(doc) != 1:
+        raise ConfigError(f"{name}: expected exactly one node entry such as '/**:'")
+    ((node, body),) = doc.items()
+    if not isinstance(body, Mapping) or not isinstance(body.get("ros__parameters"), Mapping):
+        raise ConfigError(f"{name}: {node!r} has no 'ros__parameters:' mapping")
+    return validate_params(body["ros__parameters"], source=name)
+
+
+def axis_config(params: Mapping[str, Any], axis: str) -> Any:
+    """The validated config of ``axis`` from a loaded parameter mapping."""
+    if axis not in AXES or axis not in params:
+        available = ", ".join(a for a in AXES if a in params)
+        raise ConfigError(f"axis {axis!r} is not in the parameters; available: {available}")
+    return make_config(params["controller_type"], params[axis], source=axis)
+
+
+def flatten(params: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested parameters as ROS dotted names, e.g. ``{"heading.alpha": 1.08}``."""
+    out: dict[str, Any] = {}
+    for key, value in params.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flatten(value, prefix=f"{name}."))
+        else:
+            out[name] = value
+    return out
