@@ -1,17 +1,22 @@
 """Load and validate the controllers' ROS parameter files (``auv_control_node/params/*.yaml``).
 
 File shape (one file serves both controller nodes; ROS turns nested maps into dotted names such
-as ``heading.alpha``)::
+as ``heading.sifoflc.alpha``)::
 
     /**:
       ros__parameters:
-        controller_type: sifoflc
-        heading: {alpha: 1.08, r: 131.02}
-        depth: {alpha: 1.21, r: -102.50}
+        controller_type: sifoflc          # the active type
+        heading:                          # stage: heading | depth | cascade_depth | cascade_pitch
+          sifoflc: {alpha: 1.08, r: 131.02}
+        depth:
+          sifoflc: {alpha: 1.21, r: -102.50}
 
-Each axis section is validated by building the controller's config (unknown keys and out-of-range
-values are errors). Float fields must be written as floats (``0.0``, not ``0``), because ROS types
-a parameter from its YAML value and would declare ``0`` as an integer.
+Parameters are grouped by stage and controller type so that a node can hold every type at once and
+swap between them at runtime. Run settings of the node (``control_period``, ``structure``, ...) may
+stand beside ``controller_type``; they are checked by the node itself. Each type section is
+validated by building the controller's config (unknown keys and out-of-range values are errors).
+Float fields must be written as floats (``0.0``, not ``0``), so that every ROS tool types them as
+doubles.
 """
 
 from __future__ import annotations
@@ -31,8 +36,11 @@ from auv_sim_node.paramspec import fields_of
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable
 
-AXES = ("heading", "depth")
-"""Axis sections of a controller parameter file."""
+AXES = ("heading", "depth", "cascade_depth", "cascade_pitch")
+"""Stage sections of a controller parameter file (axes and the two cascade stages)."""
+
+RUN_KEYS = ("control_period", "structure", "pitch_limit", "swap_init", "time_mode", "use_sim_time")
+"""Scalar run settings allowed beside ``controller_type`` (validated by the node)."""
 
 
 def packaged_param_file(type_name: str) -> Traversable:
@@ -41,15 +49,27 @@ def packaged_param_file(type_name: str) -> Traversable:
     return importlib.resources.files("auv_control_node") / "params" / f"{type_name}.yaml"
 
 
-def _check_section(path: str, type_name: str, axis: str, section: object) -> None:
+def _check_section(path: str, axis: str, section: object) -> None:
     where = f"{path}: {axis}"
     if not isinstance(section, Mapping):
-        raise ConfigError(f"{where}: expected a mapping of parameters, got {section!r}")
-    kinds = {info.name: info.kind for info in fields_of(config_class(type_name))}
-    for key, value in section.items():
-        if kinds.get(key) is float and isinstance(value, int) and not isinstance(value, bool):
-            raise ConfigError(f"{where}.{key} = {value!r}: write {float(value)!r} (ROS double)")
-    make_config(type_name, section, source=where)
+        raise ConfigError(f"{where}: expected a mapping of controller types, got {section!r}")
+    for type_name, values in section.items():
+        if type_name not in CONTROLLER_TYPES:
+            raise ConfigError(
+                f"{where}: unknown controller type {type_name!r}; "
+                f"known: {', '.join(CONTROLLER_TYPES)}"
+            )
+        if not isinstance(values, Mapping):
+            raise ConfigError(
+                f"{where}.{type_name}: expected a mapping of parameters, got {values!r}"
+            )
+        kinds = {info.name: info.kind for info in fields_of(config_class(type_name))}
+        for key, value in values.items():
+            if kinds.get(key) is float and isinstance(value, int) and not isinstance(value, bool):
+                raise ConfigError(
+                    f"{where}.{type_name}.{key} = {value!r}: write {float(value)!r} (ROS double)"
+                )
+        make_config(type_name, values, source=f"{where}.{type_name}")
 
 
 def validate_params(params: Mapping[str, Any], *, source: str = "<params>") -> dict[str, Any]:
@@ -67,11 +87,13 @@ def validate_params(params: Mapping[str, Any], *, source: str = "<params>") -> d
     for key, value in params.items():
         if isinstance(value, Mapping) and key not in AXES:
             raise ConfigError(f"{source}: unknown section {key!r}; expected {', '.join(AXES)}")
+        if not isinstance(value, Mapping) and key not in (*RUN_KEYS, "controller_type"):
+            raise ConfigError(f"{source}: unknown setting {key!r}; expected {', '.join(RUN_KEYS)}")
     axes = [key for key in params if key in AXES]
     if not axes:
-        raise ConfigError(f"{source}: no axis section; expected {' and/or '.join(AXES)}")
+        raise ConfigError(f"{source}: no stage section; expected {' and/or '.join(AXES)}")
     for axis in axes:
-        _check_section(source, type_name, axis, params[axis])
+        _check_section(source, axis, params[axis])
     return copy.deepcopy(dict(params))
 
 
@@ -98,16 +120,20 @@ def load_param_file(path: str | Path | Traversable) -> dict[str, Any]:
     return validate_params(body["ros__parameters"], source=name)
 
 
-def axis_config(params: Mapping[str, Any], axis: str) -> Any:
-    """The validated config of ``axis`` from a loaded parameter mapping."""
-    if axis not in AXES or axis not in params:
-        available = ", ".join(a for a in AXES if a in params)
-        raise ConfigError(f"axis {axis!r} is not in the parameters; available: {available}")
-    return make_config(params["controller_type"], params[axis], source=axis)
+def axis_config(params: Mapping[str, Any], axis: str, type_name: str | None = None) -> Any:
+    """The validated config of one stage and type (default: the active ``controller_type``)."""
+    type_name = type_name or params["controller_type"]
+    section = params.get(axis, {}) if axis in AXES else {}
+    if type_name not in section:
+        available = ", ".join(f"{a}.{t}" for a in AXES for t in params.get(a, {}))
+        raise ConfigError(
+            f"{axis}.{type_name} is not in the parameters; available: {available or 'none'}"
+        )
+    return make_config(type_name, section[type_name], source=f"{axis}.{type_name}")
 
 
 def flatten(params: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Nested parameters as ROS dotted names, e.g. ``{"heading.alpha": 1.08}``."""
+    """Nested parameters as ROS dotted names, e.g. ``{"heading.sifoflc.alpha": 1.08}``."""
     out: dict[str, Any] = {}
     for key, value in params.items():
         name = f"{prefix}{key}"

@@ -4,7 +4,8 @@ Error convention (both loops): ``e = reference - measurement``.
 
 * Heading: ``e_psi = wrap(psi_ref - psi)`` into (-pi, pi]. The odometry yaw is wrapped, the
   reference is unwrapped (0 -> 4 pi); the wrapped difference is continuous while the true error is
-  below half a turn, so the error has no jump at +-180 deg while the reference ramps through 720 deg.
+  below half a turn, so the error has no jump at +-180 deg while the reference ramps through
+  720 deg.
 * Depth: ``e_z = z_ref - z`` [m], depth positive down (NED z).
 * Pitch (inner loop of the cascade): ``e_theta = theta_cmd - theta`` [rad], NED pitch (nose up > 0).
 
@@ -22,7 +23,8 @@ Cascade depth structure (depth error -> pitch command -> stern plane), each stag
 sign pattern (r < 0):
 
 * outer ``theta_cmd = +u_outer``: e_z > 0 (too shallow) -> u < 0 -> nose-down pitch command;
-* inner ``delta_s = +u_inner``: e_theta < 0 (nose must go down) -> u > 0 -> delta_s > 0 -> nose down.
+* inner ``delta_s = +u_inner``: e_theta < 0 (nose must go down) -> u > 0 -> delta_s > 0 ->
+  nose down.
 """
 
 from __future__ import annotations

@@ -6,16 +6,16 @@ topic table is generated from :data:`TOPICS` and a test checks that the two agre
 Conventions
 -----------
 * Units are SI (REP-103): metres, seconds, radians, m/s, rad/s.
-* Primary odometry follows REP-103/105: world frame ``odom`` is ENU (x east, y north, z up), body frame
-  ``base_link`` is FLU (x forward, y left, z up).
+* Primary odometry follows REP-103/105: world frame ``odom`` is ENU (x east, y north, z up), body
+  frame ``base_link`` is FLU (x forward, y left, z up).
 * The marine twin follows the REP-156 draft: ``odom_ned`` (x north, y east, z down) and
   ``base_link_fsd`` (x forward, y starboard, z down). The vehicle model itself is written in NED/FSD
   (Prestero 2001), so ``odom_ned`` carries the model's state without conversion.
-* Yaw in NED is the compass heading psi (0 = north, positive turning to starboard); in ENU the yaw is
-  pi/2 - psi. Depth is the NED z coordinate, positive down.
-* Fin angles follow Prestero (2001): a positive stern-plane angle (trailing edge down) pitches the nose
-  DOWN; a positive rudder angle (trailing edge to port) yaws the nose to PORT (NED yaw rate r < 0).
-  Both are limited to +-13.8 deg (the paper's value) by the simulator.
+* Yaw in NED is the compass heading psi (0 = north, positive turning to starboard); in ENU the
+  yaw is pi/2 - psi. Depth is the NED z coordinate, positive down.
+* Fin angles follow Prestero (2001): a positive stern-plane angle (trailing edge down) pitches the
+  nose DOWN; a positive rudder angle (trailing edge to port) yaws the nose to PORT (NED yaw rate
+  r < 0). Both are limited to +-13.8 deg (the paper's value) by the simulator.
 * Lockstep: every message of tick k carries the same ``header.stamp`` (the sim time of tick k). A
   command answers tick k by carrying tick k's stamp.
 """
@@ -162,3 +162,15 @@ def stamp_to_ns(sec: int, nanosec: int) -> int:
 def ns_to_stamp(ns: int) -> tuple[int, int]:
     """Integer nanoseconds as ``(sec, nanosec)`` of a ``builtin_interfaces/Time``."""
     return divmod(ns, 1_000_000_000)
+
+
+def topic_table_markdown() -> str:
+    """The README's topic table, rendered from :data:`TOPICS` (a test keeps the two equal)."""
+    rows = [
+        "| topic | type | QoS | publisher | meaning, frames, units |",
+        "|---|---|---|---|---|",
+    ]
+    for t in TOPICS:
+        qos = f"{t.qos.reliability}, {t.qos.durability}, depth {t.qos.depth}"
+        rows.append(f"| `{t.name}` | `{t.msg_type}` | {qos} | {t.publisher} | {t.doc} |")
+    return "\n".join(rows)

@@ -1,0 +1,5 @@
+"""Guidance: the spiral-dive depth and yaw references (pure core; the node: guidance_node.node)."""
+
+from guidance_node.profiles import GuidanceConfig, Ramp, Reference, SpiralReference
+
+__all__ = ["GuidanceConfig", "Ramp", "Reference", "SpiralReference"]

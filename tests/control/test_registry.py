@@ -85,11 +85,11 @@ def test_config_class_unknown():
 def test_param_files_hold_table3(type_name, axis, values):
     params = load_param_file(packaged_param_file(type_name))
     assert params["controller_type"] == type_name
-    assert params[axis] == values
+    assert params[axis] == {type_name: values}
     cfg = axis_config(params, axis)
     assert {k: getattr(cfg, k) for k in values} == values
-    assert all(isinstance(v, float) for v in params[axis].values())  # ROS doubles, not ints
-    assert isinstance(make_controller(type_name, params[axis], 0.01), Controller)
+    assert all(isinstance(v, float) for v in params[axis][type_name].values())  # ROS doubles
+    assert isinstance(make_controller(type_name, params[axis][type_name], 0.01), Controller)
 
 
 def test_param_file_headers_cite_table3():
@@ -102,10 +102,10 @@ def test_flatten_gives_ros_dotted_names():
     params = load_param_file(packaged_param_file("sifoflc"))
     assert flatten(params) == {
         "controller_type": "sifoflc",
-        "heading.alpha": 1.08,
-        "heading.r": 131.02,
-        "depth.alpha": 1.21,
-        "depth.r": -102.50,
+        "heading.sifoflc.alpha": 1.08,
+        "heading.sifoflc.r": 131.02,
+        "depth.sifoflc.alpha": 1.21,
+        "depth.sifoflc.r": -102.50,
     }
 
 
@@ -115,17 +115,22 @@ BAD_FILES = [
     ("/**:\n  parameters: {}\n", "has no 'ros__parameters:' mapping"),
     ("/**:\n  ros__parameters:\n    controller_type: pid\n    heading: {}\n",
      "controller_type = 'pid'"),
-    ("/**:\n  ros__parameters:\n    controller_type: fopid\n", "no axis section"),
-    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    roll: {kp: 1.0}\n",
+    ("/**:\n  ros__parameters:\n    controller_type: fopid\n", "no stage section"),
+    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    roll: {fopid: {kp: 1.0}}\n",
      "unknown section 'roll'"),
-    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: 3.0\n",
-     "depth: expected a mapping"),
-    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {ki: 0}\n",
-     r"depth.ki = 0: write 0.0 \(ROS double\)"),
-    ("/**:\n  ros__parameters:\n    controller_type: sifoflc\n    heading: {alpha: 3.0}\n",
-     r"heading: alpha = 3.0 is outside"),
-    ("/**:\n  ros__parameters:\n    controller_type: ts_flc\n    depth: {gain: 1.0}\n",
-     r"depth: unknown parameter\(s\) gain"),
+    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {fopid: 3.0}\n",
+     "depth.fopid: expected a mapping"),
+    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {pid: {kp: 1.0}}\n",
+     "depth: unknown controller type 'pid'"),
+    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {fopid: {ki: 0}}\n",
+     r"depth.fopid.ki = 0: write 0.0 \(ROS double\)"),
+    ("/**:\n  ros__parameters:\n    controller_type: sifoflc\n"
+     "    heading: {sifoflc: {alpha: 3.0}}\n",
+     r"heading.sifoflc: alpha = 3.0 is outside"),
+    ("/**:\n  ros__parameters:\n    controller_type: ts_flc\n    depth: {ts_flc: {gain: 1.0}}\n",
+     r"depth.ts_flc: unknown parameter\(s\) gain"),
+    ("/**:\n  ros__parameters:\n    controller_type: ts_flc\n    gain: 1.0\n",
+     "unknown setting 'gain'"),
 ]  # fmt: skip
 
 
@@ -144,8 +149,8 @@ def test_missing_param_file(tmp_path):
 
 
 def test_axis_config_errors():
-    params = validate_params({"controller_type": "ts_flc", "heading": {"r": 1.0}})
-    with pytest.raises(ConfigError, match="axis 'depth' is not in the parameters; available: hea"):
+    params = validate_params({"controller_type": "ts_flc", "heading": {"ts_flc": {"r": 1.0}}})
+    with pytest.raises(ConfigError, match=r"depth.ts_flc is not in the parameters; available: hea"):
         axis_config(params, "depth")
 
 

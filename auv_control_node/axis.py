@@ -1,0 +1,195 @@
+"""One control axis (heading or depth) as the node runs it: stages, swapping, retuning (pure).
+
+An axis turns a measurement and a reference into a fin angle in the plant's sign convention
+(:mod:`auv_control_node.tracking`):
+
+* ``heading``: yaw error -> rudder (one stage, ``heading``);
+* ``depth``, structure ``direct`` (the paper's): depth error -> stern plane (one stage, ``depth``);
+* ``depth``, structure ``cascade`` (the standard REMUS structure): depth error -> pitch command
+  (stage ``cascade_depth``, output limit = ``pitch_limit``) -> pitch error -> stern plane (stage
+  ``cascade_pitch``). Each stage is a controller of the chosen type with its own parameters.
+
+Every stage keeps one core per controller type. The inactive types run in shadow: they are stepped
+with the same error every tick and their outputs discarded, so a swap of ``controller_type`` at a
+tick boundary is bumpless (the incoming core's output is exactly what its law commands for the real
+error history). With ``swap_init = prime`` the incoming core is instead primed at the swap with the
+current error and rate (cheaper; approximate history). A retuned core is rebuilt and primed at the
+current error and rate, so a retune never starts a filter from zero.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from auv_control_node.registry import CONTROLLER_TYPES, Controller, make_config, make_controller
+from auv_control_node.tracking import (
+    PITCH_CMD_SIGN,
+    RUDDER_SIGN,
+    STERN_SIGN_CASCADE,
+    STERN_SIGN_DIRECT,
+    depth_error,
+    heading_error,
+    pitch_error,
+)
+from auv_sim_node.errors import ConfigError
+from auv_sim_node.paramspec import check_ranges, param
+
+AXES = ("heading", "depth")
+STAGES = {
+    ("heading", "direct"): ("heading",),
+    ("depth", "direct"): ("depth",),
+    ("depth", "cascade"): ("cascade_depth", "cascade_pitch"),
+}
+ALL_STAGES = ("heading", "depth", "cascade_depth", "cascade_pitch")
+
+
+@dataclass(frozen=True, kw_only=True)
+class AxisConfig:
+    """How one controller node runs its axis."""
+
+    controller_type: str = param(
+        "sifoflc",
+        "Active controller type (swap at runtime: bumpless, at the next tick boundary)",
+        choices=CONTROLLER_TYPES,
+    )
+    control_period: float = param(
+        0.05,
+        "Control period in sim time (a multiple of the simulator's tick_period)",
+        unit="s",
+        lo=1e-3,
+        hi=1.0,
+        read_only=True,
+    )
+    structure: str = param(
+        "direct",
+        "Depth axis: direct (paper: depth error -> stern plane) or "
+        "cascade (depth error -> pitch command -> stern plane)",
+        choices=("direct", "cascade"),
+        read_only=True,
+    )
+    pitch_limit: float = param(
+        math.radians(20.0), "Cascade: limit of the pitch command", unit="rad", lo=0.01, hi=1.2
+    )
+    swap_init: str = param(
+        "shadow",
+        "How an incoming controller is initialised at a swap: "
+        "shadow (it ran all along) or prime (primed at the current error)",
+        choices=("shadow", "prime"),
+    )
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the axes need from the odometry (NED): yaw [rad], depth [m], pitch [rad]."""
+
+    psi: float
+    z: float
+    theta: float
+
+    def finite(self) -> bool:
+        """No NaN or infinity."""
+        return all(math.isfinite(v) for v in (self.psi, self.z, self.theta))
+
+
+class AxisController:
+    """The control law of one axis with every controller type ready.
+
+    Args:
+        axis: ``heading`` or ``depth``.
+        cfg: Run configuration of the axis.
+        params: ``{stage: {type: parameter mapping or config}}``; missing entries use defaults.
+
+    Raises:
+        ConfigError: unknown axis, stage, type or parameter.
+    """
+
+    def __init__(self, axis: str, cfg: AxisConfig, params: Mapping[str, Mapping[str, Any]]) -> None:
+        if axis not in AXES:
+            raise ConfigError(f"axis = {axis!r}; expected one of: {', '.join(AXES)}")
+        structure = cfg.structure if axis == "depth" else "direct"
+        self.axis, self.cfg, self.stages = axis, cfg, STAGES[(axis, structure)]
+        self._cores: dict[str, dict[str, Controller]] = {}
+        for stage in self.stages:
+            given = params.get(stage, {})
+            self._cores[stage] = {
+                t: self._build(stage, t, given.get(t, {})) for t in CONTROLLER_TYPES
+            }
+        self._errors: dict[str, tuple[float, float]] = {}
+        self.output = self.pitch_command = 0.0
+        self.held = 0
+
+    def _build(self, stage: str, type_name: str, params: Any) -> Controller:
+        cfg = make_config(type_name, params, source=f"{stage}.{type_name}")
+        if stage == "cascade_depth":  # the outer stage's output is a pitch command
+            cfg = dataclasses.replace(cfg, fin_limit=self.cfg.pitch_limit)
+        return make_controller(type_name, cfg, self.cfg.control_period)
+
+    @property
+    def active_type(self) -> str:
+        """The controller type whose output is used."""
+        return self.cfg.controller_type
+
+    def config_of(self, stage: str, type_name: str) -> Any:
+        """The config of one core."""
+        return self._cores[stage][type_name].config
+
+    def set_run_config(self, cfg: AxisConfig) -> None:
+        """Apply a new run config at a tick boundary (type swap, limits, swap mode)."""
+        if cfg.structure != self.cfg.structure or cfg.control_period != self.cfg.control_period:
+            raise ConfigError("structure and control_period cannot change during a run")
+        swapping = cfg.controller_type != self.cfg.controller_type
+        self.cfg = cfg
+        if swapping and cfg.swap_init == "prime":
+            for stage in self.stages:
+                e, e_dot = self._errors.get(stage, (0.0, 0.0))
+                self._cores[stage][cfg.controller_type].prime(e, e_dot)
+
+    def retune(self, stage: str, type_name: str, params: Mapping[str, Any]) -> None:
+        """Replace one core's parameters; the new core is primed at the current error and rate."""
+        if stage not in self._cores:
+            raise ConfigError(
+                f"stage {stage!r} is not used by this axis ({', '.join(self.stages)})"
+            )
+        core = self._build(stage, type_name, params)
+        e, e_dot = self._errors.get(stage, (0.0, 0.0))
+        core.prime(e, e_dot)
+        self._cores[stage][type_name] = core
+
+    def _stage(self, stage: str, e: float) -> float:
+        e_prev = self._errors.get(stage, (e, 0.0))[0]
+        self._errors[stage] = (e, (e - e_prev) / self.cfg.control_period)
+        out = 0.0
+        for type_name, core in self._cores[stage].items():
+            if type_name == self.cfg.controller_type:
+                out = core.step(e)
+            elif self.cfg.swap_init == "shadow":
+                core.step(e)
+        return out
+
+    def step(self, meas: Measurement, depth_ref: float, yaw_ref: float) -> float:
+        """One control period: the fin angle [rad] in the plant convention.
+
+        A non-finite measurement or reference holds the previous output (counted in ``held``).
+        """
+        if not (meas.finite() and math.isfinite(depth_ref) and math.isfinite(yaw_ref)):
+            self.held += 1
+            return self.output
+        if self.axis == "heading":
+            self.output = RUDDER_SIGN * self._stage("heading", heading_error(yaw_ref, meas.psi))
+        elif self.stages == ("depth",):
+            self.output = STERN_SIGN_DIRECT * self._stage("depth", depth_error(depth_ref, meas.z))
+        else:
+            theta_cmd = PITCH_CMD_SIGN * self._stage(
+                "cascade_depth", depth_error(depth_ref, meas.z)
+            )
+            self.pitch_command = theta_cmd
+            e_theta = pitch_error(theta_cmd, meas.theta)
+            self.output = STERN_SIGN_CASCADE * self._stage("cascade_pitch", e_theta)
+        return self.output

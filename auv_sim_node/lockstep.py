@@ -1,0 +1,176 @@
+"""The simulator's run settings and the lockstep handshake by stamps (pure, no rclpy).
+
+Lockstep protocol (one tick = ``tick_period`` of sim time):
+
+1. the simulator publishes tick k (``/clock``, odometry, all stamped ``t_k = k * tick_period``);
+2. every controller whose command is required at tick k answers with a command stamped ``t_k``;
+3. when all required answers for tick k are in, the simulator integrates ``[t_k, t_k+1]`` with them
+   and publishes tick k+1.
+
+A controller running slower than the ticks (``<input>_period`` a multiple of ``tick_period``) is
+only required at the ticks that are multiples of its period; in between, its last command is held (a
+zero-order hold at the controller's rate). Answers with an older stamp are duplicates or late and
+are ignored; answers with a newer stamp violate the protocol and are ignored and counted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from auv_sim_node.errors import ConfigError
+from auv_sim_node.paramspec import check_ranges, param
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimRunConfig:
+    """How the simulator node runs: time mode, tick rate, handshake and end of run."""
+
+    vehicle_file: str = param(
+        "",
+        "Vehicle coefficient YAML file; empty = the packaged Prestero (2001) file",
+        read_only=True,
+    )
+    time_mode: str = param(
+        "lockstep",
+        "lockstep: wait for the commands of each tick (deterministic, as fast as the graph); "
+        "realtime: free-running at real_time_factor, last command held",
+        choices=("lockstep", "realtime"),
+        read_only=True,
+    )
+    tick_period: float = param(
+        0.05,
+        "Sim time between odometry ticks (and /clock messages)",
+        unit="s",
+        lo=1e-3,
+        hi=1.0,
+        read_only=True,
+    )
+    rudder_period: float = param(
+        0.0,
+        "Period of the rudder command in lockstep (multiple of tick_period; 0 = every tick)",
+        unit="s",
+        lo=0.0,
+        hi=10.0,
+        read_only=True,
+    )
+    stern_period: float = param(
+        0.0,
+        "Period of the stern-plane command in lockstep (multiple of tick_period; 0 = every tick)",
+        unit="s",
+        lo=0.0,
+        hi=10.0,
+        read_only=True,
+    )
+    wait_rudder: bool = param(True, "Lockstep requires a rudder command (else: held, centred)")
+    wait_stern: bool = param(True, "Lockstep requires a stern-plane command (else: held, centred)")
+    real_time_factor: float = param(
+        1.0, "Real-time mode: sim seconds per wall second", lo=0.01, hi=1000.0
+    )
+    command_timeout: float = param(
+        5.0,
+        "Wall time to wait for a required command before the run faults",
+        unit="s",
+        lo=0.01,
+        hi=3600.0,
+    )
+    resend_after: float = param(
+        0.25,
+        "Wall time after which an unanswered tick is published again (recovers a message "
+        "lost at discovery; controllers answer a repeated stamp without stepping)",
+        unit="s",
+        lo=0.01,
+        hi=60.0,
+    )
+    discovery_timeout: float = param(
+        30.0,
+        "Wall time to wait for the command publishers and an odometry subscriber before "
+        "the first tick",
+        unit="s",
+        lo=0.1,
+        hi=3600.0,
+    )
+    min_subscribers: int = param(
+        1,
+        "Odometry subscriptions (odom + odom_ned, all nodes) to wait for before the first tick; "
+        "a launcher sets it so that the recorder and every controller see tick 0",
+        lo=0,
+        hi=1000,
+    )
+    end_time: float = param(
+        0.0, "Sim time at which the run finishes; 0 = run until stopped", unit="s", lo=0.0, hi=1e6
+    )
+    exit_on_finish: bool = param(
+        False, "End the node when the run finishes (exit 0) or faults (exit 3)"
+    )
+    publish_clock: bool = param(True, "Publish /clock every tick (for use_sim_time nodes)")
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+        for name in ("rudder_period", "stern_period"):
+            period = getattr(self, name)
+            if period > 0.0:
+                ratio = period / self.tick_period
+                if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+                    raise ConfigError(
+                        f"{name} = {period} s is not a whole multiple of tick_period = "
+                        f"{self.tick_period} s"
+                    )
+
+    @property
+    def tick_ns(self) -> int:
+        """Tick period [ns]."""
+        return round(self.tick_period * 1e9)
+
+
+def _every(period: float, tick_period: float) -> int:
+    return 1 if period <= 0.0 else round(period / tick_period)
+
+
+class Lockstep:
+    """Bookkeeping of the stamp handshake for named inputs (``"rudder"``, ``"stern"``)."""
+
+    def __init__(self, cfg: SimRunConfig) -> None:
+        self.tick_ns = cfg.tick_ns
+        self.every: dict[str, int] = {}
+        if cfg.wait_rudder:
+            self.every["rudder"] = _every(cfg.rudder_period, cfg.tick_period)
+        if cfg.wait_stern:
+            self.every["stern"] = _every(cfg.stern_period, cfg.tick_period)
+        self.tick = 0
+        self._answers: dict[str, float] = {}
+        self.protocol_errors = 0
+
+    @property
+    def t_ns(self) -> int:
+        """Stamp of the current tick [ns]."""
+        return self.tick * self.tick_ns
+
+    def required(self) -> tuple[str, ...]:
+        """Inputs that must answer the current tick."""
+        return tuple(n for n, every in self.every.items() if self.tick % every == 0)
+
+    def missing(self) -> tuple[str, ...]:
+        """Required inputs that have not answered the current tick yet."""
+        return tuple(n for n in self.required() if n not in self._answers)
+
+    def offer(self, name: str, stamp_ns: int, value: float) -> str:
+        """Register an answer; returns ``accepted``, ``stale``, ``future`` or ``unexpected``."""
+        if stamp_ns < self.t_ns:
+            return "stale"
+        if stamp_ns > self.t_ns:
+            self.protocol_errors += 1
+            return "future"
+        if name not in self.required() or name in self._answers:
+            return "unexpected" if name not in self.required() else "stale"
+        self._answers[name] = value
+        return "accepted"
+
+    def ready(self) -> bool:
+        """All required answers for the current tick are in."""
+        return not self.missing()
+
+    def take(self) -> dict[str, float]:
+        """The answers of the current tick, and move on to the next tick."""
+        answers, self._answers = self._answers, {}
+        self.tick += 1
+        return answers

@@ -1,0 +1,7 @@
+"""``python -m guidance_node``: run the guidance node (same as ``auv-guidance``)."""
+
+import sys
+
+from guidance_node.node import main
+
+sys.exit(main())

@@ -1,0 +1,65 @@
+"""The lockstep handshake bookkeeping and the run settings (pure)."""
+
+from __future__ import annotations
+
+import pytest
+
+from auv_sim_node.errors import ConfigError
+from auv_sim_node.lockstep import Lockstep, SimRunConfig
+
+
+def test_tick_waits_for_every_required_input():
+    lock = Lockstep(SimRunConfig(tick_period=0.05))
+    assert lock.required() == ("rudder", "stern")
+    assert lock.offer("rudder", 0, 0.1) == "accepted"
+    assert not lock.ready()
+    assert lock.missing() == ("stern",)
+    assert lock.offer("stern", 0, 0.2) == "accepted"
+    assert lock.ready()
+    assert lock.take() == {"rudder": 0.1, "stern": 0.2}
+    assert lock.tick == 1
+    assert lock.t_ns == 50_000_000
+
+
+def test_stale_and_future_stamps_are_not_answers():
+    lock = Lockstep(SimRunConfig(tick_period=0.05))
+    lock.offer("rudder", 0, 0.0)
+    lock.offer("stern", 0, 0.0)
+    lock.take()
+    assert lock.offer("rudder", 0, 9.0) == "stale"  # a duplicate of tick 0
+    assert lock.offer("rudder", 100_000_000, 9.0) == "future"
+    assert lock.protocol_errors == 1
+    assert lock.missing() == ("rudder", "stern")
+    assert lock.offer("rudder", 50_000_000, 1.0) == "accepted"
+    assert lock.offer("rudder", 50_000_000, 2.0) == "stale"  # second answer of the same tick
+
+
+def test_slower_controller_required_only_at_its_ticks():
+    lock = Lockstep(SimRunConfig(tick_period=0.05, stern_period=0.1))
+    seen = []
+    for _ in range(4):
+        seen.append(lock.required())
+        for name in lock.required():
+            lock.offer(name, lock.t_ns, 0.0)
+        lock.take()
+    assert seen == [("rudder", "stern"), ("rudder",), ("rudder", "stern"), ("rudder",)]
+
+
+def test_not_waited_inputs_are_never_required():
+    lock = Lockstep(SimRunConfig(wait_rudder=False, wait_stern=False))
+    assert lock.required() == ()
+    assert lock.ready()
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"stern_period": 0.07}, "stern_period = 0.07 s is not a whole multiple"),
+        ({"tick_period": 2.0}, r"tick_period = 2.0 s is outside \[0.001, 1.0\]"),
+        ({"time_mode": "fast"}, "time_mode = 'fast' is not one of: lockstep, realtime"),
+        ({"end_time": float("nan")}, "end_time = nan: expected a finite number"),
+    ],
+)
+def test_bad_run_settings_are_refused(kw, match):
+    with pytest.raises(ConfigError, match=match):
+        SimRunConfig(**kw)

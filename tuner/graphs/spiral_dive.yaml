@@ -1,0 +1,36 @@
+# The default graph: the paper's spiral-dive mission with the SIFOFLC autopilot (Table 3 gains),
+# recorded to a bag. Run it with
+#   python -m tuner.graph tuner/graphs/spiral_dive.yaml --run-dir runs/dive1 [--mode composed] \
+#       [-p auv_sim.end_time:=60.0]
+# Schema: tuner/graph/description.py. Paths are relative to this file or pkg://<package>/<path>.
+# Process mode starts each node as `python -m <module> --ros-args -r __node:=<name>
+# --params-file <file> ... -p <name>:=<value> ...`; composed mode builds the same classes in one
+# process with the same arguments.
+name: spiral_dive
+description: REMUS-100 spiral dive, lockstep simulator, guidance, heading and depth SIFOFLC, recorder
+nodes:
+  auv_sim:
+    class: auv_sim_node.node:SimNode
+    module: auv_sim_node
+    param_files: [pkg://auv_sim_node/params/sim.yaml]
+    parameters:
+      exit_on_finish: true # process mode: the sim's exit (0 finished, 3 fault) ends the graph
+    ends_graph: true
+  guidance:
+    class: guidance_node.node:GuidanceNode
+    module: guidance_node
+  heading_controller:
+    class: auv_control_node.node:HeadingControllerNode
+    module: auv_control_node
+    args: [heading] # python -m auv_control_node heading --ros-args ...
+    param_files: [pkg://auv_control_node/params/sifoflc.yaml]
+  depth_controller:
+    class: auv_control_node.node:DepthControllerNode
+    module: auv_control_node
+    args: [depth] # python -m auv_control_node depth --ros-args ...
+    param_files: [pkg://auv_control_node/params/sifoflc.yaml]
+  recorder:
+    class: tuner.bag.recorder_node:RecorderNode
+    module: tuner.bag.recorder_node
+    parameters:
+      output: ${run_dir}/spiral_dive.mcap # needs --run-dir (or --without recorder)
