@@ -143,7 +143,10 @@ class SimNode(Node):
         self._run.take_pending()
 
     def _discovered(self) -> bool:
-        subs = self.count_subscribers(ODOM.name) + self.count_subscribers(ODOM_NED.name)
+        # matched readers of our own publishers (not the graph cache): tick 0 reaches them
+        subs = (
+            self._pub[ODOM].get_subscription_count() + self._pub[ODOM_NED].get_subscription_count()
+        )
         topics = {"rudder": RUDDER_CMD.name, "stern": STERN_CMD.name}
         return subs >= self._run.current.min_subscribers and all(
             self.count_publishers(topics[n]) > 0 for n in self._lock.every

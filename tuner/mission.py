@@ -1,0 +1,139 @@
+"""The spiral-dive mission in a plain Python loop over the pure cores (no ROS).
+
+This is the reference the graph is checked against (same cores, same tick order, same message
+round trips of the measured angles) and the fastest way to run a mission: the limit of what the
+graph can reach, the engine of the stability and control-rate studies.
+
+Tick order, identical to the lockstep graph: at tick k (t_k = k * tick_period) the simulator's state
+is measured (yaw and pitch go through the odometry quaternion, as in the nodes), the guidance gives
+the references at t_k, every controller whose period divides t_k computes its fin command, and the
+simulator integrates [t_k, t_k+1] with the latest commands (held between controller ticks).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auv_control_node.axis import AxisConfig, AxisController, Measurement
+from auv_control_node.paramfile import load_param_file
+from auv_sim_node.frames import euler_from_quat, quat_from_euler
+from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.vehicle import VehicleParams, load_vehicle
+from guidance_node.profiles import GuidanceConfig, SpiralReference
+
+AXIS_RUN_KEYS = ("controller_type", "control_period", "structure", "pitch_limit", "swap_init")
+
+
+@dataclass(frozen=True)
+class AxisSetup:
+    """One controller node's settings: run config and ``{stage: {type: params}}``."""
+
+    cfg: AxisConfig = field(default_factory=AxisConfig)
+    params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+
+def axis_setup_from_files(*paths: str | Path, **run: Any) -> AxisSetup:
+    """An :class:`AxisSetup` from controller parameter files (later files win) and overrides."""
+    params: dict[str, dict[str, Any]] = {}
+    settings: dict[str, Any] = {}
+    for path in paths:
+        loaded = load_param_file(path)
+        for key, value in loaded.items():
+            if isinstance(value, Mapping):
+                for type_name, values in value.items():
+                    params.setdefault(key, {}).setdefault(type_name, {}).update(values)
+            elif key in AXIS_RUN_KEYS:
+                settings[key] = value
+    settings.update(run)
+    return AxisSetup(AxisConfig(**settings), params)
+
+
+@dataclass(frozen=True)
+class MissionSpec:
+    """Everything a spiral-dive run depends on."""
+
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    guidance: GuidanceConfig = field(default_factory=GuidanceConfig)
+    heading: AxisSetup = field(default_factory=AxisSetup)
+    depth: AxisSetup = field(default_factory=AxisSetup)
+    tick_period: float = 0.05
+    end_time: float = 300.0
+    vehicle: VehicleParams | None = None
+    """Vehicle parameters; ``None`` = the packaged Prestero file."""
+
+
+@dataclass
+class MissionRecord:
+    """Arrays over the ticks 0..N (fins: over the intervals 0..N-1, padded with the last value)."""
+
+    t: np.ndarray
+    state: np.ndarray
+    """(N+1, 12): x, y, z, phi, theta, psi, u, v, w, p, q, r (NED) [m, rad, m/s, rad/s]."""
+    rudder: np.ndarray
+    stern: np.ndarray
+    depth_ref: np.ndarray
+    yaw_ref: np.ndarray
+    pitch_cmd: np.ndarray
+    diverged: bool = False
+
+    @property
+    def speed(self) -> np.ndarray:
+        """Speed through the water |(u, v, w)| [m/s]."""
+        return np.linalg.norm(self.state[:, 6:9], axis=1)
+
+
+def measure(state: tuple[float, ...]) -> Measurement:
+    """What a controller node extracts from the ``odom_ned`` message of ``state``."""
+    _, theta, psi = euler_from_quat(quat_from_euler(state[3], state[4], state[5]))
+    return Measurement(psi=psi, z=float(state[2]), theta=theta)
+
+
+def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionRecord:
+    """Run the mission; stops early (``diverged``) on a non-finite state or absurd excursion."""
+    vehicle = spec.vehicle if spec.vehicle is not None else load_vehicle()
+    sim = VehicleSimulator(vehicle, spec.physics)
+    guide = SpiralReference(spec.guidance)
+    laws = {
+        "heading": AxisController("heading", spec.heading.cfg, spec.heading.params),
+        "depth": AxisController("depth", spec.depth.cfg, spec.depth.params),
+    }
+    tick_ns = round(spec.tick_period * 1e9)
+    period_ns = {axis: round(law.cfg.control_period * 1e9) for axis, law in laws.items()}
+    n = round(spec.end_time / spec.tick_period)
+    t = np.arange(n + 1) * (tick_ns * 1e-9)
+    states = np.full((n + 1, 12), np.nan)
+    fins = np.full((n + 1, 2), np.nan)
+    refs = np.full((n + 1, 3), np.nan)
+    cmd = {"heading": 0.0, "depth": 0.0}
+    diverged = False
+    last = n
+    for k in range(n + 1):
+        t_ns = k * tick_ns
+        state = sim.state
+        states[k] = state
+        ref = guide.at(t_ns * 1e-9)
+        refs[k, 0], refs[k, 1] = ref.depth, ref.yaw
+        if k == n:
+            break
+        meas = measure(state)
+        for axis, law in laws.items():
+            if t_ns % period_ns[axis] == 0:
+                cmd[axis] = law.step(meas, ref.depth, ref.yaw)
+        refs[k, 2] = laws["depth"].pitch_command
+        applied = sim.advance(spec.tick_period, cmd["heading"], cmd["depth"])
+        fins[k] = applied.rudder, applied.stern
+        if not sim.finite or abs(sim.state[2]) > divergence_depth:
+            diverged, last = True, k + 1
+            states[last] = sim.state
+            break
+    fins[last] = fins[last - 1]
+    sl = slice(0, last + 1)
+    return MissionRecord(
+        t=t[sl], state=states[sl], rudder=fins[sl, 0], stern=fins[sl, 1],
+        depth_ref=refs[sl, 0], yaw_ref=refs[sl, 1], pitch_cmd=refs[sl, 2], diverged=diverged,
+    )  # fmt: skip
