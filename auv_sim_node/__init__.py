@@ -1,0 +1,68 @@
+"""REMUS-100 simulator: Prestero's (2001) 6-DOF model as a pure-numeric core, plus its ROS 2 node.
+
+The core (no rclpy): :func:`load_vehicle` reads the coefficient file
+``auv_sim_node/data/remus100_prestero.yaml`` into :class:`VehicleParams`; :class:`RemusModel` is
+the fast 12-state model (paper Eqs. 1-4) and :func:`derivatives_numpy` its matrix reference;
+:class:`VehicleSimulator` integrates it with RK4 under a :class:`PhysicsConfig`; :func:`trim_level`
+and :func:`linearize` give the straight-and-level trim and its Jacobians. The graph contract is in
+:mod:`auv_sim_node.interface`. The ROS node (``auv_sim_node.node``) is not imported here.
+"""
+
+from __future__ import annotations
+
+from auv_sim_node.dynamics import (
+    STATE_INDEX,
+    STATE_NAMES,
+    RemusModel,
+    derivatives_numpy,
+    mass_matrix,
+)
+from auv_sim_node.errors import ConfigError, LockstepTimeout, VehicleFileError
+from auv_sim_node.integrate import fin_step, rk4_step, rk4_step12, rk4_steps
+from auv_sim_node.simulator import AppliedFins, PhysicsConfig, VehicleSimulator
+from auv_sim_node.trim import (
+    TrimError,
+    TrimPoint,
+    cruise_speed,
+    linearize,
+    model_for,
+    subsystem,
+    trim_level,
+)
+from auv_sim_node.vehicle import (
+    BALLAST_MODES,
+    VehicleParams,
+    load_vehicle,
+    parse_vehicle,
+    with_ballast,
+)
+
+__all__ = [
+    "BALLAST_MODES",
+    "STATE_INDEX",
+    "STATE_NAMES",
+    "AppliedFins",
+    "ConfigError",
+    "LockstepTimeout",
+    "PhysicsConfig",
+    "RemusModel",
+    "TrimError",
+    "TrimPoint",
+    "VehicleFileError",
+    "VehicleParams",
+    "VehicleSimulator",
+    "cruise_speed",
+    "derivatives_numpy",
+    "fin_step",
+    "linearize",
+    "load_vehicle",
+    "mass_matrix",
+    "model_for",
+    "parse_vehicle",
+    "rk4_step",
+    "rk4_step12",
+    "rk4_steps",
+    "subsystem",
+    "trim_level",
+    "with_ballast",
+]
