@@ -162,8 +162,12 @@ def test_swap_mid_run_is_bumpless(ros_context):
         if sent[k] == pytest.approx(replay[k], abs=1e-12)
         and sent[k + 1] == pytest.approx(replay[k + 1], abs=1e-12)
     )
-    assert all(s == pytest.approx(r, abs=1e-12) for s, r in zip(sent[swap:], replay[swap:], strict=True))
-    assert all(s != pytest.approx(r, abs=1e-9) for s, r in zip(sent[1:swap], replay[1:swap], strict=True))
+    assert all(
+        s == pytest.approx(r, abs=1e-12) for s, r in zip(sent[swap:], replay[swap:], strict=True)
+    )
+    assert all(
+        s != pytest.approx(r, abs=1e-9) for s, r in zip(sent[1:swap], replay[1:swap], strict=True)
+    )
     e_swap = log.depth_ref[stamps[swap]] - log.depth[stamps[swap]]
     kick = -cold.step(e_swap)  # what a cold-started SIFOFLC would command at the swap tick
     jump, kick_jump = abs(sent[swap] - sent[swap - 1]), abs(kick - sent[swap - 1])
