@@ -59,15 +59,26 @@ def spin_nodes(
     context: Context | None = None,
     stop: StopRequest | None = None,
     until: Callable[[], bool] | None = None,
+    stop_on_done: bool = True,
 ) -> None:
-    """Spin until ``stop`` is requested, the context ends, a node sets ``done``, or ``until()``."""
+    """Spin until ``stop`` is requested, the context ends, ``until()``, or (with
+    ``stop_on_done``) a node sets ``done``; without ``stop_on_done`` a node that sets ``done`` is
+    taken off the executor (as if its process had ended) and the others go on. One executor for
+    the whole call: messages in flight are never dropped by a change of executor."""
     executor = EventsExecutor(context=context) if context is not None else EventsExecutor()
-    for node in nodes:
+    attached = list(nodes)
+    for node in attached:
         executor.add_node(node)
     ok = context.ok if context is not None else rclpy.ok
     try:
         while ok() and not (stop is not None and stop.requested):
-            if any(getattr(n, "done", False) for n in nodes) or (until is not None and until()):
+            finished = [n for n in attached if getattr(n, "done", False)]
+            if finished and stop_on_done:
+                break
+            for node in finished:
+                executor.remove_node(node)
+                attached.remove(node)
+            if until is not None and until():
                 break
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -76,7 +87,7 @@ def spin_nodes(
         if ok():
             raise
     finally:
-        for node in nodes:
+        for node in attached:
             executor.remove_node(node)
         executor.shutdown(timeout_sec=SPIN_TIMEOUT)
 

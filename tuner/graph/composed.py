@@ -49,6 +49,7 @@ from tuner.graph.stop import StopRequest
 
 GUARD_PERIOD = 0.05  # wall [s]
 END_STATES = ("finished", "fault")
+DRAIN_WAIT = 5.0  # wall [s]: after the end node finishes, wait this long for ``drains`` nodes
 _SCRIPT_LOCK = threading.Lock()
 
 
@@ -113,6 +114,7 @@ class ComposedGraph:
     ) -> None:
         self.desc, self.domain_id, self.stop, self._log = desc, domain_id, stop, log
         self.deadline = None if timeout is None else time.monotonic() + timeout
+        self._drain_deadline: float | None = None
         self.timeout = timeout
         self.nodes: dict[str, Node] = {}
         self._failure_codes: dict[str, int] = {}
@@ -135,7 +137,11 @@ class ComposedGraph:
     def _ended(self) -> bool:
         end = self.nodes.get(self.desc.end_node.name)
         if getattr(end, "state", None) in END_STATES or getattr(end, "done", False):
-            return True
+            if self._drain_deadline is None:
+                self._drain_deadline = time.monotonic() + DRAIN_WAIT
+            drains = [self.nodes.get(s.name) for s in self.desc.nodes if s.drains]
+            drained = all(getattr(n, "done", True) for n in drains)
+            return drained or time.monotonic() > self._drain_deadline
         timed_out = self.deadline is not None and time.monotonic() > self.deadline
         return self.stop.requested or timed_out
 
@@ -185,21 +191,29 @@ class ComposedGraph:
         return tuple(out)
 
     def _spin(self, ctx: Context, guard: _Guard) -> None:
-        """Spin until the guard or a needed node is done; optional nodes may leave early."""
-        active = dict(self.nodes)
-        while True:
-            spin_nodes([*active.values(), guard], context=ctx)
-            done = [name for name, n in active.items() if getattr(n, "done", False)]
-            optional = [
-                name
-                for name in done
-                if not self.desc.node(name).required and not self.desc.node(name).ends_graph
-            ]
-            if guard.done or not ctx.ok() or not done or len(optional) < len(done):
-                return
-            for name in optional:  # the graph goes on without them (they stay until teardown)
-                self._log(f"optional node {name} stopped itself; graph continues")
-                del active[name]
+        """Spin on one executor until the guard ends the graph or a required node quits early.
+
+        Optional nodes may stop themselves and the graph goes on; the end node stops at its
+        finish while the guard waits for the ``drains`` nodes (a recorder catching the last tick).
+        """
+        reported: set[str] = set()
+
+        def quit_early() -> bool:
+            if guard.done:
+                return True
+            end = self.nodes.get(self.desc.end_node.name)
+            if getattr(end, "state", None) in END_STATES or getattr(end, "done", False):
+                return False  # ending: the guard decides when the drains are done
+            for name, node in self.nodes.items():
+                spec = self.desc.node(name)
+                if getattr(node, "done", False) and name not in reported:
+                    if spec.required:
+                        return True
+                    reported.add(name)
+                    self._log(f"optional node {name} stopped itself; graph continues")
+            return False
+
+        spin_nodes([*self.nodes.values(), guard], context=ctx, until=quit_early, stop_on_done=False)
 
     def _outcome(self, ctx: Context) -> GraphResult:
         end = self.desc.end_node.name

@@ -16,6 +16,8 @@ A description is a YAML file (``tuner/graphs/spiral_dive.yaml`` is the default g
         remap: {odom: /truth/odom}    # -r from:=to
         ends_graph: true              # exactly one node: its finish ends the graph
         required: true                # default true: if it dies, the graph stops (node_died)
+        drains: false                 # true: after the end node finishes, wait for this node to
+                                      # stop by itself (a recorder draining the last tick)
 
 String parameter values and ``args`` may contain ``${run_dir}``: :func:`tuner.graph.launch`
 replaces it with the run folder (e.g. ``output: ${run_dir}/run.mcap`` for the recorder) and refuses
@@ -63,6 +65,7 @@ _NODE_KEYS = frozenset(
         "remap",
         "ends_graph",
         "required",
+        "drains",
     }
 )
 RUN_DIR = "${run_dir}"
@@ -97,6 +100,8 @@ class NodeSpec:
     """This node's finish (process exit / ``done`` / state finished|fault) ends the graph."""
     required: bool = True
     """If it dies before the end node finishes, the graph stops with status ``node_died``."""
+    drains: bool = False
+    """After the end node finishes, the graph waits for this node to stop by itself."""
 
     @property
     def class_module(self) -> str:
@@ -352,6 +357,7 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
         remap=MappingProxyType(remaps),
         ends_graph=_bool(entry.get("ends_graph", False), where, f"{key}.ends_graph"),
         required=_bool(entry.get("required", True), where, f"{key}.required"),
+        drains=_bool(entry.get("drains", False), where, f"{key}.drains"),
     )
 
 

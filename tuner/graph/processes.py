@@ -44,6 +44,7 @@ from tuner.graph.stop import StopRequest
 
 POLL_PERIOD = 0.02  # wall [s]
 EXIT_FAULT = 3  # the simulator's exit code for a fault
+DRAIN_WAIT = 5.0  # wall [s]: after the end node exits, wait this long for ``drains`` nodes
 CLEAN_EXIT_GRACE = 1.0  # wall [s]: after a required node exits 0, wait this long for the end node
 _PR_SET_PDEATHSIG = 1
 
@@ -226,6 +227,16 @@ class ProcessGraph:
             failed_node=failed,
         )
 
+    def wait_for_drains(self, wait: float, stop: StopRequest) -> None:
+        """Give the ``drains`` nodes up to ``wait`` [s] to stop by themselves (a recorder that
+        catches the final tick's messages), unless a stop is requested."""
+        deadline = time.monotonic() + wait
+        pending = [c for c in self.children if c.spec.drains and c.proc is not None]
+        while pending and time.monotonic() < deadline and not stop.requested:
+            pending = [c for c in pending if c.proc.poll() is None]
+            if pending:
+                time.sleep(POLL_PERIOD)
+
     def stop(
         self,
         *,
@@ -336,6 +347,8 @@ def run_processes(
                 )
             if result is None:
                 time.sleep(POLL_PERIOD)
+        if result.status in (GraphStatus.FINISHED, GraphStatus.FAULT):
+            graph.wait_for_drains(DRAIN_WAIT, stop)
     except KeyboardInterrupt:
         stop.signals += 1
         result = graph._result(GraphStatus.INTERRUPTED, "stopped: KeyboardInterrupt")

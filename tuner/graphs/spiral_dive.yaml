@@ -15,10 +15,12 @@ nodes:
     param_files: [pkg://auv_sim_node/params/sim.yaml]
     parameters:
       exit_on_finish: true # process mode: the sim's exit (0 finished, 3 fault) ends the graph
+      min_subscribers: 5 # guidance, heading, depth (odom_ned) + recorder (odom, odom_ned)
     ends_graph: true
   guidance:
     class: guidance_node.node:GuidanceNode
     module: guidance_node
+    param_files: [pkg://guidance_node/params/guidance.yaml]
   heading_controller:
     class: auv_control_node.node:HeadingControllerNode
     module: auv_control_node
@@ -34,3 +36,4 @@ nodes:
     module: tuner.bag.recorder_node
     parameters:
       output: ${run_dir}/spiral_dive.mcap # needs --run-dir (or --without recorder)
+    drains: true # after the sim finishes, the recorder catches the last tick and stops itself

@@ -1,0 +1,267 @@
+"""The simulation core the ROS node wraps: configuration, command hygiene, fins, RK4 stepping.
+
+:class:`VehicleSimulator` owns the time, the 12-state (see :mod:`auv_sim_node.dynamics`) and the
+actual fin angles. :meth:`VehicleSimulator.advance` integrates a whole number of RK4 steps with the
+fin commands of one control interval.
+
+Command hygiene (per call and per fin): a NaN/inf command is rejected and counted, and the
+previous accepted command is held; a command beyond +-fin_limit is saturated to the limit and
+counted. With fin dynamics enabled (first-order lag and/or rate limit, solved exactly per step, see
+:func:`auv_sim_node.integrate.fin_step`) the commanded angle drives the actual angle, and the
+saturation also clamps the actual angle; the vehicle sees the step-average of the actual angle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from auv_sim_node.errors import ConfigError
+from auv_sim_node.integrate import fin_step, rk4_step12
+from auv_sim_node.interface import FIN_LIMIT_DEFAULT
+from auv_sim_node.paramspec import check_ranges, param
+from auv_sim_node.trim import cruise_speed, model_for, trim_level
+from auv_sim_node.vehicle import BALLAST_MODES, with_ballast
+
+if TYPE_CHECKING:
+    from auv_sim_node.vehicle import VehicleParams
+
+INITIAL_MODES = ("rest", "cruise", "cruise_trimmed")
+"""Initial conditions: ``rest`` (all velocities and angles 0), ``cruise`` (u = sqrt(X_prop /
+-X_u|u|), level), ``cruise_trimmed`` (the full straight-and-level trim, see ``trim.trim_level``:
+speed, roll offset, pitch, sway/heave and the trim fin angles, which are also the initial held
+commands)."""
+
+DURATION_TOL = 1e-9
+"""Tolerance [s] on ``duration`` being a whole multiple of ``dt`` (see ``advance``)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class PhysicsConfig:
+    """Settings of the vehicle simulation (validated on construction, see ``paramspec``)."""
+
+    dt: float = param(
+        0.01,
+        "RK4 step; halving it moves the 300 s spiral trajectory by < 1 mm (tests/sim)",
+        unit="s",
+        lo=1e-4,
+        hi=0.05,
+    )
+    fin_limit: float = param(
+        FIN_LIMIT_DEFAULT,
+        "Fin saturation, applied to commands and to the actual angle",
+        unit="rad",
+        lo=0.0,
+        hi=0.8,
+    )
+    fin_time_constant: float = param(
+        0.0, "Fin first-order lag time constant, 0 = off", unit="s", lo=0.0, hi=10.0
+    )
+    fin_rate_limit: float = param(0.0, "Fin rate limit, 0 = off", unit="rad/s", lo=0.0, hi=20.0)
+    x_prop: float = param(3.86, "Constant propeller thrust X_prop", unit="N", lo=0.0, hi=100.0)
+    k_prop: float = param(
+        -0.543, "Constant propeller torque K_prop (< 0: rolls to port)", unit="N m", lo=-10, hi=10
+    )
+    ballast: str = param(
+        "neutral", "neutral: B = W | thesis: B from the vehicle file", choices=BALLAST_MODES
+    )
+    current_ned: tuple[float, float, float] = param(
+        (0.0, 0.0, 0.0),
+        "Constant ocean current (north, east, down)",
+        unit="m/s",
+        lo=-5.0,
+        hi=5.0,
+        length=3,
+    )
+    initial: str = param("cruise", "Initial condition at reset", choices=INITIAL_MODES)
+    initial_depth: float = param(0.0, "Initial depth (NED z)", unit="m", lo=0.0, hi=6000.0)
+    initial_yaw: float = param(
+        0.0, "Initial yaw (NED heading)", unit="rad", lo=-2 * math.pi, hi=2 * math.pi
+    )
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+
+@dataclass(frozen=True)
+class AppliedFins:
+    """Fin angles applied by :meth:`VehicleSimulator.advance`: the actual angles at the end of the
+    interval (equal to the accepted commands when fin dynamics are off)."""
+
+    rudder: float
+    """Rudder angle [rad], positive = trailing edge to port (nose to port)."""
+    stern: float
+    """Stern-plane angle [rad], positive = trailing edge down (nose down)."""
+
+
+class VehicleSimulator:
+    """Prestero's REMUS-100 integrated with fixed-step RK4.
+
+    Args:
+        vehicle: Vehicle parameters as loaded (``cfg.ballast`` is applied here).
+        cfg: Physics configuration.
+    """
+
+    def __init__(self, vehicle: VehicleParams, cfg: PhysicsConfig) -> None:
+        self._loaded = vehicle
+        self._cfg = cfg
+        self._rebuild()
+        self.reset()
+
+    # -- read-only views ------------------------------------------------------------------------
+    @property
+    def cfg(self) -> PhysicsConfig:
+        """The active configuration."""
+        return self._cfg
+
+    @property
+    def vehicle(self) -> VehicleParams:
+        """The vehicle parameters in use (ballast applied)."""
+        return self._vehicle
+
+    @property
+    def t(self) -> float:
+        """Simulation time since the last reset [s]."""
+        return self._t_base + self._steps * self._cfg.dt
+
+    @property
+    def state(self) -> tuple[float, ...]:
+        """The 12-state (x, y, z, phi, theta, psi, u, v, w, p, q, r) [m, rad, m/s, rad/s]."""
+        return self._x
+
+    @property
+    def fins(self) -> AppliedFins:
+        """The actual fin angles now [rad]."""
+        return AppliedFins(self._fin_r, self._fin_s)
+
+    @property
+    def rejected(self) -> int:
+        """Number of non-finite fin commands rejected since the last reset."""
+        return self._rejected
+
+    @property
+    def saturated(self) -> int:
+        """Number of fin commands saturated at +-fin_limit since the last reset."""
+        return self._saturated
+
+    @property
+    def finite(self) -> bool:
+        """Whether every state component is finite (False once the integration has blown up)."""
+        return all(math.isfinite(v) for v in self._x)
+
+    # -- control --------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to t = 0 and the configured initial condition; counters are cleared."""
+        cfg = self._cfg
+        rudder = stern = 0.0
+        x = [0.0] * 12
+        x[2], x[5] = cfg.initial_depth, cfg.initial_yaw
+        if cfg.initial == "cruise":
+            x[6] = cruise_speed(self._vehicle, cfg.x_prop)
+        elif cfg.initial == "cruise_trimmed":
+            trim = trim_level(self._vehicle, cfg)
+            x = list(trim.state)
+            lim = cfg.fin_limit
+            rudder, stern = _clip(trim.rudder, lim), _clip(trim.stern, lim)
+        if cfg.initial != "rest" and any(cfg.current_ned):
+            # Cruise states are relative to the water: add the current in body axes.
+            x[6:9] = _add_body_current(x, cfg.current_ned)
+        self._x = tuple(float(v) for v in x)
+        self._t_base, self._steps = 0.0, 0
+        self._fin_r = self._cmd_r = rudder
+        self._fin_s = self._cmd_s = stern
+        self._rejected = self._saturated = 0
+
+    def reconfigure(self, cfg: PhysicsConfig) -> None:
+        """Switch to ``cfg`` keeping time, state, fins and counters.
+
+        Everything applies from the next :meth:`advance` on, except ``initial``, ``initial_depth``
+        and ``initial_yaw``, which apply at the next :meth:`reset`.
+        """
+        self._t_base, self._steps = self.t, 0
+        self._cfg = cfg
+        self._rebuild()
+
+    def last_command(self, name: str) -> float:
+        """The held (last accepted, saturated) command of ``"rudder"`` or ``"stern"`` [rad]."""
+        if name == "rudder":
+            return self._cmd_r
+        if name == "stern":
+            return self._cmd_s
+        raise ValueError(f"fin = {name!r} is not one of: rudder, stern")
+
+    def advance(self, duration: float, rudder_cmd: float, stern_cmd: float) -> AppliedFins:
+        """Integrate ``round(duration / dt)`` RK4 steps with the given fin commands.
+
+        Args:
+            duration: Interval [s], a whole multiple of ``dt`` (within 1e-9 s); 0 is allowed.
+            rudder_cmd: Rudder command [rad] (hygiene as described in the module).
+            stern_cmd: Stern-plane command [rad].
+
+        Returns:
+            The fin angles applied at the end of the interval.
+
+        Raises:
+            ConfigError: ``duration`` is negative, not finite or not a whole multiple of ``dt``.
+        """
+        cfg = self._cfg
+        dt = cfg.dt
+        if not (math.isfinite(duration) and duration >= 0.0):
+            raise ConfigError(f"duration = {duration!r} s must be a finite number >= 0")
+        n = round(duration / dt)
+        if abs(n * dt - duration) > DURATION_TOL:
+            raise ConfigError(f"duration = {duration!r} s is not a whole multiple of dt = {dt} s")
+        self._cmd_r = dr = self._accept(rudder_cmd, self._cmd_r)
+        self._cmd_s = ds = self._accept(stern_cmd, self._cmd_s)
+        f, x = self._model.derivatives, self._x
+        tau, rate, lim = cfg.fin_time_constant, cfg.fin_rate_limit, cfg.fin_limit
+        if tau == 0.0 and rate == 0.0:
+            for _ in range(n):
+                x = rk4_step12(f, x, dt, dr, ds)
+            if n:
+                self._fin_r, self._fin_s = dr, ds
+        else:
+            ar, as_ = self._fin_r, self._fin_s
+            for _ in range(n):
+                ar, mr = fin_step(ar, dr, dt, tau, rate)
+                as_, ms = fin_step(as_, ds, dt, tau, rate)
+                ar, as_ = _clip(ar, lim), _clip(as_, lim)
+                x = rk4_step12(f, x, dt, _clip(mr, lim), _clip(ms, lim))
+            self._fin_r, self._fin_s = ar, as_
+        self._x = x
+        self._steps += n
+        return AppliedFins(self._fin_r, self._fin_s)
+
+    # -- internals ------------------------------------------------------------------------------
+    def _rebuild(self) -> None:
+        self._vehicle = with_ballast(self._loaded, self._cfg.ballast)
+        self._model = model_for(self._loaded, self._cfg)
+
+    def _accept(self, command: float, held: float) -> float:
+        value = float(command)
+        if not math.isfinite(value):
+            self._rejected += 1
+            return held
+        lim = self._cfg.fin_limit
+        if value > lim or value < -lim:
+            self._saturated += 1
+            return _clip(value, lim)
+        return value
+
+
+def _clip(value: float, limit: float) -> float:
+    return limit if value > limit else -limit if value < -limit else value
+
+
+def _add_body_current(x: list[float], current_ned: tuple[float, float, float]) -> list[float]:
+    """Body velocity (u, v, w) of ``x`` plus the NED current expressed in body axes [m/s]."""
+    phi, th, psi = x[3], x[4], x[5]
+    sph, cph, sth, cth, sps, cps = (
+        math.sin(phi), math.cos(phi), math.sin(th), math.cos(th), math.sin(psi), math.cos(psi)
+    )  # fmt: skip
+    n, e, d = current_ned
+    uc = cps * cth * n + sps * cth * e - sth * d
+    vc = (cps * sth * sph - sps * cph) * n + (sps * sth * sph + cps * cph) * e + cth * sph * d
+    wc = (cps * sth * cph + sps * sph) * n + (sps * sth * cph - cps * sph) * e + cth * cph * d
+    return [x[6] + uc, x[7] + vc, x[8] + wc]

@@ -1,0 +1,202 @@
+"""The vehicle coefficient file: contents, thesis identities, and every loader error path."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from importlib import resources
+from pathlib import Path
+
+import pytest
+import yaml
+
+from auv_sim_node.errors import ConfigError, VehicleFileError
+from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.vehicle import (
+    VehicleParams,
+    field_units,
+    load_vehicle,
+    parse_vehicle,
+    with_ballast,
+)
+
+
+@pytest.fixture(scope="module")
+def raw() -> dict:
+    text = resources.files("auv_sim_node").joinpath("data", "remus100_prestero.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+@pytest.fixture(scope="module")
+def vehicle() -> VehicleParams:
+    return load_vehicle()
+
+
+def _write(tmp_path: Path, data: dict) -> Path:
+    path = tmp_path / "vehicle.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_packaged_file_has_one_entry_per_field_with_source(raw: dict):
+    assert set(raw) == set(field_units())
+    for name, entry in raw.items():
+        assert entry["unit"] == field_units()[name]
+        assert entry["source"], name
+
+
+def test_explicit_path_equals_packaged(vehicle: VehicleParams):
+    path = resources.files("auv_sim_node").joinpath("data", "remus100_prestero.yaml")
+    assert load_vehicle(str(path)) == vehicle
+    assert load_vehicle(Path(str(path))) == vehicle
+
+
+# Oracles: Prestero 2001 Tables 2.3-2.6, B.1, B.2 (values as chosen in the file's notes).
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("W", 299.0),
+        ("B", 306.0),
+        ("zg", 0.0196),
+        ("Xuu", -1.62),
+        ("Yvv", -1310.0),
+        ("Zww", -131.0),
+        ("Kpp", -0.130),
+        ("Kpd", -0.0704),
+        ("Mqq", -188.0),
+        ("Nrr", -94.0),
+        ("Yuv", -28.6),
+        ("Zuw", -28.6),
+        ("X_prop", 3.86),
+        ("K_prop", -0.543),
+        ("Yuudr", 9.64),
+        ("Nuudr", -6.15),
+    ],
+)
+def test_chosen_values(vehicle: VehicleParams, name: str, value: float):
+    assert getattr(vehicle, name) == value
+
+
+def test_mass_is_weight_over_g(vehicle: VehicleParams):
+    assert vehicle.m == pytest.approx(30.479, abs=1e-3)  # Prestero: 30.48 kg
+
+
+def test_added_mass_cross_terms_follow_the_thesis_identities(vehicle: VehicleParams):
+    v = vehicle
+    assert (v.Xwq, v.Xqq, v.Xvr, v.Xrr) == (v.Zwd, v.Zqd, -v.Yvd, -v.Yrd)
+    assert (v.Ywp, v.Ypq, v.Zvp, v.Zrp) == (-v.Zwd, -v.Zqd, v.Yvd, v.Yrd)
+
+
+def test_fin_coefficients_follow_from_the_fin_geometry(vehicle: VehicleParams):
+    v = vehicle
+    assert -v.x_fin * v.Zuuds == pytest.approx(v.Muuds, abs=0.01)  # 0.638 * 9.64 = 6.15
+    assert v.x_fin * v.Yuudr == pytest.approx(v.Nuudr, abs=0.01)
+    assert 0.902 * 0.5 * v.rho * v.cL_alpha * v.fin_area == pytest.approx(-v.Zuuds, abs=0.01)
+    assert math.degrees(v.fin_limit_thesis) == pytest.approx(13.6, abs=1e-3)
+
+
+def test_physics_config_defaults_equal_the_file(vehicle: VehicleParams):
+    cfg = PhysicsConfig()
+    assert (cfg.x_prop, cfg.k_prop) == (vehicle.X_prop, vehicle.K_prop)
+
+
+def test_ballast_modes(vehicle: VehicleParams):
+    assert with_ballast(vehicle, "neutral").B == vehicle.W
+    assert with_ballast(vehicle, "thesis") == vehicle
+    with pytest.raises(ConfigError, match="ballast = 'heavy' is not one of: neutral, thesis"):
+        with_ballast(vehicle, "heavy")
+
+
+def test_params_are_frozen(vehicle: VehicleParams):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        vehicle.W = 1.0  # type: ignore[misc]
+
+
+# ---- error paths ------------------------------------------------------------------------------
+def test_missing_file(tmp_path: Path):
+    path = tmp_path / "nope.yaml"
+    with pytest.raises(VehicleFileError, match=r"nope\.yaml: no such vehicle file"):
+        load_vehicle(path)
+
+
+def test_directory_instead_of_file(tmp_path: Path):
+    with pytest.raises(VehicleFileError, match="is a directory, expected a vehicle YAML file"):
+        load_vehicle(tmp_path)
+
+
+def test_malformed_yaml(tmp_path: Path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("Xuu: {value: -1.62, unit: kg/m\n")
+    with pytest.raises(VehicleFileError, match=r"bad\.yaml: malformed YAML"):
+        load_vehicle(path)
+
+
+def test_top_level_not_a_mapping():
+    with pytest.raises(VehicleFileError, match=r"f\.yaml: expected a mapping .* got list"):
+        parse_vehicle("- 1\n- 2\n", where="f.yaml")
+
+
+def test_missing_key(tmp_path: Path, raw: dict):
+    data = {k: v for k, v in raw.items() if k not in ("Xuu", "Mqq")}
+    with pytest.raises(VehicleFileError, match=r"vehicle\.yaml: missing key\(s\) 'Xuu', 'Mqq'"):
+        load_vehicle(_write(tmp_path, data))
+
+
+def test_unknown_key(tmp_path: Path, raw: dict):
+    data = {**raw, "Xuuu": raw["Xuu"]}
+    with pytest.raises(VehicleFileError, match=r"unknown key\(s\) 'Xuuu'"):
+        load_vehicle(_write(tmp_path, data))
+
+
+def test_wrong_unit(tmp_path: Path, raw: dict):
+    data = {**raw, "Xuu": {**raw["Xuu"], "unit": "kg"}}
+    msg = r"vehicle\.yaml: 'Xuu' has unit 'kg', expected 'kg/m'"
+    with pytest.raises(VehicleFileError, match=msg):
+        load_vehicle(_write(tmp_path, data))
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+def test_non_finite_value(tmp_path: Path, raw: dict, bad: float):
+    data = {**raw, "Zww": {**raw["Zww"], "value": bad}}
+    with pytest.raises(VehicleFileError, match=r"'Zww' value .* is not a finite number"):
+        load_vehicle(_write(tmp_path, data))
+
+
+def test_nan_spelled_in_yaml():
+    text = resources.files("auv_sim_node").joinpath("data", "remus100_prestero.yaml").read_text()
+    text = text.replace("  value: -1.62\n", "  value: .nan\n")
+    with pytest.raises(VehicleFileError, match=r"x\.yaml: 'Xuu' value nan is not a finite number"):
+        parse_vehicle(text, where="x.yaml")
+
+
+@pytest.mark.parametrize("bad", ["-1.62", True, None, [1.0]])
+def test_non_number_value(tmp_path: Path, raw: dict, bad: object):
+    data = {**raw, "Xuu": {**raw["Xuu"], "value": bad}}
+    with pytest.raises(VehicleFileError, match=r"'Xuu' value .* is not a number"):
+        load_vehicle(_write(tmp_path, data))
+
+
+def test_entry_not_a_mapping(tmp_path: Path, raw: dict):
+    data = {**raw, "Xuu": -1.62}
+    with pytest.raises(VehicleFileError, match="'Xuu' must be a mapping with value, unit and"):
+        load_vehicle(_write(tmp_path, data))
+
+
+@pytest.mark.parametrize("key", ["value", "unit", "source"])
+def test_entry_missing_field(tmp_path: Path, raw: dict, key: str):
+    entry = {k: v for k, v in raw["Xuu"].items() if k != key}
+    with pytest.raises(VehicleFileError, match=f"'Xuu' has no '{key}'"):
+        load_vehicle(_write(tmp_path, {**raw, "Xuu": entry}))
+
+
+def test_entry_unknown_field(tmp_path: Path, raw: dict):
+    data = {**raw, "Xuu": {**raw["Xuu"], "valu": 1.0}}
+    with pytest.raises(VehicleFileError, match="'Xuu' has unknown field"):
+        load_vehicle(_write(tmp_path, data))
+
+
+@pytest.mark.parametrize("name", ["W", "Ixx", "g"])
+def test_non_positive_physical_value(tmp_path: Path, raw: dict, name: str):
+    data = {**raw, name: {**raw[name], "value": 0.0}}
+    with pytest.raises(VehicleFileError, match=f"'{name}' = 0.0 must be positive"):
+        load_vehicle(_write(tmp_path, data))
