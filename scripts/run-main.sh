@@ -2,4 +2,4 @@
 # README command 1: create/reuse .venv, install the project, run the main job. Arguments are passed on.
 source "$(dirname "${BASH_SOURCE[0]}")/_env.sh" ""
 cd "$ROOT"
-exec "$VENV/bin/python" -m auv_sim_node.demo "$@"
+exec "$VENV/bin/python" -m tuner run "$@"

@@ -74,6 +74,10 @@ READER_DEPTH = 1000
 _END_STATES = ("finished", "fault")
 _RECENT = 4  # messages per topic remembered for skip_repeats
 _DRAIN_POLL = 0.02  # wall [s]
+READY_TIMEOUT = (
+    5.0  # wall [s]: longest wait for the other topics' publishers (see _subscribe_odometry)
+)
+_ODOMETRY = (ODOM.name, ODOM_NED.name)
 _STAMP_FIRST = ("std_msgs/Header", "builtin_interfaces/Time")
 
 
@@ -123,6 +127,7 @@ class _Channel:
     record: bool = True
     last_ns: int = -1  # latest sim stamp seen [ns]
     recent: deque[tuple[int, bytes]] = field(default_factory=lambda: deque(maxlen=_RECENT))
+    sub: Any = None
 
 
 class RecorderNode(Node):
@@ -147,12 +152,21 @@ class RecorderNode(Node):
         self._drain_timer: Any = None
         self._writer = self._open_bag()
         try:
-            self._channels = [self._subscribe(t) for t in select_topics(self._cfg.topics)]
+            selected = select_topics(self._cfg.topics)
+            self._channels = [self._subscribe(t) for t in selected if t.name not in _ODOMETRY]
+            self._deferred = [t for t in selected if t.name in _ODOMETRY]
             if self._cfg.stop_on_finish and SIM_STATUS.name not in self._cfg.topics:
                 self._channels.append(self._subscribe(SIM_STATUS, record=False))
         except BaseException:
             self._writer.close()
             raise
+        # The simulator starts ticking once its odometry has enough matched subscribers. The
+        # odometry subscriptions are made last, once every other subscription has matched a
+        # publisher (or after READY_TIMEOUT), so that no topic misses the first ticks.
+        self._ready_since = time.monotonic()
+        self._ready_timer = self.create_timer(
+            _DRAIN_POLL, self._subscribe_odometry, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
         cfg = self._cfg
         self.get_logger().info(
             f"recording {len(cfg.topics)} topic(s) to {self._writer.path} ({cfg.compression}, "
@@ -189,10 +203,21 @@ class RecorderNode(Node):
         sub = self.create_subscription(
             msg_class(topic), topic.name, lambda data: self._on_message(ch, data), profile, raw=True
         )
-        ch.name = sub.topic_name
+        ch.name, ch.sub = sub.topic_name, sub
         if record:
             self._writer.add_topic(ch.name, topic.msg_type, topic.qos)
         return ch
+
+    def _subscribe_odometry(self) -> None:
+        waiting = [ch for ch in self._channels if ch.sub.get_publisher_count() == 0]
+        if waiting and time.monotonic() - self._ready_since < READY_TIMEOUT:
+            return
+        self._ready_timer.cancel()
+        if waiting:
+            names = ", ".join(ch.name for ch in waiting)
+            self.get_logger().warning(f"no publisher yet on {names}; recording odometry anyway")
+        self._channels += [self._subscribe(t) for t in self._deferred]
+        self._deferred = []
 
     # -- recording ------------------------------------------------------------------------------
     def _on_message(self, ch: _Channel, data: bytes) -> None:

@@ -207,6 +207,18 @@ class GraphDescription:
         )
         return dataclasses.replace(self, nodes=nodes)
 
+    def with_param_files(self, name: str, files: Iterable[str | Path]) -> GraphDescription:
+        """A copy in which node ``name`` loads ``files`` (absolute or cwd-relative) instead."""
+        self.node(name)
+        paths = tuple(Path(f).resolve() for f in files)
+        for path in paths:
+            if not path.is_file():
+                raise GraphError(f"{self._where()}: {name}: parameter file {path} does not exist")
+        nodes = tuple(
+            dataclasses.replace(n, param_files=paths) if n.name == name else n for n in self.nodes
+        )
+        return dataclasses.replace(self, nodes=nodes)
+
     def without(self, names: Iterable[str]) -> GraphDescription:
         """A copy without the named nodes (which must exist and must not end the graph)."""
         drop = set(names)

@@ -1,0 +1,72 @@
+"""Determinism: a graph run equals the plain-loop run of the same cores, and two graph runs give
+bags with identical message payloads."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from auv_control_node.paramfile import packaged_param_file
+from tuner.bag import open_bag
+from tuner.graph import load_description
+from tuner.graph.launch import launch
+from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
+from tuner.scoring.bagdata import load_run
+
+pytestmark = pytest.mark.graph
+
+GRAPH = Path(__file__).resolve().parents[2] / "tuner" / "graphs" / "spiral_dive.yaml"
+END = 20.0
+
+
+def _graph_run(tmp: Path, mode: str) -> Path:
+    result = launch(
+        load_description(GRAPH),
+        mode=mode,
+        run_dir=tmp,
+        overrides={"auv_sim.end_time": END},
+        timeout=120,
+    )
+    assert result.ok, result.message
+    return tmp / "spiral_dive.mcap"
+
+
+def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    reader = open_bag(bag)
+    for msg in reader.messages():
+        if msg.topic != "/sim/status":  # carries wall-clock dependent counters of the run
+            out.setdefault(msg.topic, []).append((msg.log_time_ns, bytes(msg.data)))
+    return out
+
+
+@pytest.mark.parametrize("mode", ["composed", "process"])
+def test_graph_trajectory_equals_plain_loop(tmp_path: Path, mode: str):
+    run = load_run(_graph_run(tmp_path, mode))
+    f = packaged_param_file("sifoflc")
+    ref = run_mission(
+        MissionSpec(heading=axis_setup_from_files(f), depth=axis_setup_from_files(f), end_time=END)
+    )
+    assert run.t.shape == ref.t.shape == (401,)
+    assert np.array_equal(
+        run.state[:, [0, 1, 2, 6, 7, 8, 9, 10, 11]], ref.state[:, [0, 1, 2, 6, 7, 8, 9, 10, 11]]
+    )
+    assert np.allclose(run.state[:, 3:6], ref.state[:, 3:6], atol=1e-12, rtol=0)
+    assert np.array_equal(run.stern[:-1], ref.stern[:-1])
+    assert np.array_equal(run.rudder[:-1], ref.rudder[:-1])
+
+
+def test_two_graph_runs_give_identical_payloads(tmp_path: Path):
+    a = _payloads(_graph_run(tmp_path / "a", "composed"))
+    b = _payloads(_graph_run(tmp_path / "b", "process"))
+    assert sorted(a) == sorted(b)
+    assert len(a["/odom_ned"]) == 401
+    for topic in a:
+        if topic == "/clock":  # best effort by design (ClockQoS): a sample may be dropped
+            same = dict(a[topic]).keys() & dict(b[topic]).keys()
+            assert len(same) > 300
+            assert all(dict(a[topic])[k] == dict(b[topic])[k] for k in same)
+            continue
+        assert a[topic] == b[topic], topic

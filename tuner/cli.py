@@ -1,0 +1,118 @@
+"""``auv-tuner`` / ``python -m tuner``: argparse only; the work is in :mod:`tuner.commands`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from auv_control_node.registry import CONTROLLER_TYPES
+from auv_sim_node.errors import ConfigError
+from tuner.scoring.fitness import BAND_BASES, OSCILLATION_MODES
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    return value
+
+
+def _parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(prog="auv-tuner", description=__doc__.split(":")[0])
+    sub = top.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run the spiral dive as a ROS graph, record, summarize, plot")
+    run.add_argument("--controller", choices=CONTROLLER_TYPES, default="sifoflc")
+    group = run.add_mutually_exclusive_group()
+    group.add_argument(
+        "--params",
+        metavar="FILE",
+        help="controller parameter file (default: the working cascade set)",
+    )
+    group.add_argument(
+        "--paper", action="store_true", help="the paper's Table 3 parameters and direct structure"
+    )
+    run.add_argument("--out", default="bags", help="folder for the run folder (default: bags)")
+    run.add_argument("--name", help="run folder name (default: <controller>_<params>_<time>)")
+    run.add_argument(
+        "--mode",
+        choices=("process", "composed"),
+        default="process",
+        help="one process per node (default) or all nodes in one process",
+    )
+    run.add_argument(
+        "--end-time",
+        type=_positive,
+        default=300.0,
+        metavar="S",
+        help="sim time to run [s] (default 300)",
+    )
+    run.add_argument("--no-plots", action="store_true")
+    run.add_argument("--no-progress", action="store_true")
+    run.add_argument("--json", action="store_true", help="print the result as JSON")
+
+    score = sub.add_parser("score", help="score rosbag2 MCAP bags with the paper's Eq. 12")
+    score.add_argument("bags", nargs="+", metavar="BAG")
+    score.add_argument("--odom-topic", default="/odom_ned")
+    score.add_argument(
+        "--frame",
+        choices=("ned", "enu"),
+        default="ned",
+        help="frame convention of the odometry topic (default ned)",
+    )
+    score.add_argument(
+        "--reference-topic",
+        default="/guidance/reference",
+        help="references (JointState depth, yaw); absent: the paper's profile",
+    )
+    score.add_argument(
+        "--no-reference-topic",
+        action="store_true",
+        help="ignore references in the bag; use the paper's profile",
+    )
+    score.add_argument("--t0", type=float)
+    score.add_argument("--t-end", type=float)
+    score.add_argument("--steady-window", type=float)
+    score.add_argument("--band-fraction", type=float)
+    score.add_argument("--band-basis", choices=BAND_BASES)
+    score.add_argument("--oscillation-mode", choices=OSCILLATION_MODES)
+    score.add_argument("--itae-horizon", type=float)
+    score.add_argument("--yaw-itae-unit", choices=("rad", "deg"))
+    score.add_argument("--json", action="store_true")
+    return top
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    args = _parser().parse_args(argv)
+    from tuner import commands
+
+    if args.command == "run":
+        return commands.run(
+            controller=args.controller, params=args.params, paper=args.paper, out=args.out,
+            mode=args.mode, end_time=args.end_time, name=args.name, plots=not args.no_plots,
+            as_json=args.json, progress=not args.no_progress,
+        )  # fmt: skip
+    try:
+        options = commands.scoring_options(
+            t0=args.t0, t_end=args.t_end, steady_window=args.steady_window,
+            band_fraction=args.band_fraction, band_basis=args.band_basis,
+            oscillation_mode=args.oscillation_mode, itae_horizon=args.itae_horizon,
+            yaw_itae_unit=args.yaw_itae_unit,
+        )  # fmt: skip
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return commands.score(
+        bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
+        reference_topic=None if args.no_reference_topic else args.reference_topic,
+        options=options, as_json=args.json,
+    )  # fmt: skip
+
+
+if __name__ == "__main__":
+    sys.exit(main())

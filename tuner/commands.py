@@ -1,0 +1,220 @@
+"""The ``auv-tuner`` subcommands: one keyword-argument function each, returning an exit code.
+
+Project errors print ``error: ...`` (no traceback); ``--json`` prints the same result object as
+the human-readable output.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.resources
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from auv_control_node.registry import CONTROLLER_TYPES
+from auv_sim_node.errors import ConfigError
+from tuner.bag import BagError
+from tuner.graph import GraphError, load_description
+from tuner.graph.domains import allocate_domain
+from tuner.graph.launch import launch
+from tuner.graph.monitor import StatusMonitor
+from tuner.report.summary import RunSummary, format_summary, summarize
+from tuner.scoring import ScoringOptions
+from tuner.scoring.bagdata import load_run
+
+GRAPH = importlib.resources.files("tuner") / "graphs" / "spiral_dive.yaml"
+PARAMS = importlib.resources.files("auv_control_node") / "params"
+BAG_NAME = "spiral_dive.mcap"
+
+
+def default_param_file(controller: str, *, paper: bool) -> Path:
+    """The working parameter set of ``controller`` (``<type>_cascade.yaml``), or with ``paper``
+    the paper's Table 3 set (``<type>.yaml``, direct structure)."""
+    working = PARAMS / f"{controller}_cascade.yaml"
+    chosen = PARAMS / f"{controller}.yaml" if paper or not working.is_file() else working
+    return Path(str(chosen))
+
+
+def _progress(end_time: float, stream: Any) -> Any:
+    state = {"last": -1.0, "t0": time.monotonic()}
+    tty = stream.isatty()
+
+    def show(t: float, run_state: str) -> None:
+        if not math.isfinite(t) or end_time <= 0:
+            return
+        pct = min(100.0, 100.0 * t / end_time)
+        if not tty and pct - state["last"] < 10.0 and run_state == "running":
+            return
+        state["last"] = pct
+        wall = time.monotonic() - state["t0"]
+        line = (
+            f"  sim t = {t:7.1f} / {end_time:.0f} s  ({pct:5.1f} %, {wall:6.1f} s wall) {run_state}"
+        )
+        stream.write(("\r" + line) if tty else line + "\n")
+        stream.flush()
+
+    return show
+
+
+def run(
+    *,
+    controller: str = "sifoflc",
+    params: str | None = None,
+    paper: bool = False,
+    out: str = "bags",
+    mode: str = "process",
+    end_time: float = 300.0,
+    name: str | None = None,
+    plots: bool = True,
+    as_json: bool = False,
+    progress: bool = True,
+) -> int:
+    """Run the spiral dive as a ROS graph, record it, summarize it, plot it."""
+    if controller not in CONTROLLER_TYPES:
+        print(
+            f"error: unknown controller {controller!r}; known: {', '.join(CONTROLLER_TYPES)}",
+            file=sys.stderr,
+        )
+        return 2
+    try:
+        param_file = Path(params) if params else default_param_file(controller, paper=paper)
+        desc = load_description(Path(str(GRAPH)))
+        for node in ("heading_controller", "depth_controller"):
+            desc = desc.with_param_files(node, [param_file])
+        overrides = {
+            "auv_sim.end_time": float(end_time),
+            "heading_controller.controller_type": controller,
+            "depth_controller.controller_type": controller,
+        }
+        stamp = time.strftime("%Y%m%d-%H%M%S")
+        run_dir = Path(out) / (name or f"{controller}_{param_file.stem}_{stamp}")
+        run_dir.mkdir(parents=True, exist_ok=True)
+        log = sys.stderr
+        if not as_json:
+            print(
+                f"spiral dive: {controller}, parameters {param_file}, {mode} mode, "
+                f"{end_time:.0f} s of sim time -> {run_dir}",
+                file=log,
+            )
+        with allocate_domain() as lease:
+            show = _progress(end_time, log) if progress else (lambda t, s: None)
+            with StatusMonitor(lease.domain_id, show):
+                result = launch(
+                    desc, mode=mode, overrides=overrides, run_dir=run_dir, domain_id=lease.domain_id
+                )
+        if progress and log.isatty():
+            log.write("\n")
+        bag = run_dir / BAG_NAME
+        if not result.ok and not bag.is_file():
+            print(f"error: {result.summary}", file=sys.stderr)
+            return result.exit_code or 1
+        data = load_run(bag)
+        summary = summarize(data)
+        pngs = []
+        if plots:
+            from tuner.report.plots import write_plots
+
+            title = f"{controller} ({param_file.stem})"
+            pngs = write_plots(data, run_dir, stem="spiral_dive", title=title)
+    except (ConfigError, GraphError, BagError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    record = {
+        "controller": controller,
+        "param_file": str(param_file),
+        "mode": mode,
+        "graph_status": result.status.value,
+        "graph_message": result.summary,
+        "wall_time_s": result.wall_time,
+        "bag": str(bag),
+        "plots": [str(p) for p in pngs],
+        "summary": summary.as_dict(),
+    }
+    (run_dir / "summary.json").write_text(json.dumps(record, indent=2))
+    if as_json:
+        print(json.dumps(record, indent=2))
+    else:
+        print(
+            format_summary(
+                summary, title=f"{controller} spiral dive ({param_file.name}): {result.summary}"
+            )
+        )
+        print(f"  bag                 {bag}")
+        for png in pngs:
+            print(f"  plot                {png}")
+    return 0 if result.ok else result.exit_code or 1
+
+
+def score(
+    *,
+    bags: list[str],
+    odom_topic: str = "/odom_ned",
+    frame: str = "ned",
+    reference_topic: str | None = "/guidance/reference",
+    options: ScoringOptions | None = None,
+    as_json: bool = False,
+) -> int:
+    """Score recorded bags with the paper's Eq. 12 (several bags side by side)."""
+    rows: list[tuple[str, RunSummary | None, str]] = []
+    for path in bags:
+        try:
+            data = load_run(
+                path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic
+            )
+            rows.append((path, summarize(data, options=options), data.reference_source))
+        except (BagError, ValueError) as err:
+            rows.append((path, None, str(err)))
+    if as_json:
+        print(
+            json.dumps(
+                [
+                    {
+                        "bag": p,
+                        "summary": s.as_dict() if s else None,
+                        "references" if s else "error": note,
+                    }
+                    for p, s, note in rows
+                ],
+                indent=2,
+            )
+        )
+    else:
+        print(_score_table(rows))
+    return 0 if all(s is not None for _, s, _ in rows) else 2
+
+
+def _score_table(rows: list[tuple[str, RunSummary | None, str]]) -> str:
+    ok = [(p, s) for p, s, _ in rows if s is not None]
+    lines = []
+    if ok:
+        keys = list(ok[0][1].metrics)
+        width = max(12, *(len(Path(p).name) for p, _ in ok))
+        lines.append(" " * 22 + "".join(f"{Path(p).name[-width:]:>{width + 2}}" for p, _ in ok))
+        for key in keys:
+            lines.append(f"{key:22}" + "".join(f"{s.metrics[key]:>{width + 2}.4g}" for _, s in ok))
+        for label, attr in (
+            ("fitness (Eq. 12)", "fitness"),
+            ("final depth err [m]", "final_depth_error_m"),
+            ("final yaw err [deg]", "final_yaw_error_deg"),
+            ("cruise speed [m/s]", "cruise_speed_mps"),
+            ("peak |pitch| [deg]", "peak_abs_pitch_deg"),
+            ("stern saturated [%]", "stern_saturated_pct"),
+        ):
+            lines.append(
+                f"{label:22}" + "".join(f"{getattr(s, attr):>{width + 2}.4g}" for _, s in ok)
+            )
+        trunc = [Path(p).name for p, s in ok if s.truncated]
+        if trunc:
+            lines.append(f"truncated (scored on what they hold): {', '.join(trunc)}")
+    lines += [f"error: {p}: {note}" for p, s, note in rows if s is None]
+    return "\n".join(lines)
+
+
+def scoring_options(**values: Any) -> ScoringOptions:
+    """A :class:`ScoringOptions` from CLI values (``None`` = default)."""
+    fields = {f.name for f in dataclasses.fields(ScoringOptions)}
+    return ScoringOptions(**{k: v for k, v in values.items() if v is not None and k in fields})
