@@ -13,11 +13,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT  # noqa: E402
-from tuner.scoring.bagdata import RunData  # noqa: E402
+from auv_sim_node.interface import FIN_LIMIT_DEFAULT
+from tuner.scoring.bagdata import RunData
 
 
 def desired_path(run: RunData) -> np.ndarray:
