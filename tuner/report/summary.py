@@ -101,7 +101,8 @@ def format_summary(summary: RunSummary, *, title: str = "") -> str:
         f"  peak |pitch|        {d.peak_abs_pitch_deg:8.2f} deg    peak |roll| "
         f"{d.peak_abs_roll_deg:.2f} deg",
         f"  fins saturated      rudder {d.rudder_saturated_s:7.1f} s "
-        f"({d.rudder_saturated_pct:5.1f} %)   stern {d.stern_saturated_s:7.1f} s ({d.stern_saturated_pct:5.1f} %)",
+        f"({d.rudder_saturated_pct:5.1f} %)   stern {d.stern_saturated_s:7.1f} s "
+        f"({d.stern_saturated_pct:5.1f} %)",
         "  Eq. 12 metrics      " + ", ".join(f"{k} {v:.4g}" for k, v in d.metrics.items()),
         f"  fitness (Eq. 12)    {d.fitness:8.3f}"
         + (f"   not settled: {', '.join(d.unsettled)}" if d.unsettled else ""),
