@@ -60,9 +60,9 @@ class ControllerRunConfig:
         check_ranges(self)
 
 
-def measurement(msg: Any) -> tuple[int, Measurement]:
-    """(stamp [ns], yaw/depth/pitch) of a ``odom_ned`` Odometry message."""
-    stamp, (_, _, z), (_, theta, psi) = convert.ned_pose(msg)
+def measurement(data: bytes) -> tuple[int, Measurement]:
+    """(stamp [ns], yaw/depth/pitch) of a serialized ``odom_ned`` Odometry message."""
+    stamp, (_, _, z), (_, theta, psi) = convert.ned_pose_bytes(data)
     return stamp, Measurement(psi=psi, z=z, theta=theta)
 
 
@@ -96,8 +96,8 @@ class ControllerNode(Node):
         self._answered: tuple[int, float] | None = None
         self.commands = 0
         self.create_subscription(
-            msg_class(ODOM_NED), ODOM_NED.name, self._on_odom, qos_profile(ODOM_NED)
-        )
+            msg_class(ODOM_NED), ODOM_NED.name, self._on_odom, qos_profile(ODOM_NED), raw=True
+        )  # raw: decoded by auv_sim_node.convert (the per-tick hot path)
         self.create_subscription(
             msg_class(REFERENCE), REFERENCE.name, self._on_ref, qos_profile(REFERENCE)
         )

@@ -15,6 +15,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
+from auv_sim_node.cdr import OdometryCodec, decode_odometry
 from auv_sim_node.frames import euler_from_quat, quat_from_euler, state_to_enu
 from auv_sim_node.interface import (
     FIN_RUDDER,
@@ -70,6 +71,33 @@ def odometry_enu(state: Sequence[float], stamp: Time) -> Odometry:
     msg.child_frame_id = FRAME_BASE
     _fill(msg, *state_to_enu(state))
     return msg
+
+
+ODOM_NED_CODEC = OdometryCodec(FRAME_ODOM_NED, FRAME_BASE_FSD)
+ODOM_ENU_CODEC = OdometryCodec(FRAME_ODOM, FRAME_BASE)
+
+
+def odometry_ned_bytes(state: Sequence[float], t_ns: int) -> bytes:
+    """:func:`odometry_ned` serialized (CDR), without building the Python message."""
+    sec, nanosec = ns_to_stamp(t_ns)
+    x, y, z, phi, theta, psi, u, v, w, p, q, r = state
+    return ODOM_NED_CODEC.encode(
+        sec, nanosec, (x, y, z), quat_from_euler(phi, theta, psi), (u, v, w, p, q, r)
+    )
+
+
+def odometry_enu_bytes(state: Sequence[float], t_ns: int) -> bytes:
+    """:func:`odometry_enu` serialized (CDR), without building the Python message."""
+    sec, nanosec = ns_to_stamp(t_ns)
+    return ODOM_ENU_CODEC.encode(sec, nanosec, *state_to_enu(state))
+
+
+def ned_pose_bytes(
+    data: bytes,
+) -> tuple[int, tuple[float, float, float], tuple[float, float, float]]:
+    """:func:`ned_pose` of a serialized ``odom_ned`` message (raw subscription)."""
+    stamp, pose, _ = decode_odometry(data)
+    return stamp, pose[0:3], euler_from_quat(pose[3:7])
 
 
 def fin_state(rudder: float, stern: float, stamp: Time) -> JointState:

@@ -131,10 +131,13 @@ class SimNode(Node):
         stamp = convert.time_msg(self._lock.t_ns)
         if self._run.current.publish_clock:
             self._pub[CLOCK].publish(convert.clock(stamp))
-        state = self._sim.state
-        self._pub[ODOM_NED].publish(convert.odometry_ned(state, stamp))
-        self._pub[ODOM].publish(convert.odometry_enu(state, stamp))
+        self._publish_odometry()
         self._waiting_since = self._sent_at = time.monotonic()
+
+    def _publish_odometry(self) -> None:
+        state, t_ns = self._sim.state, self._lock.t_ns
+        self._pub[ODOM_NED].publish(convert.odometry_ned_bytes(state, t_ns))
+        self._pub[ODOM].publish(convert.odometry_enu_bytes(state, t_ns))
 
     def _apply_pending(self) -> None:
         phys = self._phys.take_pending()
@@ -181,9 +184,7 @@ class SimNode(Node):
                     f"{run.command_timeout} s"
                 )
             elif now - self._sent_at > run.resend_after:
-                stamp = convert.time_msg(self._lock.t_ns)
-                self._pub[ODOM_NED].publish(convert.odometry_ned(self._sim.state, stamp))
-                self._pub[ODOM].publish(convert.odometry_enu(self._sim.state, stamp))
+                self._publish_odometry()
                 self._sent_at = now
 
     # -- real time -----------------------------------------------------------------------------

@@ -17,7 +17,7 @@ from typing import Any
 from rclpy.node import Node
 
 from auv_sim_node import convert
-from auv_sim_node.interface import ODOM_NED, REFERENCE, stamp_to_ns
+from auv_sim_node.interface import ODOM_NED, REFERENCE
 from auv_sim_node.paramspec import check_ranges, param
 from auv_sim_node.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_sim_node.ros.qos import msg_class, qos_profile
@@ -66,7 +66,7 @@ class GuidanceNode(Node):
         self._last_tick = self._ahead = -1
         if self._run.current.time_mode == "lockstep":
             self.create_subscription(
-                msg_class(ODOM_NED), ODOM_NED.name, self._on_tick, qos_profile(ODOM_NED)
+                msg_class(ODOM_NED), ODOM_NED.name, self._on_tick, qos_profile(ODOM_NED), raw=True
             )
         else:
             self.create_timer(self._run.current.publish_period, self._on_timer)
@@ -81,7 +81,7 @@ class GuidanceNode(Node):
 
     def _on_tick(self, msg: Any) -> None:
         self._retune()
-        t_ns = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        t_ns = convert.ned_pose_bytes(msg)[0]
         repeat = t_ns == self._last_tick  # the first answers may have been lost: send again
         if repeat or t_ns != self._ahead:
             self._publish(t_ns)
