@@ -64,7 +64,7 @@ def test_decoder_reads_rclpy_serialized_messages(state):
     o = msg.pose.pose.orientation
     assert pose == (state[0], state[1], state[2], o.x, o.y, o.z, o.w)
     assert twist == tuple(state[6:12])
-    t, pos, (phi, theta, psi) = convert.ned_pose_bytes(serialize_message(msg))
+    _, pos, (_, theta, psi) = convert.ned_pose_bytes(serialize_message(msg))
     assert pos == tuple(state[0:3])
     assert theta == pytest.approx(state[4], abs=1e-12)
     assert math.cos(psi - state[5]) == pytest.approx(1.0, abs=1e-12)
