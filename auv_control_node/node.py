@@ -95,6 +95,7 @@ class ControllerNode(Node):
         self._refs: dict[int, tuple[float, float]] = {}
         self._answered: tuple[int, float] | None = None
         self.commands = 0
+        self._msg: Any = None  # reused for every command
         self.create_subscription(
             msg_class(ODOM_NED), ODOM_NED.name, self._on_odom, qos_profile(ODOM_NED), raw=True
         )  # raw: decoded by auv_sim_node.convert (the per-tick hot path)
@@ -157,7 +158,10 @@ class ControllerNode(Node):
 
     def _publish(self, stamp_ns: int, angle: float) -> None:
         self.commands += 1
-        self._pub.publish(convert.fin_command(self._joint, angle, convert.time_msg(stamp_ns)))
+        self._msg = convert.fin_command(
+            self._joint, angle, convert.time_msg(stamp_ns), out=self._msg
+        )
+        self._pub.publish(self._msg)
 
     # -- parameters ----------------------------------------------------------------------------
     def _apply_pending(self) -> None:

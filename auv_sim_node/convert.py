@@ -100,23 +100,30 @@ def ned_pose_bytes(
     return stamp, pose[0:3], euler_from_quat(pose[3:7])
 
 
-def fin_state(rudder: float, stern: float, stamp: Time) -> JointState:
-    """The applied fin angles [rad] as ``sensor_msgs/JointState``."""
+def _joint_state(names: list[str], out: JointState | None) -> JointState:
+    if out is not None:  # reuse a message built by this function: only values change per tick
+        return out
     msg = JointState()
-    msg.header.stamp = stamp
-    msg.name = [FIN_RUDDER, FIN_STERN]
-    msg.position = [float(rudder), float(stern)]
-    msg.velocity = msg.effort = [0.0, 0.0]  # unused, but never empty (see above)
+    msg.name = names
+    msg.velocity = msg.effort = [0.0] * len(names)  # unused, but never empty (see above)
     return msg
 
 
-def fin_command(name: str, angle: float, stamp: Time) -> JointState:
-    """A one-fin command ``sensor_msgs/JointState`` (used by controllers and tests)."""
-    msg = JointState()
+def fin_state(
+    rudder: float, stern: float, stamp: Time, out: JointState | None = None
+) -> JointState:
+    """The applied fin angles [rad] as ``sensor_msgs/JointState`` (``out``: reuse that message)."""
+    msg = _joint_state([FIN_RUDDER, FIN_STERN], out)
     msg.header.stamp = stamp
-    msg.name = [name]
+    msg.position = [float(rudder), float(stern)]
+    return msg
+
+
+def fin_command(name: str, angle: float, stamp: Time, out: JointState | None = None) -> JointState:
+    """A one-fin command ``sensor_msgs/JointState`` (``out``: reuse that message)."""
+    msg = _joint_state([name], out)
+    msg.header.stamp = stamp
     msg.position = [float(angle)]
-    msg.velocity = msg.effort = [0.0]  # unused, but never empty (see above)
     return msg
 
 
@@ -160,15 +167,19 @@ def _str(v: object) -> str:
 
 
 def reference(
-    depth: float, yaw: float, depth_rate: float, yaw_rate: float, stamp: Time
+    depth: float,
+    yaw: float,
+    depth_rate: float,
+    yaw_rate: float,
+    stamp: Time,
+    out: JointState | None = None,
 ) -> JointState:
-    """The guidance references as ``sensor_msgs/JointState`` (names ``depth``, ``yaw``)."""
-    msg = JointState()
+    """The guidance references as ``sensor_msgs/JointState`` (names ``depth``, ``yaw``;
+    ``out``: reuse that message)."""
+    msg = _joint_state([REF_DEPTH, REF_YAW], out)
     msg.header.stamp = stamp
-    msg.name = [REF_DEPTH, REF_YAW]
     msg.position = [float(depth), float(yaw)]
     msg.velocity = [float(depth_rate), float(yaw_rate)]
-    msg.effort = [0.0, 0.0]  # unused, but never empty (see above)
     return msg
 
 

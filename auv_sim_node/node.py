@@ -57,6 +57,7 @@ class SimNode(Node):
         self._cmd = {"rudder": 0.0, "stern": 0.0}
         self.state, self.exit_code, self.done = "discovering", 0, False
         self.timeouts = 0
+        self._fin_msg: Any = None  # reused every tick
         self._pub = {
             t: self.create_publisher(msg_class(t), t.name, qos_profile(t))
             for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)
@@ -113,9 +114,10 @@ class SimNode(Node):
         t_ns = self._lock.t_ns - run.tick_ns
         applied = self._sim.advance(run.tick_period, self._cmd["rudder"], self._cmd["stern"])
         self._held_from_core()
-        self._pub[FIN_STATE].publish(
-            convert.fin_state(applied.rudder, applied.stern, convert.time_msg(t_ns))
+        self._fin_msg = convert.fin_state(
+            applied.rudder, applied.stern, convert.time_msg(t_ns), out=self._fin_msg
         )
+        self._pub[FIN_STATE].publish(self._fin_msg)
         self._apply_pending()
         if run.end_time > 0.0 and self._lock.t_ns >= round(run.end_time * 1e9):
             self._publish_tick()

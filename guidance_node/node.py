@@ -64,6 +64,7 @@ class GuidanceNode(Node):
             msg_class(REFERENCE), REFERENCE.name, qos_profile(REFERENCE)
         )
         self._last_tick = self._ahead = -1
+        self._msg: Any = None  # reused for every reference
         if self._run.current.time_mode == "lockstep":
             self.create_subscription(
                 msg_class(ODOM_NED), ODOM_NED.name, self._on_tick, qos_profile(ODOM_NED), raw=True
@@ -73,11 +74,10 @@ class GuidanceNode(Node):
 
     def _publish(self, t_ns: int) -> None:
         ref = self._ref.at(t_ns * 1e-9)
-        self._pub.publish(
-            convert.reference(
-                ref.depth, ref.yaw, ref.depth_rate, ref.yaw_rate, convert.time_msg(t_ns)
-            )
+        self._msg = convert.reference(
+            ref.depth, ref.yaw, ref.depth_rate, ref.yaw_rate, convert.time_msg(t_ns), out=self._msg
         )
+        self._pub.publish(self._msg)
 
     def _on_tick(self, msg: Any) -> None:
         self._retune()

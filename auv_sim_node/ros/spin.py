@@ -72,12 +72,12 @@ def spin_nodes(
     ok = context.ok if context is not None else rclpy.ok
     try:
         while ok() and not (stop is not None and stop.requested):
-            finished = [n for n in attached if getattr(n, "done", False)]
-            if finished and stop_on_done:
-                break
-            for node in finished:
-                executor.remove_node(node)
-                attached.remove(node)
+            if any(getattr(n, "done", False) for n in attached):
+                if stop_on_done:
+                    break
+                for node in [n for n in attached if getattr(n, "done", False)]:
+                    executor.remove_node(node)
+                    attached.remove(node)
             if until is not None and until():
                 break
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)

@@ -115,6 +115,7 @@ class ComposedGraph:
         self.desc, self.domain_id, self.stop, self._log = desc, domain_id, stop, log
         self.deadline = None if timeout is None else time.monotonic() + timeout
         self._drain_deadline: float | None = None
+        self._reported: set[str] = set()
         self.timeout = timeout
         self.nodes: dict[str, Node] = {}
         self._failure_codes: dict[str, int] = {}
@@ -156,7 +157,7 @@ class ComposedGraph:
         try:
             try:
                 self._build(ctx)
-                guard = _Guard(self._ended, context=ctx)
+                guard = _Guard(lambda: self._ended() or self._quit_early(), context=ctx)
                 self._spin(ctx, guard)
                 result = self._outcome(ctx)
             except _NodeFailedError as fail:
@@ -191,29 +192,30 @@ class ComposedGraph:
         return tuple(out)
 
     def _spin(self, ctx: Context, guard: _Guard) -> None:
-        """Spin on one executor until the guard ends the graph or a required node quits early.
+        """Spin on one executor until the guard ends the graph (its 50 ms wall timer checks
+        :meth:`_ended` and :meth:`_quit_early`, so the hot loop only reads one attribute)."""
+        spin_nodes(
+            [*self.nodes.values(), guard], context=ctx, until=lambda: guard.done,
+            stop_on_done=False,
+        )  # fmt: skip
+
+    def _quit_early(self) -> bool:
+        """A required node stopped itself before the end node finished.
 
         Optional nodes may stop themselves and the graph goes on; the end node stops at its
-        finish while the guard waits for the ``drains`` nodes (a recorder catching the last tick).
+        finish while :meth:`_ended` waits for the ``drains`` nodes (a recorder catching the last
+        tick).
         """
-        reported: set[str] = set()
-
-        def quit_early() -> bool:
-            if guard.done:
-                return True
-            end = self.nodes.get(self.desc.end_node.name)
-            if getattr(end, "state", None) in END_STATES or getattr(end, "done", False):
-                return False  # ending: the guard decides when the drains are done
-            for name, node in self.nodes.items():
-                spec = self.desc.node(name)
-                if getattr(node, "done", False) and name not in reported:
-                    if spec.required:
-                        return True
-                    reported.add(name)
-                    self._log(f"optional node {name} stopped itself; graph continues")
+        end = self.nodes.get(self.desc.end_node.name)
+        if getattr(end, "state", None) in END_STATES or getattr(end, "done", False):
             return False
-
-        spin_nodes([*self.nodes.values(), guard], context=ctx, until=quit_early, stop_on_done=False)
+        for name, node in self.nodes.items():
+            if getattr(node, "done", False) and name not in self._reported:
+                if self.desc.node(name).required:
+                    return True
+                self._reported.add(name)
+                self._log(f"optional node {name} stopped itself; graph continues")
+        return False
 
     def _outcome(self, ctx: Context) -> GraphResult:
         end = self.desc.end_node.name
