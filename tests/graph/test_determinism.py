@@ -45,7 +45,7 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
 @pytest.mark.parametrize("mode", ["composed", "process"])
 def test_graph_trajectory_equals_plain_loop(tmp_path: Path, mode: str):
     run = load_run(_graph_run(tmp_path, mode))
-    f = packaged_param_file("sifoflc")
+    f = packaged_param_file("sifoflc").with_name("sifoflc_cascade.yaml")  # the graph's default
     ref = run_mission(
         MissionSpec(heading=axis_setup_from_files(f), depth=axis_setup_from_files(f), end_time=END)
     )

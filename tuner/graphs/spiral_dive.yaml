@@ -1,4 +1,5 @@
-# The default graph: the paper's spiral-dive mission with the SIFOFLC autopilot (Table 3 gains),
+# The default graph: the paper's spiral-dive mission with the SIFOFLC autopilot (the working
+# cascade set, auv_control_node/params/sifoflc_cascade.yaml; docs/stability.md says why not Table 3),
 # recorded to a bag. Run it with
 #   python -m tuner.graph tuner/graphs/spiral_dive.yaml --run-dir runs/dive1 [--mode composed] \
 #       [-p auv_sim.end_time:=60.0]
@@ -25,12 +26,12 @@ nodes:
     class: auv_control_node.node:HeadingControllerNode
     module: auv_control_node
     args: [heading] # python -m auv_control_node heading --ros-args ...
-    param_files: [pkg://auv_control_node/params/sifoflc.yaml]
+    param_files: [pkg://auv_control_node/params/sifoflc_cascade.yaml]
   depth_controller:
     class: auv_control_node.node:DepthControllerNode
     module: auv_control_node
     args: [depth] # python -m auv_control_node depth --ros-args ...
-    param_files: [pkg://auv_control_node/params/sifoflc.yaml]
+    param_files: [pkg://auv_control_node/params/sifoflc_cascade.yaml]
   recorder:
     class: tuner.bag.recorder_node:RecorderNode
     module: tuner.bag.recorder_node

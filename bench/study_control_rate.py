@@ -1,0 +1,84 @@
+"""Control-rate study: the paper's Table 3 gains and the working cascade gains at 10/20/50/100 Hz.
+
+Every run is the 300 s spiral through ``tuner.mission.run_mission`` (the graph's tick loop) with
+``tick_period = control_period`` and the RK4 step dt = 0.01 s (it divides every tick). For each
+set and rate the script prints the mission metrics (see ``tuner.study.closed_loop``) and the
+linear stability of the same controllers at that rate (``tuner.study.linear``: spectral radius
+of the depth and heading loops, and for the working sets the modulus margin at the fin). The
+``wall`` column is the run time of the pure loop; the lockstep ROS graph needs a message round
+trip per tick, so its wall time grows with the tick rate (ticks per mission = 300 s x rate).
+
+Run: ``.venv/bin/python bench/study_control_rate.py`` (about 25-40 s on a shared 2-core VM).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from auv_control_node.paramfile import load_param_file
+from tuner.study import closed_loop as cl
+from tuner.study import linear as lin
+
+
+def linear_rows(model: lin.CruiseModel, rates: list[int]) -> list[str]:
+    """One line per set and rate with the linear loop figures."""
+    rows = [
+        "set               Hz  depth_rho  depth_mm  heading_rho  heading_mm  (mm: min |1 + L|, "
+        "'-' if unstable)"
+    ]
+    for kind in ("paper", "working"):
+        for type_name in cl.CONTROLLER_TYPES:
+            if kind == "paper":
+                params = load_param_file(cl.param_file(type_name))
+            else:
+                params = load_param_file(cl.param_file(f"{type_name}_cascade"))
+            for rate in rates:
+                h = 1.0 / rate
+                ch = lin.controller_ss(type_name, params["heading"][type_name], h)
+                rh = lin.heading_robustness(model, ch)
+                if kind == "paper":
+                    cd = lin.controller_ss(type_name, params["depth"][type_name], h)
+                    rd = lin.direct_robustness(model, cd)
+                else:
+                    co = lin.controller_ss(type_name, params["cascade_depth"][type_name], h)
+                    ci = lin.controller_ss(type_name, params["cascade_pitch"][type_name], h)
+                    rd = lin.cascade_robustness(model, co, ci)
+                mm_d = f"{rd.modulus_margin:8.3f}" if rd.stable else f"{'-':>8}"
+                mm_h = f"{rh.modulus_margin:10.3f}" if rh.stable else f"{'-':>10}"
+                rows.append(
+                    f"{kind + ' ' + type_name:17} {rate:3d}  {rd.measure:9.5f}  {mm_d}  "
+                    f"{rh.measure:11.5f}  {mm_h}"
+                )
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--end-time", type=float, default=300.0, help="mission length [s]")
+    parser.add_argument(
+        "--rates", type=int, nargs="+", default=list(cl.RATES_HZ), help="control rates [Hz]"
+    )
+    args = parser.parse_args()
+    t0 = time.perf_counter()
+    print(
+        f"== Spiral missions, {args.end_time:.0f} s, tick = control period, dt = 0.01 s; "
+        "paper sets: direct depth structure; working sets: cascade =="
+    )
+    print(cl.TABLE_LEGEND)
+    sets = [cl.paper_set(t) for t in cl.CONTROLLER_TYPES]
+    sets += [cl.working_set(t) for t in cl.CONTROLLER_TYPES]
+    results = cl.run_table(sets, args.rates, end_time=args.end_time)
+    print(cl.format_table(results))
+    print()
+    print("== Linear loops at the same rates (spectral radius: stable < 1) ==")
+    print("\n".join(linear_rows(lin.cruise_model(), args.rates)))
+    print()
+    print(
+        "ticks per mission: " + ", ".join(f"{r} Hz: {round(args.end_time * r)}" for r in args.rates)
+    )
+    print(f"(total wall time {time.perf_counter() - t0:.0f} s)")
+
+
+if __name__ == "__main__":
+    main()

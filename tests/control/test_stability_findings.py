@@ -1,0 +1,142 @@
+"""Findings of the stability study (docs/stability.md) as assertions that can fail.
+
+Numbers in the comments are as printed by ``bench/study_stability.py``; the bounds around them are
+loose enough for numeric noise and tight enough to fail if the model, the signs or the
+controllers change the finding.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from auv_control_node.paramfile import load_param_file
+from auv_control_node.registry import make_controller
+from tuner.mission import axis_setup_from_files
+from tuner.study import closed_loop as cl
+from tuner.study import linear as lin
+
+
+@pytest.fixture(scope="module")
+def model() -> lin.CruiseModel:
+    return lin.cruise_model()
+
+
+def test_stern_to_depth_has_a_right_half_plane_zero_near_6_8_rad_s(model: lin.CruiseModel):
+    tf = lin.stern_to_depth(model)
+    rhp = tf.rhp_zeros
+    assert len(rhp) == 1
+    assert abs(rhp[0].imag) < 1e-9
+    assert 6.6 < rhp[0].real < 7.0  # measured +6.7764 rad/s
+    assert tf.gain < 0.0 < tf.low_frequency_sign()  # initially up, eventually down
+    coupled = lin.full_stern_to_depth_zeros(model)
+    assert np.min(np.abs(coupled - rhp[0])) < 1e-2  # the 12-state model has it too (+6.7762)
+
+
+def test_the_zero_is_fin_lift_against_fin_moment(model: lin.CruiseModel):
+    an = lin.zero_anatomy(model)
+    assert an.heave_accel < 0.0  # fin lift pushes the vehicle up (-0.2986 m/s^2 per rad)
+    assert an.pitch_accel < 0.0  # fin moment pitches the nose down (-1.6923 1/s^2 per rad)
+    assert 0.6 < an.lever_arm < 0.7  # the fin force acts 0.638 m aft of the CB
+    assert an.initial_rise < 0.0  # nonlinear step: the vehicle first rises (-0.173 mm)
+    assert 0.2 < an.crossing_time < 1.0  # and turns deeper after 0.47 s
+
+
+def test_heave_pitch_and_sway_yaw_are_open_loop_unstable_because_of_munk(model):
+    eig = lin.plane_eigenvalues(model)
+    lon = eig["longitudinal"][eig["longitudinal"].real > 1e-6]
+    assert len(lon) == 2 and abs(lon[0].imag) > 0.05  # oscillatory pair +0.4361 +- 0.1602j
+    assert all(0.3 < e.real < 0.6 for e in lon)
+    lat = eig["lateral"][eig["lateral"].real > 1e-6]
+    assert len(lat) == 1 and abs(lat[0].imag) < 1e-9 and 0.9 < lat[0].real < 1.2  # +1.0228
+    munk = lin.munk_check()
+    assert max(munk["longitudinal"].real) < 1e-6
+    assert max(munk["lateral"].real) < 1e-6
+
+
+def test_the_paper_sifoflc_saturates_the_fins_within_millimetres():
+    d = lin.sifoflc_distance_at_limit({"alpha": 1.21, "r": -102.50})
+    assert 2.2e-3 < d < 2.5e-3  # 2.35 mm of signed distance
+
+
+def test_no_depth_error_pd_stabilises_the_depth_plane_at_20_hz(model: lin.CruiseModel):
+    res = lin.direct_pd_sweep(model, 0.05, num=13)
+    assert res.stable_fraction == 0.0 and res.best > 1.0  # best 1.0154 on the 41 x 41 grid
+
+
+def test_no_paper_range_sifoflc_stabilises_the_direct_structure_at_20_hz(model):
+    alphas = np.round(np.arange(0.1, 1.5001, 0.1), 2)
+    rs = lin.signed_log_grid(-3, 3, 13, zero=False)
+    res = lin.direct_sifoflc_sweep(model, 0.05, alphas, rs)
+    assert res.stable_fraction == 0.0 and res.best > 1.0
+
+
+def test_the_linear_sifoflc_model_is_the_core_in_its_unsaturated_region():
+    params, h = {"alpha": 1.21, "r": -0.5}, 0.05
+    core = make_controller("sifoflc", params, h)
+    ss = lin.controller_ss("sifoflc", params, h)
+    rng = np.random.default_rng(3)
+    e = 0.05 * rng.standard_normal(200)
+    e[0] = 0.0
+    xi = np.zeros((ss.a.shape[0], 1))
+    worst = 0.0
+    for ek in e:
+        u_lin = (ss.c @ xi).item() + ss.d * ek
+        xi = ss.a @ xi + ss.b * ek
+        u_core = core.step(float(ek))
+        if abs(u_core) < 0.99 * math.radians(13.8):
+            worst = max(worst, abs(u_core - u_lin))
+    assert worst < 1e-9
+
+
+def test_the_linear_ts_model_is_the_core_in_its_central_region():
+    params, h = {"r": -0.7, "k_edot": 2.0}, 0.05
+    core = make_controller("ts_flc", params, h)
+    ss = lin.controller_ss("ts_flc", params, h)
+    e = 0.002 * np.sin(np.arange(100) * 0.3)
+    xi = np.zeros((1, 1))
+    for k, ek in enumerate(e):
+        u_lin = (ss.c @ xi).item() + ss.d * ek
+        xi = ss.a @ xi + ss.b * ek
+        u_core = core.step(float(ek))
+        if k > 0:  # the core starts with e_dot = 0, the model with e[-1] = 0
+            assert abs(u_core - u_lin) < 1e-12
+
+
+@pytest.mark.parametrize("type_name", cl.CONTROLLER_TYPES)
+def test_working_files_load_and_are_linearly_stable_from_10_to_100_hz(type_name, model):
+    path = cl.param_file(f"{type_name}_cascade")
+    params = load_param_file(path)
+    assert params["structure"] == "cascade"
+    setup = axis_setup_from_files(path, controller_type=type_name, structure="cascade")
+    assert set(setup.params) == {"heading", "cascade_depth", "cascade_pitch"}
+    for rate in cl.RATES_HZ:
+        h = 1.0 / rate
+        outer = lin.controller_ss(type_name, params["cascade_depth"][type_name], h)
+        inner = lin.controller_ss(type_name, params["cascade_pitch"][type_name], h)
+        heading = lin.controller_ss(type_name, params["heading"][type_name], h)
+        assert lin.cascade_measure(model, outer, inner) < 1.0
+        assert lin.heading_measure(model, heading) < 1.0
+
+
+def test_working_cascade_sifoflc_tracks_the_spiral():
+    res = cl.run_set(cl.working_set("sifoflc"), 20, end_time=100.0, window=50.0)
+    m = res.metrics
+    assert not m.diverged
+    assert abs(m.final_depth_error) < 0.12  # 0.074 m (no integral action on the ramp)
+    assert m.rms_yaw_error < 0.5  # 0.228 deg
+    assert m.stern_saturation < 0.01 and m.rudder_saturation < 0.01
+    assert m.stern_flips == 0.0 and m.pitch_oscillation < 0.5
+    assert abs(m.mean_speed - 1.54) < 0.02 and m.peak_pitch < 10.0
+
+
+def test_the_paper_sifoflc_set_is_a_bang_bang_limit_cycle():
+    res = cl.run_set(cl.paper_set("sifoflc"), 20, end_time=100.0, window=50.0)
+    m = res.metrics
+    assert not m.diverged  # bounded, by the nonlinear hydrodynamics only
+    assert m.stern_saturation > 0.9  # 99.9 % over 300 s
+    assert m.pitch_oscillation > 20.0  # +-41 deg over 300 s
+    assert m.mean_speed < 1.35  # 1.23 m/s instead of 1.54
+    assert m.rudder_saturation > 0.5  # the heading law chatters at 20 Hz (82 %)

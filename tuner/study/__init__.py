@@ -1,0 +1,13 @@
+"""Stability study of the paper's controllers on Prestero's REMUS-100 model (no rclpy).
+
+* :mod:`tuner.study.linear`: linearisation at the cruise trim, transfer functions, open-loop
+  eigenvalues, linear models of the controller cores (discretised as the cores run them), closed
+  loops, gain sweeps and describing-function predictions.
+* :mod:`tuner.study.closed_loop`: nonlinear closed-loop missions (:func:`tuner.mission.run_mission`)
+  and their metrics for the paper's Table 3 sets and for the working sets.
+
+See ``docs/stability.md`` for the findings and ``bench/study_stability.py`` /
+``bench/study_control_rate.py`` for the commands that print them.
+"""
+
+from __future__ import annotations

@@ -1,0 +1,393 @@
+"""Nonlinear closed-loop spiral missions of the paper's and the working controller sets (pure).
+
+Every run is :func:`tuner.mission.run_mission` (the graph's tick loop over the pure cores) with
+``tick_period = control_period`` and the physics step ``dt`` = 0.01 s (or the largest divisor of
+the tick not above it). Metrics (:class:`MissionMetrics`) are computed on the mission record:
+
+* depth error e_z = z_ref - z [m]: final value, RMS over the last ``window`` seconds, max |e_z|
+  over the whole run;
+* yaw error wrap(psi_ref - psi) [deg]: RMS over the window, max over the run;
+* mean speed through the water over the window [m/s]; peak |pitch| over the run [deg];
+* fin saturation: share of control intervals with |fin| >= 13.8 deg - 1e-6 rad (whole run, and
+  over the window);
+* fin chatter over the window: sign changes of the fin angle per second, and the mean fin rate
+  sum |delta[k+1] - delta[k]| / window [deg/s];
+* pitch oscillation over the window: half the peak-to-peak of theta [deg] and the period of the
+  strongest spectral line of theta [s];
+* ``diverged``: the run stopped on a non-finite state or a depth beyond 1 km.
+
+Parameter sets: the paper's Table 3 (packaged ``auv_control_node/params/<type>.yaml``, direct
+structure) and the working cascade sets (``params/<type>_cascade.yaml``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from auv_control_node.axis import AxisConfig
+from auv_control_node.paramfile import load_param_file
+from auv_sim_node.interface import FIN_LIMIT_DEFAULT
+from auv_sim_node.simulator import PhysicsConfig
+from guidance_node.profiles import GuidanceConfig
+from tuner.mission import AxisSetup, MissionRecord, MissionSpec, axis_setup_from_files, run_mission
+
+CONTROLLER_TYPES = ("sifoflc", "fopid", "ts_flc")
+RATES_HZ = (10, 20, 50, 100)
+"""Control rates of the rate study [Hz]."""
+WINDOW = 200.0
+"""Length of the steady window at the end of the run [s]."""
+SAT_TOL = 1e-6
+"""A fin counts as saturated at |fin| >= fin_limit - SAT_TOL [rad]."""
+PHYSICS_DT = 0.01
+"""Default RK4 step [s]."""
+
+
+def param_file(name: str) -> Path:
+    """Path of a packaged controller parameter file, e.g. ``"sifoflc"`` or ``"sifoflc_cascade"``."""
+    return Path(str(resources.files("auv_control_node") / "params" / f"{name}.yaml"))
+
+
+@dataclass(frozen=True)
+class MissionMetrics:
+    """Figures of one spiral mission (definitions in the module docstring)."""
+
+    final_depth_error: float
+    """e_z at the end [m]."""
+    rms_depth_error: float
+    """RMS e_z over the window [m]."""
+    max_depth_error: float
+    """max |e_z| over the run [m]."""
+    rms_yaw_error: float
+    """RMS wrapped yaw error over the window [deg]."""
+    max_yaw_error: float
+    """max |wrapped yaw error| over the run [deg]."""
+    mean_speed: float
+    """Mean speed through the water over the window [m/s]."""
+    peak_pitch: float
+    """max |theta| over the run [deg]."""
+    stern_saturation: float
+    """Share of intervals with the stern plane at the limit [-]."""
+    rudder_saturation: float
+    """Share of intervals with the rudder at the limit [-]."""
+    stern_saturation_window: float
+    """Share of the window's intervals with the stern plane at the limit [-]."""
+    rudder_saturation_window: float
+    """Share of the window's intervals with the rudder at the limit [-]."""
+    stern_flips: float
+    """Stern-plane sign changes per second over the window [1/s]."""
+    rudder_flips: float
+    """Rudder sign changes per second over the window [1/s]."""
+    stern_rate: float
+    """Mean |stern-plane rate| over the window [deg/s]."""
+    rudder_rate: float
+    """Mean |rudder rate| over the window [deg/s]."""
+    pitch_oscillation: float
+    """Half peak-to-peak of theta over the window [deg]."""
+    pitch_period: float
+    """Period of the strongest spectral line of theta over the window [s] (nan if < 0.5 deg)."""
+    diverged: bool
+    end_time: float
+    """Last simulated time [s]."""
+
+    def as_dict(self) -> dict[str, Any]:
+        """Field name -> value."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+def _flips(x: np.ndarray) -> int:
+    s = np.sign(x)
+    s = s[s != 0]
+    return int(np.count_nonzero(s[1:] != s[:-1]))
+
+
+def mission_metrics(
+    rec: MissionRecord, *, window: float = WINDOW, fin_limit: float = FIN_LIMIT_DEFAULT
+) -> MissionMetrics:
+    """Metrics of a mission record (module docstring)."""
+    t = rec.t
+    ez = rec.depth_ref - rec.state[:, 2]
+    eyaw = np.degrees(np.angle(np.exp(1j * (rec.yaw_ref - rec.state[:, 5]))))
+    win = t >= t[-1] - window
+    span = max(float(t[win][-1] - t[win][0]), 1e-9)
+    sat = fin_limit - SAT_TOL
+    fins = slice(0, len(t) - 1)  # the last sample is padding
+    stern, rudder = rec.stern[fins], rec.rudder[fins]
+    wfin = win[fins]
+    theta = np.degrees(rec.state[win, 4])
+    osc = 0.5 * float(np.ptp(theta)) if theta.size else math.nan
+    period = math.nan
+    if theta.size > 8 and osc > 0.5:
+        dt = float(t[1] - t[0])
+        spec = np.abs(np.fft.rfft(theta - theta.mean()))
+        freq = np.fft.rfftfreq(theta.size, dt)
+        k = int(np.argmax(spec[1:])) + 1
+        period = 1.0 / freq[k]
+    finite = np.isfinite(rec.state).all(axis=1)
+    return MissionMetrics(
+        final_depth_error=float(ez[-1]),
+        rms_depth_error=float(np.sqrt(np.mean(ez[win] ** 2))),
+        max_depth_error=float(np.nanmax(np.abs(ez[finite]))),
+        rms_yaw_error=float(np.sqrt(np.mean(eyaw[win] ** 2))),
+        max_yaw_error=float(np.nanmax(np.abs(eyaw[finite]))),
+        mean_speed=float(np.mean(rec.speed[win])),
+        peak_pitch=float(np.degrees(np.nanmax(np.abs(rec.state[finite, 4])))),
+        stern_saturation=float(np.mean(np.abs(stern) >= sat)),
+        rudder_saturation=float(np.mean(np.abs(rudder) >= sat)),
+        stern_saturation_window=float(np.mean(np.abs(stern[wfin]) >= sat)),
+        rudder_saturation_window=float(np.mean(np.abs(rudder[wfin]) >= sat)),
+        stern_flips=_flips(stern[wfin]) / span,
+        rudder_flips=_flips(rudder[wfin]) / span,
+        stern_rate=float(np.degrees(np.sum(np.abs(np.diff(stern[wfin]))))) / span,
+        rudder_rate=float(np.degrees(np.sum(np.abs(np.diff(rudder[wfin]))))) / span,
+        pitch_oscillation=osc,
+        pitch_period=period,
+        diverged=bool(rec.diverged),
+        end_time=float(t[-1]),
+    )
+
+
+# -- setups ----------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ControllerSet:
+    """A named controller configuration for one type: parameter files, or in-memory parameters.
+
+    ``params`` (``{stage: {type: values}}``), when given, is used instead of ``files``.
+    """
+
+    name: str
+    type_name: str
+    structure: str
+    """Depth structure: ``direct`` or ``cascade``."""
+    files: tuple[Path, ...] = ()
+    params: Mapping[str, Mapping[str, Any]] | None = None
+
+    def setups(self, control_period: float) -> tuple[AxisSetup, AxisSetup]:
+        """(heading, depth) axis setups at ``control_period`` [s]."""
+        if self.params is not None:
+            return setup_from_params(
+                self.type_name, self.params, control_period, structure=self.structure
+            )
+        run = {"controller_type": self.type_name, "control_period": control_period}
+        heading = axis_setup_from_files(*self.files, **run)
+        depth = axis_setup_from_files(*self.files, structure=self.structure, **run)
+        return heading, depth
+
+
+def paper_set(type_name: str) -> ControllerSet:
+    """The paper's Table 3 gains (packaged file), direct depth structure as in the paper."""
+    return ControllerSet(f"paper {type_name}", type_name, "direct", (param_file(type_name),))
+
+
+def working_set(type_name: str) -> ControllerSet:
+    """The working cascade set ``params/<type>_cascade.yaml``."""
+    files = (param_file(f"{type_name}_cascade"),)
+    return ControllerSet(f"working {type_name}", type_name, "cascade", files)
+
+
+DIRECT_CANDIDATE = {"alpha": 1.84, "r": -7.51}
+"""The best-found direct-structure SIFOFLC depth law (lam = 1, alpha outside the paper's
+[0.1, 1.5] range): linearly stable at 50 and 100 Hz only, with a modulus margin <= 0.09."""
+
+
+def direct_candidate_set(
+    alpha: float = DIRECT_CANDIDATE["alpha"],
+    r: float = DIRECT_CANDIDATE["r"],
+    name: str = "direct sifoflc*",
+) -> ControllerSet:
+    """Direct-structure SIFOFLC depth law (lam = 1) with the working SIFOFLC heading law."""
+    heading = load_param_file(param_file("sifoflc_cascade"))["heading"]
+    params = {"heading": heading, "depth": {"sifoflc": {"alpha": alpha, "r": r}}}
+    return ControllerSet(name, "sifoflc", "direct", params=params)
+
+
+def setup_from_params(
+    type_name: str,
+    params: Mapping[str, Mapping[str, Any]],
+    control_period: float,
+    *,
+    structure: str,
+    pitch_limit: float | None = None,
+) -> tuple[AxisSetup, AxisSetup]:
+    """(heading, depth) setups from ``{stage: {type: values}}`` (for searches, no file)."""
+    extra = {} if pitch_limit is None else {"pitch_limit": pitch_limit}
+    heading = AxisSetup(
+        AxisConfig(controller_type=type_name, control_period=control_period),
+        {"heading": params["heading"]},
+    )
+    depth_stages = {k: v for k, v in params.items() if k != "heading"}
+    depth = AxisSetup(
+        AxisConfig(
+            controller_type=type_name,
+            control_period=control_period,
+            structure=structure,
+            **extra,
+        ),
+        depth_stages,
+    )
+    return heading, depth
+
+
+def physics_dt(tick: float, dt: float = PHYSICS_DT) -> float:
+    """The largest step <= ``dt`` that divides ``tick`` a whole number of times [s]."""
+    n = max(1, math.ceil(tick / dt - 1e-9))
+    return tick / n
+
+
+def mission_spec(
+    heading: AxisSetup,
+    depth: AxisSetup,
+    *,
+    end_time: float = 300.0,
+    guidance: GuidanceConfig | None = None,
+    initial_depth: float = 0.0,
+    initial_yaw: float = 0.0,
+) -> MissionSpec:
+    """The spiral mission with ``tick_period = control_period`` of the depth axis.
+
+    ``initial_depth`` [m] and ``initial_yaw`` [rad] offset the start from the references'
+    start values (0 m, 0 rad): a large initial error tests recovery from saturation.
+    """
+    tick = depth.cfg.control_period
+    if abs(heading.cfg.control_period - tick) > 1e-12:
+        raise ValueError("this study runs both axes at the same control period")
+    return MissionSpec(
+        physics=PhysicsConfig(
+            dt=physics_dt(tick), initial_depth=initial_depth, initial_yaw=initial_yaw
+        ),
+        guidance=guidance if guidance is not None else GuidanceConfig(),
+        heading=heading,
+        depth=depth,
+        tick_period=tick,
+        end_time=end_time,
+    )
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One mission: the set, the rate, its metrics and the wall time."""
+
+    name: str
+    rate_hz: float
+    metrics: MissionMetrics
+    wall: float
+    """Wall time of the run [s]."""
+
+
+def run_set(
+    cset: ControllerSet,
+    rate_hz: float,
+    *,
+    end_time: float = 300.0,
+    initial_depth: float = 0.0,
+    initial_yaw: float = 0.0,
+    label: str | None = None,
+    window: float | None = None,
+) -> RunResult:
+    """Run the spiral with one controller set at one control rate [Hz].
+
+    ``window``: length of the steady window [s] (default min(200 s, ``end_time``)).
+    """
+    heading, depth = cset.setups(1.0 / rate_hz)
+    spec = mission_spec(
+        heading, depth, end_time=end_time, initial_depth=initial_depth, initial_yaw=initial_yaw
+    )
+    t0 = time.perf_counter()
+    rec = run_mission(spec)
+    wall = time.perf_counter() - t0
+    window = min(WINDOW, end_time) if window is None else window
+    name = label if label is not None else cset.name
+    return RunResult(name, rate_hz, mission_metrics(rec, window=window), wall)
+
+
+def run_params(
+    type_name: str,
+    params: Mapping[str, Mapping[str, Any]],
+    rate_hz: float,
+    *,
+    structure: str = "cascade",
+    end_time: float = 300.0,
+    pitch_limit: float | None = None,
+) -> tuple[MissionMetrics, MissionRecord]:
+    """Run the spiral with an in-memory parameter set (searches)."""
+    heading, depth = setup_from_params(
+        type_name, params, 1.0 / rate_hz, structure=structure, pitch_limit=pitch_limit
+    )
+    rec = run_mission(mission_spec(heading, depth, end_time=end_time))
+    return mission_metrics(rec, window=min(WINDOW, end_time)), rec
+
+
+def run_table(
+    sets: Iterable[ControllerSet], rates: Sequence[float], *, end_time: float = 300.0
+) -> list[RunResult]:
+    """Every set at every rate."""
+    return [run_set(s, r, end_time=end_time) for s in sets for r in rates]
+
+
+# -- formatting ------------------------------------------------------------------------------------
+TABLE_COLUMNS = (
+    ("set", "{:<17}", "name"),
+    ("Hz", "{:>4.0f}", "rate_hz"),
+    ("div", "{:>3}", "diverged"),
+    ("ez_end", "{:>7.3f}", "final_depth_error"),
+    ("ez_rms", "{:>7.3f}", "rms_depth_error"),
+    ("ez_max", "{:>7.3f}", "max_depth_error"),
+    ("yaw_rms", "{:>7.3f}", "rms_yaw_error"),
+    ("yaw_max", "{:>7.2f}", "max_yaw_error"),
+    ("U", "{:>6.3f}", "mean_speed"),
+    ("th_pk", "{:>6.1f}", "peak_pitch"),
+    ("th_osc", "{:>6.2f}", "pitch_oscillation"),
+    ("T_osc", "{:>6.1f}", "pitch_period"),
+    ("satS", "{:>5.3f}", "stern_saturation"),
+    ("satR", "{:>5.3f}", "rudder_saturation"),
+    ("flipS", "{:>6.2f}", "stern_flips"),
+    ("flipR", "{:>6.2f}", "rudder_flips"),
+    ("rateS", "{:>7.2f}", "stern_rate"),
+    ("rateR", "{:>7.2f}", "rudder_rate"),
+    ("wall", "{:>5.1f}", "wall"),
+)
+"""(title, format, field) of each column of :func:`format_table`."""
+_NAME_WIDTH = 17
+
+
+TABLE_LEGEND = (
+    "ez_* depth error z_ref - z [m] (end; RMS over the last 200 s; max over the run); "
+    "yaw_* wrapped yaw error [deg] (RMS last 200 s; max over the run); U mean speed last 200 s "
+    "[m/s]; th_pk peak |pitch| [deg]; th_osc half peak-to-peak of pitch and T_osc its dominant "
+    "period, last 200 s [deg, s]; satS/satR share of intervals with the stern/rudder at "
+    "13.8 deg; flipS/flipR fin sign changes per s and rateS/rateR mean |fin rate| [deg/s], "
+    "last 200 s; wall: run time [s]"
+)
+
+
+def _width(fmt: str) -> int:
+    return _NAME_WIDTH if "<" in fmt else len(fmt.format(0.0 if "f" in fmt else ""))
+
+
+def format_table(results: Sequence[RunResult]) -> str:
+    """A compact fixed-width table of run results (``-`` for a NaN figure)."""
+    head = " ".join(
+        f"{title:<{_width(fmt)}}" if key == "name" else f"{title:>{_width(fmt)}}"
+        for title, fmt, key in TABLE_COLUMNS
+    )
+    lines = [head]
+    for res in results:
+        row = {"name": res.name, "rate_hz": res.rate_hz, "wall": res.wall, **res.metrics.as_dict()}
+        cells = []
+        for _, fmt, key in TABLE_COLUMNS:
+            val = row[key]
+            if key == "diverged":
+                val = "yes" if val else "no"
+            if isinstance(val, float) and math.isnan(val):
+                cells.append(f"{'-':>{_width(fmt)}}")
+            else:
+                cells.append(fmt.format(val))
+        lines.append(" ".join(cells))
+    return "\n".join(lines)
