@@ -188,12 +188,12 @@ def score(
 
 
 def _score_table(rows: list[tuple[str, RunSummary | None, str]]) -> str:
-    ok = [(p, s) for p, s, _ in rows if s is not None]
+    ok = [(_label(p), s) for p, s, _ in rows if s is not None]
     lines = []
     if ok:
         keys = list(ok[0][1].metrics)
-        width = max(12, *(len(Path(p).name) for p, _ in ok))
-        lines.append(" " * 22 + "".join(f"{Path(p).name[-width:]:>{width + 2}}" for p, _ in ok))
+        width = max(12, *(len(p) for p, _ in ok))
+        lines.append(" " * 22 + "".join(f"{p:>{width + 2}}" for p, _ in ok))
         for key in keys:
             lines.append(f"{key:22}" + "".join(f"{s.metrics[key]:>{width + 2}.4g}" for _, s in ok))
         for label, attr in (
@@ -207,11 +207,17 @@ def _score_table(rows: list[tuple[str, RunSummary | None, str]]) -> str:
             lines.append(
                 f"{label:22}" + "".join(f"{getattr(s, attr):>{width + 2}.4g}" for _, s in ok)
             )
-        trunc = [Path(p).name for p, s in ok if s.truncated]
+        trunc = [p for p, s in ok if s.truncated]
         if trunc:
             lines.append(f"truncated (scored on what they hold): {', '.join(trunc)}")
-    lines += [f"error: {p}: {note}" for p, s, note in rows if s is None]
+    lines += [f"error: {note if p in note else f'{p}: {note}'}" for p, s, note in rows if s is None]
     return "\n".join(lines)
+
+
+def _label(path: str) -> str:
+    """A short column label: the bag's folder and name (run folders hold spiral_dive.mcap)."""
+    p = Path(path)
+    return f"{p.parent.name}/{p.name}" if p.parent.name else p.name
 
 
 def scoring_options(**values: Any) -> ScoringOptions:

@@ -1,0 +1,118 @@
+"""The auv-tuner command line: the main job end to end, and scoring bad input without tracebacks."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.graph
+
+
+def _tuner(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "tuner", *args], capture_output=True, text=True, timeout=300, cwd=cwd
+    )
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    out = tmp_path_factory.mktemp("runs")
+    res = _tuner(
+        "run",
+        "--mode",
+        "composed",
+        "--end-time",
+        "10",
+        "--out",
+        str(out),
+        "--name",
+        "short",
+        "--json",
+        "--no-progress",
+    )
+    assert res.returncode == 0, res.stderr
+    return out / "short", json.loads(res.stdout)
+
+
+def test_run_records_summarizes_and_plots(short_run):
+    folder, record = short_run
+    assert record["graph_status"] == "finished"
+    assert record["param_file"].endswith("sifoflc_cascade.yaml")  # the working set by default
+    assert Path(record["bag"]).is_file()
+    assert {Path(p).name for p in record["plots"]} == {
+        "spiral_dive_trajectory.png",
+        "spiral_dive_states.png",
+        "spiral_dive_rates.png",
+        "spiral_dive_fins.png",
+    }
+    assert all(Path(p).stat().st_size > 10_000 for p in record["plots"])
+    summary = record["summary"]
+    assert summary["duration_s"] == pytest.approx(10.0)
+    assert abs(summary["final_depth_error_m"]) < 0.5
+    assert 1.4 < summary["cruise_speed_mps"] < 1.6
+    assert set(summary["metrics"]) == {
+        "p_vibration",
+        "q_vibration",
+        "r_vibration",
+        "p_ts",
+        "q_ts",
+        "r_ts",
+        "z_itae",
+        "psi_itae",
+    }
+    assert json.loads((folder / "summary.json").read_text()) == record
+
+
+def test_score_reads_our_bag_in_both_frame_conventions(short_run):
+    folder, record = short_run
+    ned = json.loads(_tuner("score", str(folder / "spiral_dive.mcap"), "--json").stdout)
+    enu = json.loads(
+        _tuner(
+            "score",
+            str(folder / "spiral_dive.mcap"),
+            "--json",
+            "--odom-topic",
+            "/odom",
+            "--frame",
+            "enu",
+        ).stdout
+    )
+    assert ned[0]["summary"]["fitness"] == pytest.approx(record["summary"]["fitness"])
+    assert enu[0]["summary"]["fitness"] == pytest.approx(ned[0]["summary"]["fitness"], rel=1e-9)
+    profile = json.loads(
+        _tuner("score", str(folder / "spiral_dive.mcap"), "--json", "--no-reference-topic").stdout
+    )
+    assert profile[0]["references"] == "profile"
+    assert profile[0]["summary"]["fitness"] == pytest.approx(ned[0]["summary"]["fitness"])
+
+
+@pytest.mark.parametrize(
+    ("content", "match"),
+    [(b"", "empty"), (b"not an mcap file at all", "not an MCAP"), (None, "no such bag")],
+)
+def test_score_bad_input_is_a_clear_error(tmp_path: Path, content, match):
+    bag = tmp_path / "bad.mcap"
+    if content is not None:
+        bag.write_bytes(content)
+    res = _tuner("score", str(bag))
+    assert res.returncode == 2
+    assert "Traceback" not in res.stdout + res.stderr
+    assert "error:" in res.stdout
+    assert match.lower() in res.stdout.lower()
+
+
+def test_score_missing_topic_is_a_clear_error(short_run):
+    folder, _ = short_run
+    res = _tuner("score", str(folder / "spiral_dive.mcap"), "--odom-topic", "/nav/odom")
+    assert res.returncode == 2
+    assert "no topic '/nav/odom'" in res.stdout and "Traceback" not in res.stderr
+
+
+def test_run_rejects_a_missing_parameter_file(tmp_path: Path):
+    res = _tuner("run", "--params", str(tmp_path / "nope.yaml"), "--out", str(tmp_path))
+    assert res.returncode == 2
+    assert "error:" in res.stderr and "nope.yaml" in res.stderr
