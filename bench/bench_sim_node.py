@@ -1,4 +1,6 @@
-"""Lockstep ticks per second of the simulator node answered by a trivial command responder.
+"""Issue-2 benchmark in one run: physics steps/s of the fast core and of the plain numpy version
+(``bench/bench_physics.py``), then lockstep ticks per second of the simulator node answered by a
+trivial command responder.
 
 One process, one EventsExecutor, the real SimNode and a responder that answers every odometry
 tick with fixed fin commands (raw subscription, pre-built command messages), 20 Hz ticks; and, for
@@ -83,6 +85,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--ticks", type=int, default=4000)
     args = ap.parse_args()
+    import bench_physics  # same folder
+
+    bench_physics.main(["--repeat", "3"])
+    print()
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     domain = 1 + os.getpid() % 100
     node = _node_rate(args.ticks, domain)
