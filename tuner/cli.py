@@ -83,6 +83,24 @@ def _parser() -> argparse.ArgumentParser:
     score.add_argument("--itae-horizon", type=float)
     score.add_argument("--yaw-itae-unit", choices=("rad", "deg"))
     score.add_argument("--json", action="store_true")
+
+    tune = sub.add_parser("tune", help="tune a controller with the paper's HPSO over graph runs")
+    tune.add_argument("--controller", choices=CONTROLLER_TYPES, default="sifoflc")
+    tune.add_argument("--structure", choices=("direct", "cascade"), default="direct",
+                      help="depth loop: direct (paper, Table A1 space) or cascade")
+    tune.add_argument("--seed", type=int, default=1)
+    tune.add_argument("--workers", type=int, default=2)
+    tune.add_argument("--generations", type=int, default=20)
+    tune.add_argument("--particles", type=int, default=10)
+    tune.add_argument("--backend", choices=("local", "dask", "inline"), default="local")
+    tune.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
+    tune.add_argument("--out", default="bags/tuning")
+    tune.add_argument("--name", help="results file stem (default <controller>_<structure>_seed<n>)")
+    tune.add_argument("--resume", action="store_true", help="continue an interrupted run")
+    tune.add_argument("--keep-bags", action="store_true", help="keep the bags of every run")
+    tune.add_argument("--end-time", type=_positive, default=300.0)
+    tune.add_argument("--mode", choices=("composed", "process"), default="composed")
+    tune.add_argument("--no-progress", action="store_true")
     return top
 
 
@@ -96,6 +114,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             controller=args.controller, params=args.params, paper=args.paper, out=args.out,
             mode=args.mode, end_time=args.end_time, name=args.name, plots=not args.no_plots,
             as_json=args.json, progress=not args.no_progress,
+        )  # fmt: skip
+    if args.command == "tune":
+        return commands.tune(
+            controller=args.controller, structure=args.structure, seed=args.seed,
+            workers=args.workers, generations=args.generations, particles=args.particles,
+            backend=args.backend, address=args.address, out=args.out, name=args.name,
+            resume=args.resume, keep_bags=args.keep_bags, end_time=args.end_time,
+            mode=args.mode, progress=not args.no_progress,
         )  # fmt: skip
     try:
         options = commands.scoring_options(

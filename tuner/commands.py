@@ -224,3 +224,59 @@ def scoring_options(**values: Any) -> ScoringOptions:
     """A :class:`ScoringOptions` from CLI values (``None`` = default)."""
     fields = {f.name for f in dataclasses.fields(ScoringOptions)}
     return ScoringOptions(**{k: v for k, v in values.items() if v is not None and k in fields})
+
+
+def tune(
+    *,
+    controller: str,
+    structure: str = "direct",
+    seed: int = 1,
+    workers: int = 2,
+    generations: int = 20,
+    particles: int = 10,
+    backend: str = "local",
+    address: str | None = None,
+    out: str = "bags/tuning",
+    name: str | None = None,
+    resume: bool = False,
+    keep_bags: bool = False,
+    end_time: float = 300.0,
+    mode: str = "composed",
+    progress: bool = True,
+) -> int:
+    """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search)."""
+    from tuner.search.evaluate import EvaluationOptions
+    from tuner.search.tune import TuneInterrupted
+    from tuner.search.tune import tune as run_tune
+
+    stem = name or f"{controller}_{structure}_seed{seed}"
+    results = Path(out) / f"{stem}.jsonl"
+    results.parent.mkdir(parents=True, exist_ok=True)
+    log = sys.stderr
+
+    def show(p: Any) -> None:
+        if not progress:
+            return
+        eta = f"{p.eta / 60:5.1f} min left" if math.isfinite(p.eta) else "   - min left"
+        log.write(f"  gen {p.generation:2d}/{p.generations - 1}  eval {p.evaluations:3d}/"
+                  f"{p.total}  best {p.best_fitness:9.4f}  {p.per_minute:5.1f} eval/min  {eta}\n")
+        log.flush()
+
+    print(f"HPSO: {controller} ({structure}), seed {seed}, {particles} particles x "
+          f"{generations} generations, {workers} worker(s) [{backend}] -> {results}", file=log)
+    try:
+        result = run_tune(
+            controller, structure=structure, seed=seed, workers=workers, generations=generations,
+            particles=particles, backend=backend, address=address, results_path=results,
+            resume=resume, prune_bags=not keep_bags, end_time=end_time, progress=show,
+            evaluation=EvaluationOptions(end_time=end_time, mode=mode),
+        )  # fmt: skip
+    except TuneInterrupted as err:
+        print(f"interrupted: {err}; resume with --resume", file=sys.stderr)
+        return 130
+    except (ConfigError, ValueError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(result.summary_path.read_text())
+    print(f"best parameters: {result.params_path}\nconvergence:     {result.plot_path}")
+    return 0

@@ -1,0 +1,257 @@
+"""One evaluation of one particle: run the mission with its parameters and score it (Eq. 12).
+
+Engines (``EvaluationOptions.engine``):
+
+* ``graph`` (the tuner's): :func:`tuner.graph.launch` of the spiral-dive graph (composed mode by
+  default, process mode as an option) with the particle's overrides, in its own ROS domain and
+  run folder; the recorded bag is read with :func:`tuner.scoring.bagdata.load_run` and scored
+  with :func:`tuner.report.summary.summarize`. rclpy is imported by the launcher only when a
+  graph runs, never by this module.
+* ``mission``: the same mission in :func:`tuner.mission.run_mission` (plain loop, no ROS, no
+  bag; about 1 s per 300 s mission) with the controller settings the graph description gives its
+  ``heading_controller`` and ``depth_controller`` (parameter files, inline parameters, then the
+  overrides) - for fast tests of the search, not for tuning results.
+
+Failures never stop the search. A run that does not give a fitness gets ``penalty`` (default
+1000): the Eq. 12 fitness of any finished 300 s run is bounded by about 60 (settling times
+<= 300 s, oscillation counts <= the 6000 ticks, ITAE <= max error x T^2/2), so a penalised point
+can never look better than a flown one. Statuses: ``ok``; ``diverged`` (non-finite state, or
+|z_ref - z| > ``max_depth_error`` anywhere); ``timeout`` (the wall-clock limit passed); ``failed``
+(a node died or faulted, the bag is missing or short, scoring raised, any other exception);
+``interrupted`` (the graph was stopped by a signal: the search stops, the point is re-run on
+resume). ``timeout`` and ``failed`` are retried ``retries`` times (default once); a divergence
+is a deterministic property of the parameters and is not retried. Every attempt is returned;
+:func:`tuner.search.tune.tune` stores each one and logs the failures (logger ``tuner.search``).
+An attempt runs in a fresh folder ``<run_dir>/a<attempt>`` (left-overs of a killed run are
+removed first, so a resumed evaluation never trips over an old bag).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.resources
+import math
+import shutil
+import time
+import traceback
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from auv_sim_node.paramspec import check_ranges, param
+from tuner.scoring import ScoringOptions
+from tuner.scoring.bagdata import RunData
+from tuner.search.results import EvaluationRecord
+
+if TYPE_CHECKING:
+    from tuner.search.space import SearchSpace
+
+ENGINES = ("graph", "mission")
+RETRIED = ("failed", "timeout")
+
+
+@dataclass(frozen=True, kw_only=True)
+class EvaluationOptions:
+    """How a particle is evaluated (all fields but ``timeout`` go into the results header)."""
+
+    end_time: float = param(300.0, "Mission length (auv_sim.end_time)", unit="s", lo=0.05, hi=1e5)
+    engine: str = param("graph", "graph: ROS graph + bag | mission: plain loop", choices=ENGINES)
+    mode: str = param("composed", "Graph mode: composed | process", choices=("composed", "process"))
+    graph: str = param("", "Graph description file; empty = tuner/graphs/spiral_dive.yaml")
+    bag_name: str = param("spiral_dive.mcap", "Bag file the recorder writes in the run folder")
+    timeout: float = param(
+        0.0, "Wall-clock limit per run; 0 = 60 s + end_time", unit="s", lo=0.0, hi=1e6
+    )
+    retries: int = param(1, "Re-runs of a failed or timed-out evaluation", lo=0, hi=10)
+    penalty: float = param(1000.0, "Fitness of a run without a score", lo=0.0, hi=1e12)
+    max_depth_error: float = param(
+        50.0, "A run with |z_ref - z| above this has diverged", unit="m", lo=0.0, hi=1e6
+    )
+    scoring: ScoringOptions = field(default_factory=ScoringOptions)
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+    @property
+    def wall_limit(self) -> float:
+        """The effective wall-clock limit of one run [s]."""
+        return self.timeout or 60.0 + self.end_time
+
+
+@dataclass(frozen=True)
+class EvaluationTask:
+    """What a worker needs to evaluate one particle (picklable plain data)."""
+
+    generation: int
+    particle: int
+    position: tuple[float, ...]
+    params: dict[str, float]
+    """Tuned values by override key."""
+    overrides: dict[str, Any]
+    """All graph overrides (fixed ones, tuned values; ``auv_sim.end_time`` is added here)."""
+    run_dir: str
+    """Folder of this particle's runs; attempt n runs in ``<run_dir>/a<n>``."""
+    options: EvaluationOptions
+
+
+def _check_run(run: RunData, options: EvaluationOptions) -> tuple[str, str]:
+    """(status, message) of a run before scoring: ``ok``, ``diverged`` or ``failed``."""
+    bad = ~np.all(np.isfinite(run.state), axis=1)
+    if bad.any():
+        return "diverged", f"non-finite state from t = {run.t[np.argmax(bad)]:.3f} s"
+    err = np.abs(run.depth_ref - run.state[:, 2])
+    if float(err.max()) > options.max_depth_error:
+        k = int(np.argmax(err > options.max_depth_error))
+        return "diverged", (
+            f"|depth error| {err[k]:.1f} m > {options.max_depth_error} m at t = {run.t[k]:.2f} s"
+        )
+    if run.t[-1] < options.end_time - 1e-6 or run.truncated:
+        return "failed", f"record ends at t = {run.t[-1]:.3f} s, before {options.end_time} s"
+    return "ok", ""
+
+
+def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData | None, str | None]:
+    from tuner.graph import GraphStatus, launch
+    from tuner.scoring.bagdata import load_run
+
+    opts = task.options
+    if run_dir.exists():  # a run of this attempt cut short earlier (killed, then resumed)
+        shutil.rmtree(run_dir)
+    result = launch(
+        _graph_path(opts),
+        mode=opts.mode,
+        overrides=task.overrides,
+        run_dir=run_dir,
+        timeout=opts.wall_limit,
+    )
+    bag = run_dir / opts.bag_name
+    bag_path = str(bag) if bag.exists() else None
+    if result.status is GraphStatus.TIMEOUT:
+        return "timeout", result.summary, None, bag_path
+    if result.status is GraphStatus.INTERRUPTED:
+        return "interrupted", result.summary, None, bag_path
+    if not result.ok:
+        return "failed", result.message, None, bag_path
+    if bag_path is None:
+        return "failed", f"no bag {bag} after {result.summary}", None, None
+    return "ok", "", load_run(bag), bag_path
+
+
+def _graph_path(options: EvaluationOptions) -> str:
+    return options.graph or str(importlib.resources.files("tuner") / "graphs" / "spiral_dive.yaml")
+
+
+def _run_mission(task: EvaluationTask) -> tuple[str, str, RunData | None, str | None]:
+    """The graph's mission in the plain loop (controller files, inline parameters, overrides)."""
+    from tuner.graph import load_description
+    from tuner.mission import (
+        AXIS_RUN_KEYS,
+        AxisSetup,
+        MissionSpec,
+        axis_setup_from_files,
+        run_mission,
+    )
+
+    desc = load_description(_graph_path(task.options))
+    setups = {}
+    for node in ("heading_controller", "depth_controller"):
+        spec = desc.node(node)
+        given = dict(spec.parameters)
+        given.update({k.partition(".")[2]: v for k, v in task.overrides.items()
+                      if k.partition(".")[0] == node})  # fmt: skip
+        setup = axis_setup_from_files(
+            *spec.param_files, **{k: v for k, v in given.items() if k in AXIS_RUN_KEYS}
+        )
+        params = {s: {t: dict(v) for t, v in types.items()} for s, types in setup.params.items()}
+        for key, value in given.items():
+            if key.count(".") == 2:
+                stage, type_name, name = key.split(".")
+                params.setdefault(stage, {}).setdefault(type_name, {})[name] = value
+        setups[node] = AxisSetup(setup.cfg, params)
+    spec = MissionSpec(heading=setups["heading_controller"], depth=setups["depth_controller"],
+                       end_time=task.options.end_time)  # fmt: skip
+    rec = run_mission(spec, divergence_depth=task.options.max_depth_error + 100.0)
+    state = rec.state.copy()
+    state[:, 5] = np.unwrap(state[:, 5]) if np.all(np.isfinite(state[:, 5])) else state[:, 5]
+    run = RunData(Path(), rec.t, state, rec.depth_ref, rec.yaw_ref, rec.rudder, rec.stern,
+                  False, "mission")  # fmt: skip
+    return "ok", "", run, None
+
+
+def _attempt(task: EvaluationTask, attempt: int) -> EvaluationRecord:
+    from tuner.report.summary import summarize
+
+    opts, t0 = task.options, time.monotonic()
+    status, message, bag, metrics, summary = "failed", "", None, None, {}
+    fit = opts.penalty
+    try:
+        if opts.engine == "graph":
+            status, message, run, bag = _run_graph(task, Path(task.run_dir) / f"a{attempt}")
+        else:
+            status, message, run, bag = _run_mission(task)
+        if run is not None:
+            status, message = _check_run(run, opts)
+        if status == "ok" and run is not None:
+            s = summarize(run, options=opts.scoring)
+            metrics, fit = dict(s.metrics), float(s.fitness)
+            summary = {k: v for k, v in s.as_dict().items() if k not in ("metrics", "fitness")}
+            if not math.isfinite(fit):
+                status, message, fit = "failed", f"non-finite fitness {fit}", opts.penalty
+    except Exception as err:  # any failure is a penalised point, never a crash
+        trace = traceback.format_exc(limit=4)
+        status, message = "failed", f"{type(err).__name__}: {err}\n{trace}"
+        fit, metrics = opts.penalty, None
+    return EvaluationRecord(
+        generation=task.generation,
+        particle=task.particle,
+        attempt=attempt,
+        final=False,
+        status=status,
+        fitness=fit,
+        params=dict(task.params),
+        position=task.position,
+        metrics=metrics,
+        message=message.strip(),
+        bag=bag,
+        wall_time=time.monotonic() - t0,
+        summary=summary,
+    )
+
+
+def evaluate(task: EvaluationTask) -> list[EvaluationRecord]:
+    """Evaluate one particle; returns every attempt, the last one marked ``final``.
+
+    Runs in a worker process (module-level, picklable). Never raises for a failed run.
+    """
+    records = []
+    for attempt in range(1, task.options.retries + 2):
+        rec = _attempt(task, attempt)
+        records.append(rec)
+        if rec.status not in RETRIED:
+            break
+    last = records[-1]
+    records[-1] = dataclasses.replace(last, final=last.status != "interrupted")
+    return records
+
+
+def make_task(
+    generation: int,
+    particle: int,
+    position: np.ndarray,
+    space: SearchSpace,
+    options: EvaluationOptions,
+    runs_dir: str | Path,
+) -> EvaluationTask:
+    """The task of particle ``particle`` of generation ``generation`` at ``position``.
+
+    Runs go to ``<runs_dir>/g<generation>_p<particle>/a<attempt>``.
+    """
+    pos = tuple(float(x) for x in position)
+    overrides: Mapping[str, Any] = {**space.overrides(pos), "auv_sim.end_time": options.end_time}
+    run_dir = Path(runs_dir) / f"g{generation:03d}_p{particle:03d}"
+    return EvaluationTask(
+        generation, particle, pos, space.values(pos), dict(overrides), str(run_dir), options
+    )

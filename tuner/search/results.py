@@ -1,0 +1,275 @@
+"""The tuner's append-only results file: one JSON object per line, flushed as it is written.
+
+Line kinds (``"kind"``):
+
+* ``header`` - the first line: format, tuner version, the run ``config`` (tuner version, seed,
+  search space with the controller type and structure, HPSO options, evaluation options but the
+  wall-clock timeout) and its SHA-256. A resume refuses a file whose config differs from the new
+  run's (another version included) and names the differing keys.
+* ``evaluation`` - one evaluation attempt: generation, particle, attempt (1, 2 after a retry),
+  ``final`` (the attempt whose fitness the optimizer got), parameters (override key -> value),
+  the exact position, all eight Eq. 12 metrics (``null`` if the run failed), fitness, status,
+  message, bag path, wall time [s], headline summary figures and a UTC time stamp.
+* ``generation`` - written after the optimizer has been told a whole generation: best fitness so
+  far and its position, generation mean; a resume checks its replay against these.
+
+Floats are written with ``repr`` precision (JSON round-trips them exactly), so replaying the stored
+fitnesses reproduces the optimizer bit for bit. A line cut short by a crash is ignored by
+:func:`read_results` and cut off by :meth:`ResultsFile.open`, never silently merged.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import hashlib
+import json
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+FORMAT = "remus-tuner-results/1"
+
+
+class ResultsError(ValueError):
+    """A results file that cannot be read, belongs to another config, or does not replay."""
+
+
+def tuner_version() -> str:
+    """The installed project version (``remus-spiral-autopilot``), or ``"unknown"``."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("remus-spiral-autopilot")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def _now() -> str:
+    return dt.datetime.now(dt.UTC).isoformat(timespec="milliseconds")
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready data: tuples -> lists, numpy scalars -> floats (via a JSON round trip)."""
+    return json.loads(json.dumps(value, default=float))
+
+
+def config_hash(config: Mapping[str, Any]) -> str:
+    """SHA-256 of the canonical JSON of ``config``."""
+    text = json.dumps(_plain(config), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class EvaluationRecord:
+    """One evaluation attempt of one particle (an ``evaluation`` line)."""
+
+    generation: int
+    particle: int
+    attempt: int
+    final: bool
+    status: str
+    """``ok`` | ``diverged`` | ``failed`` | ``timeout`` | ``interrupted``."""
+    fitness: float
+    """Eq. 12 fitness, or the penalty when the run did not give one."""
+    params: dict[str, float]
+    position: tuple[float, ...]
+    metrics: dict[str, float] | None = None
+    message: str = ""
+    bag: str | None = None
+    wall_time: float = 0.0
+    """Wall-clock time of the attempt [s]."""
+    summary: dict[str, Any] = field(default_factory=dict)
+    time: str = ""
+
+    @property
+    def ok(self) -> bool:
+        """The run finished and was scored (no penalty)."""
+        return self.status == "ok"
+
+    def to_line(self) -> str:
+        """The JSON line (no newline)."""
+        data = {"kind": "evaluation", **asdict(self)}
+        data["time"] = self.time or _now()
+        return json.dumps(_plain(data), allow_nan=False)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> EvaluationRecord:
+        """Parse an ``evaluation`` line's object."""
+        try:
+            return cls(
+                generation=int(data["generation"]),
+                particle=int(data["particle"]),
+                attempt=int(data["attempt"]),
+                final=bool(data["final"]),
+                status=str(data["status"]),
+                fitness=float(data["fitness"]),
+                params=dict(data["params"]),
+                position=tuple(float(x) for x in data["position"]),
+                metrics=data.get("metrics"),
+                message=str(data.get("message", "")),
+                bag=data.get("bag"),
+                wall_time=float(data.get("wall_time", 0.0)),
+                summary=dict(data.get("summary") or {}),
+                time=str(data.get("time", "")),
+            )
+        except (KeyError, TypeError, ValueError) as err:
+            raise ResultsError(f"malformed evaluation record ({err!r}): {dict(data)}") from err
+
+
+@dataclass
+class ResultsLog:
+    """Everything a results file holds."""
+
+    path: Path
+    header: dict[str, Any]
+    evaluations: list[EvaluationRecord]
+    generations: list[dict[str, Any]]
+    truncated: bool = False
+    """The last line was cut short (ignored)."""
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The run config of the header."""
+        return self.header.get("config", {})
+
+    def finals(self) -> dict[tuple[int, int], EvaluationRecord]:
+        """``{(generation, particle): final record}`` (a later final record wins)."""
+        return {(r.generation, r.particle): r for r in self.evaluations if r.final}
+
+
+def read_results(path: str | Path) -> ResultsLog:
+    """Read a results file.
+
+    Raises:
+        ResultsError: missing file, no header, or a malformed line other than a cut-off last one.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ResultsError(f"{path}: cannot read results file ({err.strerror or err})") from err
+    lines = text.split("\n")
+    truncated = bool(lines[-1])  # a complete file ends with "\n"
+    complete = lines[:-1]
+    objects = []
+    for number, line in enumerate(complete, start=1):
+        try:
+            objects.append(json.loads(line))
+        except json.JSONDecodeError as err:
+            raise ResultsError(f"{path}:{number}: not a JSON line ({err})") from err
+    if not objects or objects[0].get("kind") != "header":
+        raise ResultsError(f"{path}: the first line is not a results header")
+    header = objects[0]
+    if header.get("format") != FORMAT:
+        raise ResultsError(f"{path}: format {header.get('format')!r}, expected {FORMAT!r}")
+    evaluations = [
+        EvaluationRecord.from_dict(o) for o in objects[1:] if o.get("kind") == "evaluation"
+    ]
+    generations = [o for o in objects[1:] if o.get("kind") == "generation"]
+    return ResultsLog(path, header, evaluations, generations, truncated)
+
+
+def config_differences(a: Mapping[str, Any], b: Mapping[str, Any], prefix: str = "") -> list[str]:
+    """Dotted keys whose values differ between two configs (plain data)."""
+    out = []
+    for key in sorted(set(a) | set(b)):
+        name = f"{prefix}{key}"
+        va, vb = a.get(key), b.get(key)
+        if isinstance(va, Mapping) and isinstance(vb, Mapping):
+            out += config_differences(va, vb, f"{name}.")
+        elif va != vb:
+            out.append(f"{name} ({va!r} != {vb!r})")
+    return out
+
+
+class ResultsFile:
+    """An open results file for appending (use :meth:`create` or :meth:`open`)."""
+
+    def __init__(self, path: Path, stream: TextIO) -> None:
+        self.path, self._stream = path, stream
+
+    @classmethod
+    def create(cls, path: str | Path, config: Mapping[str, Any]) -> ResultsFile:
+        """Start a new file with the header line.
+
+        Raises:
+            ResultsError: the file exists and is not empty (resume it or pick another path).
+        """
+        path = Path(path)
+        if path.exists() and path.stat().st_size > 0:
+            raise ResultsError(f"{path}: results file exists; resume it or choose another path")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        out = cls(path, path.open("w", encoding="utf-8"))
+        plain = _plain(config)
+        header = {
+            "kind": "header",
+            "format": FORMAT,
+            "version": tuner_version(),
+            "config": plain,
+            "config_hash": config_hash(plain),
+            "created": _now(),
+        }
+        out._write(json.dumps(header, allow_nan=False))
+        return out
+
+    @classmethod
+    def open(cls, path: str | Path, config: Mapping[str, Any]) -> tuple[ResultsFile, ResultsLog]:
+        """Reopen a file to resume: check its config, cut a torn last line, append from there.
+
+        Raises:
+            ResultsError: unreadable file or a config different from ``config``.
+        """
+        log = read_results(path)
+        plain = _plain(config)
+        if log.config != plain:
+            diff = config_differences(log.config, plain)
+            raise ResultsError(
+                f"{log.path}: written by a different configuration; refusing to resume. "
+                f"Differences (file != now): {'; '.join(diff)}"
+            )
+        if log.truncated:
+            data = log.path.read_bytes()
+            with log.path.open("r+b") as f:
+                f.truncate(data.rfind(b"\n") + 1)
+        return cls(log.path, log.path.open("a", encoding="utf-8")), log
+
+    def _write(self, line: str) -> None:
+        self._stream.write(line + "\n")
+        self._stream.flush()
+        os.fsync(self._stream.fileno())
+
+    def append(self, record: EvaluationRecord) -> None:
+        """Append one evaluation attempt (flushed and synced)."""
+        self._write(record.to_line())
+
+    def append_generation(
+        self,
+        generation: int,
+        best_fitness: float,
+        best_position: Sequence[float],
+        mean_fitness: float | None,
+        failed: int,
+    ) -> None:
+        """Append a generation summary line (``mean_fitness``: of the scored runs, or None)."""
+        data = {
+            "kind": "generation",
+            "generation": generation,
+            "best_fitness": best_fitness,
+            "best_position": [float(x) for x in best_position],
+            "mean_fitness": mean_fitness,
+            "failed": failed,
+            "time": _now(),
+        }
+        self._write(json.dumps(_plain(data), allow_nan=False))
+
+    def close(self) -> None:
+        """Close the file."""
+        self._stream.close()
+
+    def __enter__(self) -> ResultsFile:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

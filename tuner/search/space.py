@@ -1,0 +1,233 @@
+"""The HPSO search space: one bounded dimension per tuned controller parameter (pure).
+
+A dimension is named by its graph override key, ``<node>.<stage>.<type>.<field>`` (e.g.
+``heading_controller.heading.sifoflc.alpha``), so a particle's position turns into
+:func:`tuner.graph.launch` overrides without any translation table. The ranges come from data
+files, never from code literals:
+
+* direct structure (the paper's): Appendix A, Table A1 (``tuner/data/table_a1_ranges.yaml``) -
+  SIFOFLC 4 dimensions (alpha, r per axis), FOPID 10 (kp, ki, kd, lam, mu per axis), T-S FLC 2 (r);
+* cascade structure: the heading axis from Table A1 and the two depth stages (``cascade_depth``:
+  depth error -> pitch command, ``cascade_pitch``: pitch error -> stern plane) from
+  ``tuner/data/cascade_ranges.yaml`` (this project's ranges, reasons in the file).
+
+Dimension order: heading first, then the depth stages (outer before inner), fields in file order.
+Every range is checked against the controller config's own limits (paramspec ``lo``/``hi``), so
+every point of the box builds a valid controller.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import yaml
+
+from auv_control_node.registry import CONTROLLER_TYPES, config_class
+from auv_sim_node.paramspec import fields_of
+
+TABLE_A1_FILE = "table_a1_ranges.yaml"
+CASCADE_FILE = "cascade_ranges.yaml"
+STRUCTURES = ("direct", "cascade")
+HEADING_NODE, DEPTH_NODE = "heading_controller", "depth_controller"
+"""Controller node names of the default graph (``tuner/graphs/spiral_dive.yaml``)."""
+
+
+class SearchSpaceError(ValueError):
+    """Unknown controller type or structure, or a malformed / out-of-limits range file."""
+
+
+@dataclass(frozen=True)
+class Dimension:
+    """One tuned parameter: its override key, bounds and where they come from."""
+
+    name: str
+    """Graph override key ``<node>.<stage>.<type>.<field>``."""
+    lo: float
+    hi: float
+    node: str
+    stage: str
+    """``heading`` | ``depth`` | ``cascade_depth`` | ``cascade_pitch``."""
+    type_name: str
+    field: str
+    unit: str
+    source: str
+    """The range file the bounds were read from."""
+
+    @property
+    def span(self) -> float:
+        """``hi - lo`` (the Appendix A normalisation of the neighbourhood distance)."""
+        return self.hi - self.lo
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """The tuned dimensions of one controller type and structure, plus the fixed overrides."""
+
+    controller_type: str
+    structure: str
+    dimensions: tuple[Dimension, ...]
+    fixed: tuple[tuple[str, Any], ...]
+    """Overrides every evaluation gets (controller types, structure), as ``(key, value)`` pairs."""
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Dimension names (override keys) in position order."""
+        return tuple(d.name for d in self.dimensions)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower bounds xmin, shape (D,)."""
+        return np.array([d.lo for d in self.dimensions])
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper bounds xmax, shape (D,)."""
+        return np.array([d.hi for d in self.dimensions])
+
+    def __len__(self) -> int:
+        return len(self.dimensions)
+
+    def values(self, position: Sequence[float]) -> dict[str, float]:
+        """``{override key: value}`` of a position (plain floats)."""
+        if len(position) != len(self.dimensions):
+            raise SearchSpaceError(
+                f"position has {len(position)} values, the space has {len(self.dimensions)}"
+            )
+        return {d.name: float(x) for d, x in zip(self.dimensions, position, strict=True)}
+
+    def overrides(self, position: Sequence[float]) -> dict[str, Any]:
+        """Graph overrides of one evaluation: the fixed ones and the position's values."""
+        return {**dict(self.fixed), **self.values(position)}
+
+    def ros_parameters(self, position: Sequence[float]) -> dict[str, Any]:
+        """The ``ros__parameters`` mapping of a controller parameter file for ``position``.
+
+        Layout as ``auv_control_node/params/sifoflc.yaml`` (``controller_type``, then
+        ``{stage: {type: {field: value}}}``), plus ``structure`` for the cascade.
+        """
+        params: dict[str, Any] = {"controller_type": self.controller_type}
+        if self.structure != "direct":
+            params["structure"] = self.structure
+        for d, x in zip(self.dimensions, position, strict=True):
+            params.setdefault(d.stage, {}).setdefault(d.type_name, {})[d.field] = float(x)
+        return params
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (results file header)."""
+        return {
+            "controller_type": self.controller_type,
+            "structure": self.structure,
+            "dimensions": [
+                {"name": d.name, "lo": d.lo, "hi": d.hi, "unit": d.unit, "source": d.source}
+                for d in self.dimensions
+            ],
+            "fixed": dict(self.fixed),
+        }
+
+
+def load_ranges(file_name: str) -> dict[str, Any]:
+    """A packaged range file (``tuner/data/<file_name>``) as ``{type: {stage: {field: [lo, hi]}}}``.
+
+    Raises:
+        SearchSpaceError: the file is missing, not YAML, or lacks a ``source:``.
+    """
+    ref = importlib.resources.files("tuner") / "data" / file_name
+    try:
+        doc = yaml.safe_load(ref.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as err:
+        raise SearchSpaceError(f"{file_name}: cannot read range file ({err})") from err
+    if not isinstance(doc, Mapping) or not doc.get("source"):
+        raise SearchSpaceError(f"{file_name}: expected a mapping with a 'source:' entry")
+    return {k: v for k, v in doc.items() if k not in ("source", "note")}
+
+
+def dimensions_from(
+    ranges: Mapping[str, Any], file_name: str, type_name: str, stage: str, node: str
+) -> list[Dimension]:
+    """The dimensions of one stage from a range mapping ``{type: {stage: {field: [lo, hi]}}}``.
+
+    Raises:
+        SearchSpaceError: the section is missing, a field is not a float field of the type's
+            config, or a range is malformed, empty or beyond the config's own limits.
+    """
+    where = f"{file_name}: {type_name}.{stage}"
+    section = ranges.get(type_name, {}).get(stage) if isinstance(ranges, Mapping) else None
+    if not isinstance(section, Mapping) or not section:
+        raise SearchSpaceError(f"{where}: missing (expected {{field: [lo, hi]}})")
+    infos = {info.name: info for info in fields_of(config_class(type_name))}
+    out = []
+    for name, bounds in section.items():
+        info = infos.get(name)
+        if info is None or info.kind is not float:
+            raise SearchSpaceError(f"{where}.{name}: not a float field of the {type_name} config")
+        if (
+            not isinstance(bounds, Sequence)
+            or len(bounds) != 2
+            or not all(isinstance(b, int | float) and not isinstance(b, bool) for b in bounds)
+        ):
+            raise SearchSpaceError(f"{where}.{name} = {bounds!r}: expected [lo, hi]")
+        lo, hi = float(bounds[0]), float(bounds[1])
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise SearchSpaceError(f"{where}.{name} = [{lo}, {hi}]: expected finite lo < hi")
+        if (info.lo is not None and lo < info.lo) or (info.hi is not None and hi > info.hi):
+            raise SearchSpaceError(
+                f"{where}.{name} = [{lo}, {hi}] exceeds the config limits [{info.lo}, {info.hi}]"
+            )
+        out.append(
+            Dimension(
+                name=f"{node}.{stage}.{type_name}.{name}",
+                lo=lo,
+                hi=hi,
+                node=node,
+                stage=stage,
+                type_name=type_name,
+                field=name,
+                unit=info.unit,
+                source=file_name,
+            )
+        )
+    return out
+
+
+def build_space(
+    controller_type: str,
+    *,
+    structure: str = "direct",
+    heading_node: str = HEADING_NODE,
+    depth_node: str = DEPTH_NODE,
+) -> SearchSpace:
+    """The search space of ``controller_type`` (``sifoflc`` | ``fopid`` | ``ts_flc``).
+
+    Args:
+        controller_type: The controller type used on both axes (and both cascade stages).
+        structure: ``direct`` (the paper's depth loop) or ``cascade``.
+        heading_node: Name of the heading controller node in the graph.
+        depth_node: Name of the depth controller node in the graph.
+
+    Raises:
+        SearchSpaceError: unknown type or structure, or a bad range file.
+    """
+    if controller_type not in CONTROLLER_TYPES:
+        raise SearchSpaceError(
+            f"controller type {controller_type!r}; expected one of: {', '.join(CONTROLLER_TYPES)}"
+        )
+    if structure not in STRUCTURES:
+        raise SearchSpaceError(f"structure {structure!r}; expected one of: {', '.join(STRUCTURES)}")
+    a1 = load_ranges(TABLE_A1_FILE)
+    dims = dimensions_from(a1, TABLE_A1_FILE, controller_type, "heading", heading_node)
+    if structure == "direct":
+        dims += dimensions_from(a1, TABLE_A1_FILE, controller_type, "depth", depth_node)
+    else:
+        cascade = load_ranges(CASCADE_FILE)
+        for stage in ("cascade_depth", "cascade_pitch"):
+            dims += dimensions_from(cascade, CASCADE_FILE, controller_type, stage, depth_node)
+    fixed = (
+        (f"{heading_node}.controller_type", controller_type),
+        (f"{depth_node}.controller_type", controller_type),
+        (f"{depth_node}.structure", structure),
+    )
+    return SearchSpace(controller_type, structure, tuple(dims), fixed)
