@@ -116,3 +116,36 @@ def test_run_rejects_a_missing_parameter_file(tmp_path: Path):
     res = _tuner("run", "--params", str(tmp_path / "nope.yaml"), "--out", str(tmp_path))
     assert res.returncode == 2
     assert "error:" in res.stderr and "nope.yaml" in res.stderr
+
+
+def test_score_flags_a_truncated_bag_and_scores_what_it_holds(short_run, tmp_path: Path):
+    folder, _ = short_run
+    data = (folder / "spiral_dive.mcap").read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: int(len(data) * 0.7)])  # as if the recorder had been killed
+    res = _tuner("score", str(cut), "--json", "--steady-window", "2")
+    assert res.returncode == 0, res.stdout + res.stderr
+    summary = json.loads(res.stdout)[0]["summary"]
+    assert summary["truncated"] is True
+    assert 0.0 < summary["duration_s"] < 10.0
+
+
+def test_score_reads_a_bag_written_by_another_writer(short_run, tmp_path: Path):
+    """Re-write our odometry with the rosbags library's writer (no references: the profile)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from tuner.bag import open_bag
+
+    folder, record = short_run
+    store = get_typestore(Stores.ROS2_JAZZY)
+    out = tmp_path / "other_writer"
+    with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/nav/odometry", "nav_msgs/msg/Odometry", typestore=store)
+        for msg in open_bag(folder / "spiral_dive.mcap").messages(["/odom_ned"]):
+            writer.write(conn, msg.log_time_ns, bytes(msg.data))
+    res = _tuner("score", str(out), "--odom-topic", "/nav/odometry", "--json")
+    assert res.returncode == 0, res.stdout + res.stderr
+    row = json.loads(res.stdout)[0]
+    assert row["references"] == "profile"
+    assert row["summary"]["fitness"] == pytest.approx(record["summary"]["fitness"])
