@@ -72,7 +72,13 @@ def _parser() -> argparse.ArgumentParser:
     score.add_argument(
         "--no-reference-topic",
         action="store_true",
-        help="ignore references in the bag; use the paper's profile",
+        help="ignore references in the bag; use the profile",
+    )
+    score.add_argument(
+        "--profile",
+        metavar="FILE",
+        help="reference profile for bags without references: a guidance parameter file "
+        "(default: the paper's mission, as guidance_node/params/guidance.yaml)",
     )
     score.add_argument("--t0", type=float)
     score.add_argument("--t-end", type=float)
@@ -86,8 +92,12 @@ def _parser() -> argparse.ArgumentParser:
 
     tune = sub.add_parser("tune", help="tune a controller with the paper's HPSO over graph runs")
     tune.add_argument("--controller", choices=CONTROLLER_TYPES, default="sifoflc")
-    tune.add_argument("--structure", choices=("direct", "cascade"), default="direct",
-                      help="depth loop: direct (paper, Table A1 space) or cascade")
+    tune.add_argument(
+        "--structure",
+        choices=("direct", "cascade"),
+        default="direct",
+        help="depth loop: direct (paper, Table A1 space) or cascade",
+    )
     tune.add_argument("--seed", type=int, default=1)
     tune.add_argument("--workers", type=int, default=2)
     tune.add_argument("--generations", type=int, default=20)
@@ -136,7 +146,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     return commands.score(
         bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
         reference_topic=None if args.no_reference_topic else args.reference_topic,
-        options=options, as_json=args.json,
+        profile=args.profile, options=options, as_json=args.json,
     )  # fmt: skip
 
 

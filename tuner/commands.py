@@ -15,8 +15,12 @@ import time
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_sim_node.errors import ConfigError
+from auv_sim_node.paramspec import config_from_mapping
+from guidance_node.profiles import GuidanceConfig
 from tuner.bag import BagError
 from tuner.graph import GraphError, load_description
 from tuner.graph.domains import allocate_domain
@@ -149,22 +153,50 @@ def run(
     return 0 if result.ok else result.exit_code or 1
 
 
+def load_profile(path: str) -> GuidanceConfig:
+    """The reference profile of a guidance parameter file (``guidance_node/params/guidance.yaml``
+    shape: one node entry with ``ros__parameters``; run settings such as ``time_mode`` ignored)."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read profile file ({err.strerror or err})") from err
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML ({err})") from err
+    if not isinstance(doc, dict) or len(doc) != 1:
+        raise ConfigError(f"{path}: expected exactly one node entry such as '/**:'")
+    body = next(iter(doc.values()))
+    params = body.get("ros__parameters") if isinstance(body, dict) else None
+    if not isinstance(params, dict):
+        raise ConfigError(f"{path}: no 'ros__parameters:' mapping")
+    fields = {f.name for f in dataclasses.fields(GuidanceConfig)}
+    return config_from_mapping(
+        GuidanceConfig, {k: v for k, v in params.items() if k in fields}, source=path
+    )
+
+
 def score(
     *,
     bags: list[str],
     odom_topic: str = "/odom_ned",
     frame: str = "ned",
     reference_topic: str | None = "/guidance/reference",
+    profile: str | None = None,
     options: ScoringOptions | None = None,
     as_json: bool = False,
 ) -> int:
     """Score recorded bags with the paper's Eq. 12 (several bags side by side)."""
+    try:
+        guidance = load_profile(profile) if profile else None
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     rows: list[tuple[str, RunSummary | None, str]] = []
     for path in bags:
         try:
             data = load_run(
-                path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic
-            )
+                path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic,
+                profile=guidance,
+            )  # fmt: skip
             rows.append((path, summarize(data, options=options), data.reference_source))
         except (BagError, ValueError) as err:
             rows.append((path, None, str(err)))
@@ -258,12 +290,17 @@ def tune(
         if not progress:
             return
         eta = f"{p.eta / 60:5.1f} min left" if math.isfinite(p.eta) else "   - min left"
-        log.write(f"  gen {p.generation:2d}/{p.generations - 1}  eval {p.evaluations:3d}/"
-                  f"{p.total}  best {p.best_fitness:9.4f}  {p.per_minute:5.1f} eval/min  {eta}\n")
+        log.write(
+            f"  gen {p.generation:2d}/{p.generations - 1}  eval {p.evaluations:3d}/"
+            f"{p.total}  best {p.best_fitness:9.4f}  {p.per_minute:5.1f} eval/min  {eta}\n"
+        )
         log.flush()
 
-    print(f"HPSO: {controller} ({structure}), seed {seed}, {particles} particles x "
-          f"{generations} generations, {workers} worker(s) [{backend}] -> {results}", file=log)
+    print(
+        f"HPSO: {controller} ({structure}), seed {seed}, {particles} particles x "
+        f"{generations} generations, {workers} worker(s) [{backend}] -> {results}",
+        file=log,
+    )
     try:
         result = run_tune(
             controller, structure=structure, seed=seed, workers=workers, generations=generations,

@@ -149,3 +149,24 @@ def test_score_reads_a_bag_written_by_another_writer(short_run, tmp_path: Path):
     row = json.loads(res.stdout)[0]
     assert row["references"] == "profile"
     assert row["summary"]["fitness"] == pytest.approx(record["summary"]["fitness"])
+
+
+def test_score_with_a_reference_profile_file(short_run, tmp_path: Path):
+    folder, _ = short_run
+    bag = str(folder / "spiral_dive.mcap")
+    paper = Path(__file__).resolve().parents[2] / "guidance_node" / "params" / "guidance.yaml"
+    same = json.loads(
+        _tuner("score", bag, "--json", "--no-reference-topic", "--profile", str(paper)).stdout
+    )
+    default = json.loads(_tuner("score", bag, "--json").stdout)
+    assert same[0]["summary"]["fitness"] == pytest.approx(default[0]["summary"]["fitness"])
+    shallow = tmp_path / "shallow.yaml"
+    shallow.write_text("/**:\n  ros__parameters:\n    time_mode: lockstep\n    depth_end: 3.0\n")
+    other = json.loads(
+        _tuner("score", bag, "--json", "--no-reference-topic", "--profile", str(shallow)).stdout
+    )
+    assert other[0]["summary"]["final_depth_error_m"] < same[0]["summary"]["final_depth_error_m"]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("/**:\n  ros__parameters:\n    depth_end: -50.0\n")
+    res = _tuner("score", bag, "--profile", str(bad))
+    assert res.returncode == 2 and "depth_end" in res.stderr and "Traceback" not in res.stderr
