@@ -65,22 +65,33 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=1, help="runs per cell; the best is shown")
     args = ap.parse_args()
     print(f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC Table 3, best of {args.repeat}")
-    print(f"{'rate':>6} {'way':>22} {'wall [s]':>9} {'ticks/s':>9} {'x real time':>11}"
-          f" {'ticks/s w/o start-up':>21}")
+    print(
+        f"{'rate':>6} {'way':>22} {'wall [s]':>9} {'ticks/s':>9} {'x real time':>11}"
+        f" {'ticks/s w/o start-up':>21}"
+    )
     for hz in (float(r) for r in args.rates.split(",")):
         period = 1.0 / hz
         ticks = round(args.end_time / period)
-        startup = {m: min(_graph(m, period, period) for _ in range(args.repeat))
-                   for m in ("composed", "process")}
-        rows = [("plain loop (cores)", min(_plain(args.end_time, period)
-                                           for _ in range(args.repeat)), 0.0)]
+        startup = {
+            m: min(_graph(m, period, period) for _ in range(args.repeat))
+            for m in ("composed", "process")
+        }
+        rows = [
+            (
+                "plain loop (cores)",
+                min(_plain(args.end_time, period) for _ in range(args.repeat)),
+                0.0,
+            )
+        ]
         for mode, label in (("composed", "composed graph + bag"), ("process", "5 processes + bag")):
             wall = min(_graph(mode, args.end_time, period) for _ in range(args.repeat))
             rows.append((label, wall, startup[mode]))
         for label, wall, start in rows:
             net = wall - start
-            print(f"{hz:6.0f} {label:>22} {wall:9.2f} {ticks / wall:9.0f} "
-                  f"{args.end_time / wall:11.1f} {ticks / net if net > 0 else float('nan'):21.0f}")
+            print(
+                f"{hz:6.0f} {label:>22} {wall:9.2f} {ticks / wall:9.0f} "
+                f"{args.end_time / wall:11.1f} {ticks / net if net > 0 else float('nan'):21.0f}"
+            )
 
 
 if __name__ == "__main__":
