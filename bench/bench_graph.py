@@ -4,7 +4,8 @@
 2. the composed graph (all five nodes in one process, one EventsExecutor), with recording,
 3. the multi-process graph (one process per node, as in a real stack), with recording,
 
-at 20 Hz control (tick 0.05 s) and at other tick rates given with ``--rates``. Wall times of the
+with the SIFOFLC working cascade set (the default graph's), at 20 Hz control (tick 0.05 s) and
+at other tick rates given with ``--rates``. Wall times of the
 graphs are measured by the launcher (from the first process start to the last exit, including
 start-up and discovery); ticks/s is computed on the run's wall time and, separately, without the
 start-up (``--startup`` measures a 0.05 s mission to estimate it).
@@ -29,7 +30,7 @@ GRAPH = Path(__file__).resolve().parents[1] / "tuner" / "graphs" / "spiral_dive.
 
 
 def _plain(end_time: float, period: float) -> float:
-    f = packaged_param_file("sifoflc")
+    f = packaged_param_file("sifoflc").with_name("sifoflc_cascade.yaml")  # the graph's default
     spec = MissionSpec(
         heading=axis_setup_from_files(f, control_period=period),
         depth=axis_setup_from_files(f, control_period=period),
@@ -64,7 +65,9 @@ def main() -> None:
     ap.add_argument("--rates", default="20", help="comma-separated tick/control rates [Hz]")
     ap.add_argument("--repeat", type=int, default=1, help="runs per cell; the best is shown")
     args = ap.parse_args()
-    print(f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC Table 3, best of {args.repeat}")
+    print(
+        f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC working cascade set, best of {args.repeat}"
+    )
     print(
         f"{'rate':>6} {'way':>22} {'wall [s]':>9} {'ticks/s':>9} {'x real time':>11}"
         f" {'ticks/s w/o start-up':>21}"
