@@ -111,6 +111,18 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument("--end-time", type=_positive, default=300.0)
     tune.add_argument("--mode", choices=("composed", "process"), default="composed")
     tune.add_argument("--no-progress", action="store_true")
+
+    rep = sub.add_parser("reproduce", help="regenerate docs/results.md and its figures")
+    rep.add_argument("--seed", type=int, default=1)
+    rep.add_argument("--workers", type=int, default=2)
+    rep.add_argument("--samples", type=int, default=10, help="Monte Carlo vehicles per spread")
+    rep.add_argument("--out", default="docs/results", help="figure folder (page: its parent)")
+    rep.add_argument("--work", default="bags/reproduce", help="results files and bags")
+    rep.add_argument(
+        "--quick",
+        action="store_true",
+        help="a smoke test: 2 particles x 1 generation, 20 s missions, 1 sample",
+    )
     return top
 
 
@@ -124,6 +136,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             controller=args.controller, params=args.params, paper=args.paper, out=args.out,
             mode=args.mode, end_time=args.end_time, name=args.name, plots=not args.no_plots,
             as_json=args.json, progress=not args.no_progress,
+        )  # fmt: skip
+    if args.command == "reproduce":
+        from tuner.reproduce import reproduce
+
+        quick = {"generations": 1, "particles": 2, "end_time": 20.0, "samples": 1}
+        return reproduce(
+            out=args.out, work=args.work, seed=args.seed, workers=args.workers,
+            **(quick if args.quick else {"samples": args.samples}),
         )  # fmt: skip
     if args.command == "tune":
         return commands.tune(
