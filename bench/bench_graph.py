@@ -66,7 +66,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=1, help="runs per cell; the best is shown")
     args = ap.parse_args()
     print(
-        f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC working cascade set, best of {args.repeat}"
+        f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC working cascade set, "
+        f"best of {args.repeat}"
     )
     print(
         f"{'rate':>6} {'way':>22} {'wall [s]':>9} {'ticks/s':>9} {'x real time':>11}"
