@@ -22,15 +22,15 @@ from auv_sim_node.errors import ConfigError
 from auv_sim_node.paramspec import config_from_mapping
 from guidance_node.profiles import GuidanceConfig
 from tuner.bag import BagError
-from tuner.graph import GraphError, load_description
+from tuner.graph import GraphError
 from tuner.graph.domains import allocate_domain
 from tuner.graph.launch import launch
 from tuner.graph.monitor import StatusMonitor
+from tuner.graph.spiral import spiral_dive_graph
 from tuner.report.summary import RunSummary, format_summary, summarize
 from tuner.scoring import ScoringOptions
 from tuner.scoring.bagdata import load_run
 
-GRAPH = importlib.resources.files("tuner") / "graphs" / "spiral_dive.yaml"
 PARAMS = importlib.resources.files("auv_control_node") / "params"
 BAG_NAME = "spiral_dive.mcap"
 
@@ -86,14 +86,7 @@ def run(
         return 2
     try:
         param_file = Path(params) if params else default_param_file(controller, paper=paper)
-        desc = load_description(Path(str(GRAPH)))
-        for node in ("heading_controller", "depth_controller"):
-            desc = desc.with_param_files(node, [param_file])
-        overrides = {
-            "auv_sim.end_time": float(end_time),
-            "heading_controller.controller_type": controller,
-            "depth_controller.controller_type": controller,
-        }
+        desc, overrides = spiral_dive_graph(controller, param_file, end_time)
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(out) / (name or f"{controller}_{param_file.stem}_{stamp}")
         run_dir.mkdir(parents=True, exist_ok=True)

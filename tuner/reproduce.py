@@ -15,8 +15,8 @@ import time
 from pathlib import Path
 
 from auv_control_node.paramfile import packaged_param_file
-from tuner.graph import load_description
 from tuner.graph.launch import launch
+from tuner.graph.spiral import spiral_dive_graph
 from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.report.plots import plot_rates, plot_states, plot_trajectory
 from tuner.report.results_page import NAMES, TYPES, Run, render
@@ -25,18 +25,9 @@ from tuner.scoring import load_paper_table4
 from tuner.scoring.bagdata import load_run
 from tuner.study.robustness import current_cases, distribution, run_case, uncertainty_cases
 
-GRAPH = Path(__file__).resolve().parent / "graphs" / "spiral_dive.yaml"
-
 
 def _graph_run(label: str, controller: str, params: Path, folder: Path, end_time: float) -> Run:
-    desc = load_description(GRAPH)
-    for node in ("heading_controller", "depth_controller"):
-        desc = desc.with_param_files(node, [params])
-    overrides = {
-        "auv_sim.end_time": end_time,
-        "heading_controller.controller_type": controller,
-        "depth_controller.controller_type": controller,
-    }
+    desc, overrides = spiral_dive_graph(controller, params, end_time)
     if folder.exists():
         shutil.rmtree(folder)
     result = launch(desc, mode="composed", overrides=overrides, run_dir=folder)

@@ -12,7 +12,7 @@ import numpy as np
 
 from auv_control_node.paramfile import load_param_file
 from tuner.report.summary import RunSummary
-from tuner.scoring import yaw_error
+from tuner.scoring import Metrics, yaw_error
 from tuner.scoring.bagdata import RunData
 
 TYPES = ("sifoflc", "fopid", "ts_flc")
@@ -22,16 +22,7 @@ KINDS = {
     "tuned": "our HPSO (direct)",
     "working": "working cascade set",
 }
-METRICS = (
-    "p_vibration",
-    "q_vibration",
-    "r_vibration",
-    "p_ts",
-    "q_ts",
-    "r_ts",
-    "z_itae",
-    "psi_itae",
-)
+METRICS = Metrics.names()
 
 
 @dataclass
