@@ -2,7 +2,7 @@
 
 SIFOFLC (paper Sect. 3), two-input T-S FLC (Table 1) and FOPID, all on the FOTF Oustaloup
 operator (paper Eq. 8) with an exact first-order-hold discretisation. The ROS node lives in
-``auv_control_node.node`` and is not imported here. Build cores with :func:`make_controller`.
+``auv_control_node.ros.node`` and is not imported here. Build cores with :func:`make_controller`.
 """
 
 from __future__ import annotations

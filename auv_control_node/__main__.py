@@ -2,6 +2,6 @@
 
 import sys
 
-from auv_control_node.node import main
+from auv_control_node.ros.node import main
 
 sys.exit(main())

@@ -25,6 +25,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import check_ranges, param
 from auv_control_node.registry import CONTROLLER_TYPES, Controller, make_config, make_controller
 from auv_control_node.tracking import (
     PITCH_CMD_SIGN,
@@ -35,8 +37,6 @@ from auv_control_node.tracking import (
     heading_error,
     pitch_error,
 )
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.paramspec import check_ranges, param
 
 AXES = ("heading", "depth")
 STAGES = {

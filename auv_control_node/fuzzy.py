@@ -27,7 +27,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from auv_sim_node.errors import ConfigError
+from auv_contract.errors import ConfigError
 
 if TYPE_CHECKING:
     from collections.abc import Sequence

@@ -49,8 +49,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.paramspec import param
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import param
 
 if TYPE_CHECKING:
     from collections.abc import Iterator

@@ -29,9 +29,9 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import fields_of
 from auv_control_node.registry import CONTROLLER_TYPES, config_class, make_config
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.paramspec import fields_of
 
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable

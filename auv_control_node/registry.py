@@ -18,7 +18,7 @@ Every controller supports the same two bumpless-transfer mechanisms:
 
 Either way the swap itself is atomic: between two ticks the node replaces the active core; the
 outgoing core can keep running as the new shadow. Outputs are u = the paper's control law [rad];
-the node maps u to the fin sign convention of :mod:`auv_sim_node.interface`.
+the node maps u to the fin sign convention of :mod:`auv_contract.interface`.
 """
 
 from __future__ import annotations
@@ -27,11 +27,11 @@ import math
 from collections.abc import Mapping
 from typing import Any, Protocol, runtime_checkable
 
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import config_from_mapping
 from auv_control_node.fopid import Fopid, FopidConfig
 from auv_control_node.sifoflc import Sifoflc, SifoflcConfig
 from auv_control_node.ts_flc import TsFlc, TsFlcConfig
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.paramspec import config_from_mapping
 
 CONTROLLER_TYPES = ("sifoflc", "fopid", "ts_flc")
 """Known controller type names (the ``controller_type`` parameter)."""

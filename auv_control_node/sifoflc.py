@@ -30,10 +30,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from auv_contract.interface import FIN_LIMIT_DEFAULT
+from auv_contract.paramspec import check_ranges, param
 from auv_control_node.fuzzy import DEFAULT_PEAKS, END_SETS, Partition, siflc
 from auv_control_node.oustaloup import OustaloupParams, check_finite
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
-from auv_sim_node.paramspec import check_ranges, param
 
 
 @dataclass(frozen=True, kw_only=True)

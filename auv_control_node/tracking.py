@@ -11,7 +11,7 @@ Error convention (both loops): ``e = reference - measurement``.
 
 Fin signs. The controllers output ``u`` as the paper writes it (``u = r * u0``), and the paper's
 Table 3 signs are: heading r > 0, depth r < 0. On Prestero's plant (see
-:mod:`auv_sim_node.interface`): a positive rudder turns the nose to PORT (decreases psi), a positive
+:mod:`auv_contract.interface`): a positive rudder turns the nose to PORT (decreases psi), a positive
 stern plane pitches the nose DOWN (increases depth). Negative feedback with the paper's signs
 therefore needs
 

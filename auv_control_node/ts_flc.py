@@ -27,11 +27,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from auv_contract.errors import ConfigError
+from auv_contract.interface import FIN_LIMIT_DEFAULT
+from auv_contract.paramspec import check_ranges, param
 from auv_control_node.fuzzy import DEFAULT_PEAKS, END_SETS, Partition, toeplitz_table, ts_infer
 from auv_control_node.oustaloup import check_finite
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
-from auv_sim_node.paramspec import check_ranges, param
 
 
 @dataclass(frozen=True, kw_only=True)

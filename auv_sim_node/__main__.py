@@ -2,6 +2,6 @@
 
 import sys
 
-from auv_sim_node.node import main
+from auv_sim_node.ros.node import main
 
 sys.exit(main())

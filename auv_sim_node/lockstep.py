@@ -17,8 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.paramspec import check_ranges, param
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import check_ranges, param
 
 
 @dataclass(frozen=True, kw_only=True)

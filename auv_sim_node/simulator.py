@@ -17,10 +17,10 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from auv_sim_node.errors import ConfigError
+from auv_contract.errors import ConfigError
+from auv_contract.interface import FIN_LIMIT_DEFAULT
+from auv_contract.paramspec import check_ranges, param
 from auv_sim_node.integrate import fin_step, rk4_step12
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
-from auv_sim_node.paramspec import check_ranges, param
 from auv_sim_node.trim import cruise_speed, model_for, trim_level
 from auv_sim_node.vehicle import BALLAST_MODES, with_ballast
 

@@ -17,7 +17,8 @@ from typing import Any
 
 import yaml
 
-from auv_sim_node.errors import ConfigError, VehicleFileError
+from auv_contract.errors import ConfigError
+from auv_sim_node.errors import VehicleFileError
 
 PACKAGED_FILE = "remus100_prestero.yaml"
 """Name of the packaged vehicle file in ``auv_sim_node/data/``."""

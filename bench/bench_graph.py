@@ -21,12 +21,12 @@ import time
 from pathlib import Path
 
 from auv_control_node.paramfile import packaged_param_file
+from auv_launch import load_description
+from auv_launch.launch import launch
 from auv_sim_node.simulator import PhysicsConfig
-from tuner.graph import load_description
-from tuner.graph.launch import launch
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 
-GRAPH = Path(__file__).resolve().parents[1] / "tuner" / "graphs" / "spiral_dive.yaml"
+GRAPH = Path(__file__).resolve().parents[1] / "auv_launch" / "graphs" / "spiral_dive.yaml"
 
 
 def _plain(end_time: float, period: float) -> float:

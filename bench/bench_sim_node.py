@@ -21,10 +21,10 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from auv_sim_node import convert
-from auv_sim_node.interface import FIN_RUDDER, FIN_STERN, ODOM_NED, RUDDER_CMD, STERN_CMD
-from auv_sim_node.node import SimNode
-from auv_sim_node.ros.qos import msg_class, qos_profile
+from auv_contract import convert
+from auv_contract.interface import FIN_RUDDER, FIN_STERN, ODOM_NED, RUDDER_CMD, STERN_CMD
+from auv_contract.ros.qos import msg_class, qos_profile
+from auv_sim_node.ros.node import SimNode
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 

@@ -1,4 +1,4 @@
-"""Guidance: the spiral-dive depth and yaw references (pure core; the node: guidance_node.node)."""
+"""Guidance: the spiral-dive depth and yaw references (pure core; the node: ``.ros.node``)."""
 
 from guidance_node.profiles import GuidanceConfig, Ramp, Reference, SpiralReference
 

@@ -2,6 +2,6 @@
 
 import sys
 
-from guidance_node.node import main
+from guidance_node.ros.node import main
 
 sys.exit(main())

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from auv_sim_node.paramspec import check_ranges, param
+from auv_contract.paramspec import check_ranges, param
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,10 @@
-"""Imports go one way: interface <- pure cores (never rclpy) <- nodes <- tuner (see STYLE.md)."""
+"""The layering rule (STYLE.md): packages import one way, and rclpy lives only in ROS layers.
+
+* A package's ROS layer is its ``ros/`` subpackage plus its ``__main__`` entry point; every other
+  module is pure: it never names rclpy, and importing it never loads rclpy (a pure module may
+  start its own ROS layer lazily, inside the function that needs it).
+* Packages import only the packages below them in :data:`DEPENDS`.
+"""
 
 from __future__ import annotations
 
@@ -10,34 +16,43 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("auv_sim_node", "auv_control_node", "guidance_node", "tuner")
-SHARED = ("auv_sim_node.interface", "auv_sim_node.paramspec", "auv_sim_node.errors")
-
-
-def _is_node_module(path: Path) -> bool:
-    rel = path.relative_to(ROOT).as_posix()
-    return (
-        path.name in ("node.py", "__main__.py")
-        or path.name.endswith("_node.py")
-        or rel.startswith("auv_sim_node/ros/")
-        or "/graph/" in rel
-        or rel.startswith("tuner/cli")
-        or rel.startswith("tuner/commands")
-    )
+CONTRACT = frozenset({"auv_contract"})
+DEPENDS: dict[str, frozenset[str]] = {
+    "auv_contract": frozenset(),
+    "auv_sim_node": CONTRACT,
+    "auv_control_node": CONTRACT,
+    "guidance_node": CONTRACT,
+    "auv_bag": CONTRACT,
+    "auv_launch": CONTRACT,
+    "tuner": frozenset(
+        {
+            "auv_contract",
+            "auv_sim_node",
+            "auv_control_node",
+            "guidance_node",
+            "auv_bag",
+            "auv_launch",
+        }
+    ),
+}
+"""Each package and the packages it may import."""
 
 
 def _modules() -> list[Path]:
-    return sorted(p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py"))
+    return sorted(p for pkg in DEPENDS for p in (ROOT / pkg).rglob("*.py"))
+
+
+def _is_ros_layer(path: Path) -> bool:
+    return "ros" in path.relative_to(ROOT).parts[1:-1] or path.name == "__main__.py"
 
 
 def _imports(path: Path) -> list[str]:
-    tree = ast.parse(path.read_text(), filename=str(path))
     names = []
-    for node in ast.walk(tree):
+    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
         if isinstance(node, ast.Import):
             names += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names += [f"{node.module}.{a.name}" for a in node.names]
+            names.append(node.module)
     return names
 
 
@@ -45,28 +60,20 @@ def _dotted(path: Path) -> str:
     return ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
 
 
-CORES = [p for p in _modules() if not _is_node_module(p)]
+def _id(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
 
 
-@pytest.mark.parametrize("path", CORES, ids=lambda p: p.relative_to(ROOT).as_posix())
-def test_core_module_never_imports_rclpy(path: Path):
-    assert not any(n == "rclpy" or n.startswith("rclpy.") for n in _imports(path))
+@pytest.mark.parametrize("path", [p for p in _modules() if not _is_ros_layer(p)], ids=_id)
+def test_pure_module_never_loads_rclpy(path: Path):
+    assert not [n for n in _imports(path) if n.split(".")[0] == "rclpy"]
     code = f"import sys, {_dotted(path)}; sys.exit(1 if 'rclpy' in sys.modules else 0)"
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
-    assert res.returncode == 0, f"importing {_dotted(path)} pulls in rclpy\n{res.stderr}"
+    assert res.returncode == 0, f"importing {_dotted(path)} loads rclpy\n{res.stderr}"
 
 
-@pytest.mark.parametrize("path", _modules(), ids=lambda p: p.relative_to(ROOT).as_posix())
-def test_packages_meet_only_at_the_contract(path: Path):
+@pytest.mark.parametrize("path", _modules(), ids=_id)
+def test_imports_follow_the_package_order(path: Path):
     own = path.relative_to(ROOT).parts[0]
-    for name in _imports(path):
-        top = name.split(".")[0]
-        if top not in PACKAGES or top == own:
-            continue
-        assert top != "tuner", f"{path}: nothing imports tuner"
-        if own == "tuner":
-            continue  # the top layer drives every core and node
-        allowed = SHARED + (
-            ("auv_sim_node.ros", "auv_sim_node.convert") if _is_node_module(path) else ()
-        )
-        assert name.startswith(allowed), f"{path}: imports {name} across packages"
+    foreign = {n.split(".")[0] for n in _imports(path)} & DEPENDS.keys() - {own}
+    assert foreign <= DEPENDS[own], f"{_id(path)} imports {sorted(foreign - DEPENDS[own])}"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from auv_sim_node.interface import topic_table_markdown
+from auv_contract.interface import topic_table_markdown
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 

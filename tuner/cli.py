@@ -6,8 +6,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from auv_contract.errors import ConfigError
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_sim_node.errors import ConfigError
 from tuner.scoring.fitness import BAND_BASES, OSCILLATION_MODES
 
 

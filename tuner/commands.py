@@ -17,19 +17,18 @@ from typing import Any
 
 import yaml
 
+from auv_bag import BagError
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import config_from_mapping
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.paramspec import config_from_mapping
+from auv_launch import GraphError
+from auv_launch.domains import allocate_domain
+from auv_launch.launch import launch
 from guidance_node.profiles import GuidanceConfig
-from tuner.bag import BagError
-from tuner.graph import GraphError
-from tuner.graph.domains import allocate_domain
-from tuner.graph.launch import launch
-from tuner.graph.monitor import StatusMonitor
-from tuner.graph.spiral import spiral_dive_graph
 from tuner.report.summary import RunSummary, format_summary, summarize
 from tuner.scoring import ScoringOptions
 from tuner.scoring.bagdata import load_run
+from tuner.spiral_graph import spiral_dive_graph
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
 BAG_NAME = "spiral_dive.mcap"
@@ -97,6 +96,8 @@ def run(
                 f"{end_time:.0f} s of sim time -> {run_dir}",
                 file=log,
             )
+        from auv_launch.ros.monitor import StatusMonitor  # imports rclpy
+
         with allocate_domain() as lease:
             show = _progress(end_time, log) if progress else (lambda t, s: None)
             with StatusMonitor(lease.domain_id, show):

@@ -15,14 +15,14 @@ import time
 from pathlib import Path
 
 from auv_control_node.paramfile import packaged_param_file
-from tuner.graph.launch import launch
-from tuner.graph.spiral import spiral_dive_graph
+from auv_launch.launch import launch
 from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.report.plots import plot_rates, plot_states, plot_trajectory
 from tuner.report.results_page import NAMES, TYPES, Run, render
 from tuner.report.summary import summarize
 from tuner.scoring import load_paper_table4
 from tuner.scoring.bagdata import load_run
+from tuner.spiral_graph import spiral_dive_graph
 from tuner.study.robustness import current_cases, distribution, run_case, uncertainty_cases
 
 

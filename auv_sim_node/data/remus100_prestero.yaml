@@ -19,7 +19,7 @@
 #   (u, v, w) and rates (p, q, r). Angles in rad, SI units throughout.
 # * Stern planes delta_s > 0: trailing edge down -> nose DOWN (Z_uuds < 0, M_uuds < 0).
 # * Rudder delta_r > 0: trailing edge to port -> nose to PORT, r < 0 (Y_uudr > 0, N_uudr < 0),
-#   as documented in auv_sim_node/interface.py. (MSS/PythonVehicleSimulator use the opposite.)
+#   as documented in auv_contract/interface.py. (MSS/PythonVehicleSimulator use the opposite.)
 # * Propeller torque K_prop < 0 rolls the vehicle to port: steady phi = asin(K_prop/(zg W)).
 #
 # Units: the thesis prints some units inconsistently (e.g. "kg m/rad" for the q^2 coefficient

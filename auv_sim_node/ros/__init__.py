@@ -1,0 +1,1 @@
+"""The simulator's ROS layer: :class:`~auv_sim_node.ros.node.SimNode` (rclpy)."""

@@ -6,8 +6,8 @@ import math
 
 import pytest
 
+from auv_contract.errors import ConfigError
 from auv_control_node.axis import AxisConfig, AxisController, Measurement
-from auv_sim_node.errors import ConfigError
 
 LEVEL = Measurement(psi=0.0, z=0.0, theta=0.0)
 SMALL = {"sifoflc": {"r": 0.01}}

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from auv_contract.errors import ConfigError
+from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.fopid import Fopid, FopidConfig
 from auv_control_node.oustaloup import OustaloupFilter, operator_modal
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
 
 H = 0.01
 

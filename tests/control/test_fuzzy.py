@@ -7,6 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
+from auv_contract.errors import ConfigError
 from auv_control_node.fuzzy import (
     DEFAULT_PEAKS,
     LABELS7,
@@ -18,7 +19,6 @@ from auv_control_node.fuzzy import (
     ts_infer,
     zmf,
 )
-from auv_sim_node.errors import ConfigError
 
 LINEAR = Partition(DEFAULT_PEAKS, "linear")
 S_SHAPED = Partition(DEFAULT_PEAKS, "s_shaped")

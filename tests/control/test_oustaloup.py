@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from auv_contract.errors import ConfigError
 from auv_control_node.oustaloup import (
     OustaloupFilter,
     modal_form,
@@ -16,7 +17,6 @@ from auv_control_node.oustaloup import (
     oustaloup_response,
     oustaloup_zpk,
 )
-from auv_sim_node.errors import ConfigError
 
 # note Table 1.2: alpha, zeros w'_k, poles w_k [rad/s], K, DC gain; 7 significant digits given.
 ZPK_TABLE = [

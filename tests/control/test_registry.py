@@ -8,6 +8,8 @@ import math
 import pytest
 import yaml
 
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import fields_of
 from auv_control_node.fopid import Fopid, FopidConfig
 from auv_control_node.paramfile import (
     axis_config,
@@ -24,8 +26,6 @@ from auv_control_node.registry import (
 )
 from auv_control_node.sifoflc import Sifoflc, SifoflcConfig
 from auv_control_node.ts_flc import TsFlc, TsFlcConfig
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.paramspec import fields_of
 
 # Paper Table 3 (controller parameters optimised by HPSO): type, axis, values.
 TABLE3 = [

@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from auv_contract.errors import ConfigError
+from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.fuzzy import DEFAULT_PEAKS
 from auv_control_node.sifoflc import Sifoflc, SifoflcConfig
 from auv_control_node.ts_flc import TsFlc, TsFlcConfig
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
 
 H = 0.01
 

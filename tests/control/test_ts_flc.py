@@ -6,10 +6,10 @@ import math
 
 import pytest
 
+from auv_contract.errors import ConfigError
+from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.fuzzy import DEFAULT_PEAKS, Partition, toeplitz_table, ts_infer
 from auv_control_node.ts_flc import TsFlc, TsFlcConfig
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
 
 H = 0.1
 PART = Partition(DEFAULT_PEAKS, "s_shaped")

@@ -8,8 +8,8 @@ from typing import Any
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
-from auv_sim_node import convert
-from auv_sim_node.interface import (
+from auv_contract import convert
+from auv_contract.interface import (
     FIN_RUDDER,
     FIN_STATE,
     FIN_STERN,
@@ -19,7 +19,7 @@ from auv_sim_node.interface import (
     SIM_STATUS,
     STERN_CMD,
 )
-from auv_sim_node.ros.qos import msg_class, qos_profile
+from auv_contract.ros.qos import msg_class, qos_profile
 
 
 class Responder(Node):

@@ -24,8 +24,8 @@ from typing import Any
 
 from rclpy.node import Node
 
-from auv_sim_node import convert
-from auv_sim_node.interface import (
+from auv_contract import convert
+from auv_contract.interface import (
     FIN_RUDDER,
     FIN_STERN,
     ODOM_NED,
@@ -33,8 +33,8 @@ from auv_sim_node.interface import (
     STERN_CMD,
     stamp_to_ns,
 )
-from auv_sim_node.ros.qos import msg_class, qos_profile
-from auv_sim_node.ros.spin import run_nodes
+from auv_contract.ros.qos import msg_class, qos_profile
+from auv_contract.ros.spin import run_nodes
 
 
 class LauncherResponder(Node):

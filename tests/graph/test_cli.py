@@ -135,7 +135,7 @@ def test_score_reads_a_bag_written_by_another_writer(short_run, tmp_path: Path):
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
-    from tuner.bag import open_bag
+    from auv_bag import open_bag
 
     folder, record = short_run
     store = get_typestore(Stores.ROS2_JAZZY)

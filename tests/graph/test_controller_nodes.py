@@ -10,13 +10,13 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from auv_control_node.node import DepthControllerNode, HeadingControllerNode
+from auv_contract.interface import ODOM_NED, REFERENCE, RUDDER_CMD, STERN_CMD
+from auv_contract.ros.qos import msg_class, qos_profile
 from auv_control_node.paramfile import packaged_param_file
+from auv_control_node.ros.node import DepthControllerNode, HeadingControllerNode
 from auv_control_node.sifoflc import Sifoflc, SifoflcConfig
-from auv_sim_node.interface import ODOM_NED, REFERENCE, RUDDER_CMD, STERN_CMD
-from auv_sim_node.node import SimNode
-from auv_sim_node.ros.qos import msg_class, qos_profile
-from guidance_node.node import GuidanceNode
+from auv_sim_node.ros.node import SimNode
+from guidance_node.ros.node import GuidanceNode
 
 pytestmark = pytest.mark.graph
 
@@ -176,7 +176,7 @@ def test_swap_mid_run_is_bumpless(ros_context):
 
 
 def test_unknown_controller_type_is_a_clear_error(ros_context):
-    from auv_sim_node.errors import ConfigError
+    from auv_contract.errors import ConfigError
 
     with pytest.raises(ConfigError, match="controller_type = 'lqr' is not one of"):
         HeadingControllerNode(

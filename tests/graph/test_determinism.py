@@ -8,16 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from auv_bag import open_bag
 from auv_control_node.paramfile import packaged_param_file
-from tuner.bag import open_bag
-from tuner.graph import load_description
-from tuner.graph.launch import launch
+from auv_launch import load_description
+from auv_launch.launch import launch
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 from tuner.scoring.bagdata import load_run
 
 pytestmark = pytest.mark.graph
 
-GRAPH = Path(__file__).resolve().parents[2] / "tuner" / "graphs" / "spiral_dive.yaml"
+GRAPH = Path(__file__).resolve().parents[2] / "auv_launch" / "graphs" / "spiral_dive.yaml"
 END = 20.0
 
 

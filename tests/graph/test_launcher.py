@@ -22,9 +22,9 @@ import pytest
 import yaml
 from conftest import wait_for
 
-from tuner.graph import GraphError, GraphStatus, allocate_domain, launch, load_description
-from tuner.graph.domains import domain_in_use
-from tuner.graph.params import format_param_value, parse_override
+from auv_launch import GraphError, GraphStatus, allocate_domain, launch, load_description
+from auv_launch.domains import domain_in_use
+from auv_launch.params import format_param_value, parse_override
 
 pytestmark = pytest.mark.graph
 
@@ -53,12 +53,12 @@ def _graph(
         "name": "test_graph",
         "nodes": {
             "auv_sim": {
-                "class": "auv_sim_node.node:SimNode",
+                "class": "auv_sim_node.ros.node:SimNode",
                 "module": "auv_sim_node",
                 "parameters": {**sim_params, **(sim or {})},
                 "ends_graph": True,
             },
-            "guidance": {"class": "guidance_node.node:GuidanceNode", "module": "guidance_node"},
+            "guidance": {"class": "guidance_node.ros.node:GuidanceNode", "module": "guidance_node"},
             "responder": entry,
         },
     }
@@ -95,9 +95,9 @@ def _no_leftover_launchers() -> Iterator[None]:
 
 
 def _cli(*args: str) -> subprocess.Popen[str]:
-    """``python -m tuner.graph *args`` with stdout and stderr piped."""
+    """``python -m auv_launch *args`` with stdout and stderr piped."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "tuner.graph", *args],
+        [sys.executable, "-m", "auv_launch", *args],
         cwd=ROOT,
         text=True,
         stdout=subprocess.PIPE,
@@ -333,7 +333,7 @@ def test_ros_arguments_and_overrides(tmp_path):
             {
                 "nodes": {
                     "sim": {
-                        "class": "auv_sim_node.node:SimNode",
+                        "class": "auv_sim_node.ros.node:SimNode",
                         "param_files": ["p.yaml"],
                         "ends_graph": True,
                         "parameters": {"name": "1.0", "flag": True, "gains": [1, 2.5]},
@@ -349,7 +349,7 @@ def test_ros_arguments_and_overrides(tmp_path):
     assert spec.command("py") == [
         "py",
         "-m",
-        "auv_sim_node.node",
+        "auv_sim_node.ros.node",
         "--ros-args",
         "-r",
         "__node:=sim",
@@ -371,7 +371,7 @@ def test_ros_arguments_and_overrides(tmp_path):
 
 
 def test_default_graph_describes_the_spiral_dive():
-    path = ROOT / "tuner" / "graphs" / "spiral_dive.yaml"
+    path = ROOT / "auv_launch" / "graphs" / "spiral_dive.yaml"
     desc = load_description(path, check_files=False)
     assert [n.name for n in desc.nodes] == [
         "auv_sim",
@@ -382,7 +382,7 @@ def test_default_graph_describes_the_spiral_dive():
     ]
     assert desc.end_node.name == "auv_sim"
     heading = desc.node("heading_controller")
-    assert heading.cls == "auv_control_node.node:HeadingControllerNode"
+    assert heading.cls == "auv_control_node.ros.node:HeadingControllerNode"
     assert heading.command("py")[:7] == [
         "py",
         "-m",
@@ -400,7 +400,7 @@ def _write(tmp: Path, text: str) -> Path:
     return path
 
 
-SIM = "  sim:\n    class: auv_sim_node.node:SimNode\n    ends_graph: true\n"
+SIM = "  sim:\n    class: auv_sim_node.ros.node:SimNode\n    ends_graph: true\n"
 
 
 def test_run_dir_placeholder(tmp_path):

@@ -9,12 +9,12 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from auv_control_node.node import DepthControllerNode, HeadingControllerNode
+from auv_contract.interface import FIN_STATE
+from auv_contract.ros.qos import msg_class, qos_profile
 from auv_control_node.paramfile import packaged_param_file
-from auv_sim_node.interface import FIN_STATE
-from auv_sim_node.node import SimNode
-from auv_sim_node.ros.qos import msg_class, qos_profile
-from guidance_node.node import GuidanceNode
+from auv_control_node.ros.node import DepthControllerNode, HeadingControllerNode
+from auv_sim_node.ros.node import SimNode
+from guidance_node.ros.node import GuidanceNode
 
 pytestmark = pytest.mark.graph
 

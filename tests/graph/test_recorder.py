@@ -17,12 +17,12 @@ from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 from rosbags.highlevel import AnyReader
 
-from auv_sim_node.errors import ConfigError
-from auv_sim_node.node import SimNode
-from guidance_node.node import GuidanceNode
-from tuner.bag import BagError, TruncatedBagWarning, open_bag
-from tuner.bag.recorder_config import ALL_TOPICS, RecorderConfig, parse_topics
-from tuner.bag.recorder_node import RecorderNode, cdr_stamp_ns
+from auv_bag import BagError, TruncatedBagWarning, open_bag
+from auv_bag.recorder_config import ALL_TOPICS, RecorderConfig, parse_topics
+from auv_bag.ros.recorder_node import RecorderNode, cdr_stamp_ns
+from auv_contract.errors import ConfigError
+from auv_sim_node.ros.node import SimNode
+from guidance_node.ros.node import GuidanceNode
 
 pytestmark = pytest.mark.graph
 
@@ -90,7 +90,7 @@ def _rosbags(path: Path) -> tuple[dict[str, str], dict[str, list[tuple[int, Any]
 def _recorder_process(*params: str) -> subprocess.Popen:
     args = [a for p in params for a in ("-p", p)]
     return subprocess.Popen(
-        [sys.executable, "-m", "tuner.bag.recorder_node", "--ros-args", *args],
+        [sys.executable, "-m", "auv_bag.ros.recorder_node", "--ros-args", *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -15,8 +15,8 @@ from graph_helpers import Responder, finite, odom_state, spin_until, wait_for_li
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 
-from auv_sim_node.frames import euler_from_quat, state_to_enu
-from auv_sim_node.node import EXIT_FAULT, SimNode
+from auv_contract.frames import euler_from_quat, state_to_enu
+from auv_sim_node.ros.node import EXIT_FAULT, SimNode
 
 pytestmark = pytest.mark.graph
 

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from auv_sim_node.errors import ConfigError
+from auv_contract.errors import ConfigError
 from guidance_node.profiles import GuidanceConfig, Ramp, SpiralReference
 
 

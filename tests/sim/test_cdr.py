@@ -8,8 +8,8 @@ import pytest
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 
-from auv_sim_node import convert
-from auv_sim_node.cdr import decode_odometry
+from auv_contract import convert
+from auv_contract.cdr import decode_odometry
 
 STATES = [
     (1.0, 2.0, 3.0, 0.1, 0.2, 0.3, 1.5, 0.1, 0.1, 0.01, 0.02, 0.03),

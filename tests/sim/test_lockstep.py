@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from auv_sim_node.errors import ConfigError
+from auv_contract.errors import ConfigError
 from auv_sim_node.lockstep import Lockstep, SimRunConfig
 
 

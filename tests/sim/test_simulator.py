@@ -7,11 +7,11 @@ import math
 
 import pytest
 
+from auv_contract.errors import ConfigError
+from auv_contract.interface import FIN_LIMIT_DEFAULT
+from auv_contract.paramspec import config_from_mapping, fields_of
 from auv_sim_node.dynamics import STATE_INDEX
-from auv_sim_node.errors import ConfigError
 from auv_sim_node.integrate import fin_step
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
-from auv_sim_node.paramspec import config_from_mapping, fields_of
 from auv_sim_node.simulator import AppliedFins, PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 

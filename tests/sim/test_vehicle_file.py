@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from auv_sim_node.errors import ConfigError, VehicleFileError
+from auv_contract.errors import ConfigError
+from auv_sim_node.errors import VehicleFileError
 from auv_sim_node.simulator import PhysicsConfig
 from auv_sim_node.vehicle import (
     VehicleParams,

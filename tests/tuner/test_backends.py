@@ -159,7 +159,7 @@ def test_the_penalty_is_above_any_flown_fitness(tmp_path: Path):
 
 
 def test_evaluation_options_are_checked():
-    from auv_sim_node.paramspec import ConfigError
+    from auv_contract.paramspec import ConfigError
 
     with pytest.raises(ConfigError, match="engine = 'ros1' is not one of: graph, mission"):
         EvaluationOptions(engine="ros1")

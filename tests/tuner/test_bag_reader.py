@@ -26,8 +26,8 @@ from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from auv_sim_node.interface import CLOCK, FIN_STATE, ODOM, SIM_STATUS
-from tuner.bag import BagError, BagWriter, TruncatedBagWarning, message_definition, open_bag
+from auv_bag import BagError, BagWriter, TruncatedBagWarning, message_definition, open_bag
+from auv_contract.interface import CLOCK, FIN_STATE, ODOM, SIM_STATUS
 
 TICK_NS = 10_000_000  # 100 Hz
 TICKS = 120
@@ -187,7 +187,7 @@ def kill_writer_script(path: Path, layout: str, ticks: int) -> str:
         import os
         from rclpy.serialization import serialize_message
         from rosgraph_msgs.msg import Clock
-        from tuner.bag import BagWriter
+        from auv_bag import BagWriter
         writer = BagWriter({str(path)!r}, layout={layout!r})
         writer.add_topic("/clock", "rosgraph_msgs/msg/Clock")
         for k in range({ticks}):

@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 import pytest
 from rosbags.typesys import Stores, get_typestore
 
-from tuner.bag import BagError, message_definition, type_hash
-from tuner.bag.schema import clear_cache, find_interface_file
+from auv_bag import BagError, message_definition, type_hash
+from auv_bag.schema import clear_cache, find_interface_file
 
 if TYPE_CHECKING:
     from collections.abc import Iterator
@@ -147,7 +147,7 @@ def test_ament_prefix_path_is_searched_first_and_missing_json_gives_empty_hash(
 def test_works_without_ament_prefix_path_and_without_rclpy() -> None:
     env = {k: v for k, v in os.environ.items() if k != "AMENT_PREFIX_PATH"}
     code = (
-        "import sys; from tuner.bag import message_definition, type_hash, BagWriter, open_bag\n"
+        "import sys; from auv_bag import message_definition, type_hash, BagWriter, open_bag\n"
         "assert 'MSG: std_msgs/Header' in message_definition('nav_msgs/msg/Odometry')\n"
         "assert type_hash('nav_msgs/msg/Odometry').startswith('RIHS01_')\n"
         "assert 'rclpy' not in sys.modules, 'the bag core imported rclpy'\n"

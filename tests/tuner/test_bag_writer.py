@@ -12,8 +12,8 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 
-from auv_sim_node.interface import CLOCK, LATCHED, ODOM, RELIABLE, SIM_STATUS, Qos
-from tuner.bag import BagError, BagWriter, message_definition, qos_profiles_yaml, type_hash
+from auv_bag import BagError, BagWriter, message_definition, qos_profiles_yaml, type_hash
+from auv_contract.interface import CLOCK, LATCHED, ODOM, RELIABLE, SIM_STATUS, Qos
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterator

@@ -8,7 +8,7 @@ from dataclasses import astuple, replace
 import numpy as np
 import pytest
 
-from auv_sim_node.paramspec import ConfigError, config_from_mapping
+from auv_contract.paramspec import ConfigError, config_from_mapping
 from tuner.scoring import (
     Metrics,
     MetricsError,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from auv_sim_node.paramspec import ConfigError
+from auv_contract.paramspec import ConfigError
 from tuner.search.hpso import (
     Hpso,
     HpsoError,

@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
+from auv_contract.interface import FIN_LIMIT_DEFAULT
 from tuner.scoring.bagdata import RunData
 
 

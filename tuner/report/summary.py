@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
+from auv_contract.interface import FIN_LIMIT_DEFAULT
 from tuner.scoring import ScoringOptions, compute_report, fitness, load_targets, yaw_error
 from tuner.scoring.bagdata import RunData
 

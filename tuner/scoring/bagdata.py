@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_sim_node.frames import euler_from_quat, quat_mul
-from auv_sim_node.interface import REF_DEPTH, REF_YAW
+from auv_bag import BagError, open_bag
+from auv_contract.frames import euler_from_quat, quat_mul
+from auv_contract.interface import REF_DEPTH, REF_YAW
 from guidance_node.profiles import GuidanceConfig, SpiralReference
-from tuner.bag import BagError, open_bag
 
 _S = math.sqrt(0.5)
 _Q_NED_ENU = (-_S, -_S, 0.0, 0.0)  # inverse of the ENU<-NED rotation (its own inverse up to sign)

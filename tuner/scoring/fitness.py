@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import yaml
 
-from auv_sim_node.paramspec import ConfigError, check_ranges, param
+from auv_contract.paramspec import ConfigError, check_ranges, param
 from tuner.scoring.metrics import (
     BAND_BASES,
     OSCILLATION_MODES,

@@ -2,7 +2,7 @@
 
 Engines (``EvaluationOptions.engine``):
 
-* ``graph`` (the tuner's): :func:`tuner.graph.launch` of the spiral-dive graph (composed mode by
+* ``graph`` (the tuner's): :func:`auv_launch.launch` of the spiral-dive graph (composed mode by
   default, process mode as an option) with the particle's overrides, in its own ROS domain and
   run folder; the recorded bag is read with :func:`tuner.scoring.bagdata.load_run` and scored
   with :func:`tuner.report.summary.summarize`. rclpy is imported by the launcher only when a
@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from auv_sim_node.paramspec import check_ranges, param
+from auv_contract.paramspec import check_ranges, param
 from tuner.scoring import ScoringOptions
 from tuner.scoring.bagdata import RunData
 from tuner.search.results import EvaluationRecord
@@ -60,7 +60,7 @@ class EvaluationOptions:
     end_time: float = param(300.0, "Mission length (auv_sim.end_time)", unit="s", lo=0.05, hi=1e5)
     engine: str = param("graph", "graph: ROS graph + bag | mission: plain loop", choices=ENGINES)
     mode: str = param("composed", "Graph mode: composed | process", choices=("composed", "process"))
-    graph: str = param("", "Graph description file; empty = tuner/graphs/spiral_dive.yaml")
+    graph: str = param("", "Graph description file; empty = auv_launch/graphs/spiral_dive.yaml")
     bag_name: str = param("spiral_dive.mcap", "Bag file the recorder writes in the run folder")
     timeout: float = param(
         0.0, "Wall-clock limit per run; 0 = 60 s + end_time", unit="s", lo=0.0, hi=1e6
@@ -114,7 +114,7 @@ def _check_run(run: RunData, options: EvaluationOptions) -> tuple[str, str]:
 
 
 def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData | None, str | None]:
-    from tuner.graph import GraphStatus, launch
+    from auv_launch import GraphStatus, launch
     from tuner.scoring.bagdata import load_run
 
     opts = task.options
@@ -141,12 +141,14 @@ def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData |
 
 
 def _graph_path(options: EvaluationOptions) -> str:
-    return options.graph or str(importlib.resources.files("tuner") / "graphs" / "spiral_dive.yaml")
+    return options.graph or str(
+        importlib.resources.files("auv_launch") / "graphs" / "spiral_dive.yaml"
+    )
 
 
 def _run_mission(task: EvaluationTask) -> tuple[str, str, RunData | None, str | None]:
     """The graph's mission in the plain loop (controller files, inline parameters, overrides)."""
-    from tuner.graph import load_description
+    from auv_launch import load_description
     from tuner.mission import (
         AXIS_RUN_KEYS,
         AxisSetup,

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_sim_node.paramspec import check_ranges, param
+from auv_contract.paramspec import check_ranges, param
 
 LOCAL_BEST = ("personal_best", "current")
 BOUNDARY = ("clamp", "reflect")

@@ -2,7 +2,7 @@
 
 A dimension is named by its graph override key, ``<node>.<stage>.<type>.<field>`` (e.g.
 ``heading_controller.heading.sifoflc.alpha``), so a particle's position turns into
-:func:`tuner.graph.launch` overrides without any translation table. The ranges come from data
+:func:`auv_launch.launch` overrides without any translation table. The ranges come from data
 files, never from code literals:
 
 * direct structure (the paper's): Appendix A, Table A1 (``tuner/data/table_a1_ranges.yaml``) -
@@ -26,14 +26,14 @@ from typing import Any
 import numpy as np
 import yaml
 
+from auv_contract.paramspec import fields_of
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
-from auv_sim_node.paramspec import fields_of
 
 TABLE_A1_FILE = "table_a1_ranges.yaml"
 CASCADE_FILE = "cascade_ranges.yaml"
 STRUCTURES = ("direct", "cascade")
 HEADING_NODE, DEPTH_NODE = "heading_controller", "depth_controller"
-"""Controller node names of the default graph (``tuner/graphs/spiral_dive.yaml``)."""
+"""Controller node names of the default graph (``auv_launch/graphs/spiral_dive.yaml``)."""
 
 
 class SearchSpaceError(ValueError):

@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
+from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.axis import AxisConfig
 from auv_control_node.paramfile import load_param_file
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
 from auv_sim_node.simulator import PhysicsConfig
 from guidance_node.profiles import GuidanceConfig
 from tuner.mission import AxisSetup, MissionRecord, MissionSpec, axis_setup_from_files, run_mission

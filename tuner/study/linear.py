@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg as sla
 
+from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.fopid import FopidConfig
 from auv_control_node.fuzzy import Partition, siflc
 from auv_control_node.oustaloup import operator_modal
@@ -56,7 +57,6 @@ from auv_control_node.tracking import (
 )
 from auv_control_node.ts_flc import TsFlcConfig
 from auv_sim_node.dynamics import STATE_INDEX
-from auv_sim_node.interface import FIN_LIMIT_DEFAULT
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.trim import TrimPoint, linearize, subsystem, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle

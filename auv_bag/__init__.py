@@ -1,0 +1,30 @@
+"""rosbag2-compatible MCAP bags without rclpy: schema closure, writer, reader.
+
+* :func:`message_definition` / :func:`type_hash`: the ``ros2msg`` schema text (as rosbag2 builds
+  it) and the RIHS01 hash of an installed interface type.
+* :class:`BagWriter`: CDR bytes in, a bag that ``ros2 bag``, rosbags, mcap-ros2 and Foxglove read
+  (profile ``ros2``, QoS and hash per channel, v9 ``rosbag2`` metadata, optional directory layout),
+  flushed every simulated second so a killed writer loses at most that.
+* :func:`open_bag` / :class:`BagReader`: bare files and bag directories, raw or decoded messages,
+  truncated files recovered by a forward scan (``truncated=True``).
+"""
+
+from __future__ import annotations
+
+from auv_bag.errors import BagError, TruncatedBagWarning
+from auv_bag.reader import BagMessage, BagReader, TopicInfo, open_bag
+from auv_bag.schema import message_definition, type_hash
+from auv_bag.writer import BagWriter, qos_profiles_yaml
+
+__all__ = [
+    "BagError",
+    "BagMessage",
+    "BagReader",
+    "BagWriter",
+    "TopicInfo",
+    "TruncatedBagWarning",
+    "message_definition",
+    "open_bag",
+    "qos_profiles_yaml",
+    "type_hash",
+]

@@ -1,0 +1,397 @@
+"""Read MCAP bags (bare ``.mcap`` or rosbag2 directories) without rclpy, including truncated ones.
+
+* A finished file is read through its summary (channels, schemas, statistics, chunk indexes);
+  messages come in log-time order, merged across the files of a directory bag.
+* A file without footer (the writer was killed before ``close()``) or without summary is scanned
+  forward with :class:`mcap.stream_reader.StreamReader`; everything up to the last complete record
+  (for chunked files: the last flushed chunk) is recovered, in file order, and the bag reports
+  ``truncated=True`` (plus a :class:`~auv_bag.errors.TruncatedBagWarning`).
+* A rosbag2 directory is resolved through ``metadata.yaml`` (``relative_file_paths``); without it
+  (killed writer) every ``*.mcap`` in the directory is read.
+* Decoding uses mcap-ros2-support's dynamic CDR decoder built from the schema text (``ros2msg``).
+* Topics come from the channels as in rosbag2 (type = schema name, QoS = ``offered_qos_profiles``,
+  hash = ``topic_type_hash``); counts and times from the data, never from stored metadata.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import heapq
+import struct
+import warnings
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import yaml
+from mcap.exceptions import McapError
+from mcap.reader import SeekingReader
+from mcap.records import Channel, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from mcap_ros2.decoder import DecoderFactory
+from zstandard import ZstdError  # a dependency of mcap
+
+from auv_bag.errors import BagError, TruncatedBagWarning
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable, Iterator
+
+__all__ = ["BagMessage", "BagReader", "TopicInfo", "open_bag"]
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+_SCAN_ERRORS = (McapError, EOFError, struct.error, ValueError, RuntimeError, ZstdError)
+
+
+@dataclass(frozen=True)
+class TopicInfo:
+    """One topic of a bag."""
+
+    name: str
+    msg_type: str
+    """Schema name, e.g. ``nav_msgs/msg/Odometry``."""
+    message_count: int
+    serialization_format: str
+    """Channel message encoding (``cdr`` for ROS 2)."""
+    offered_qos_profiles: str
+    """The channel's QoS YAML text (``""`` if the writer stored none)."""
+    type_hash: str
+    """RIHS01 hash from the channel (or ``metadata.yaml``), ``""`` if unknown."""
+
+
+@dataclass(frozen=True)
+class BagMessage:
+    """One message as stored: raw CDR bytes and times."""
+
+    topic: str
+    msg_type: str
+    log_time_ns: int
+    """Receive (sim) time [ns]; the order and pacing of playback."""
+    publish_time_ns: int
+    """Send time [ns] (equal to ``log_time_ns`` in bags of :class:`~auv_bag.writer.BagWriter`)."""
+    sequence: int
+    data: bytes = field(repr=False)
+
+
+@dataclass
+class _File:
+    """What one ``.mcap`` file holds (from its summary or a forward scan)."""
+
+    path: Path
+    header: Header | None = None
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    counts: dict[int, int] = field(default_factory=dict)
+    start: int | None = None
+    end: int | None = None
+    rosbag2: str | None = None
+    indexed: bool = False  # summary with chunk indexes: seek and read in log-time order
+    truncated: bool = False
+
+    def add(self, record: object) -> None:
+        if isinstance(record, Header):
+            self.header = record
+        elif isinstance(record, Schema):
+            self.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            self.channels[record.id] = record
+        elif isinstance(record, Message):
+            self.counts[record.channel_id] = self.counts.get(record.channel_id, 0) + 1
+            self.start = record.log_time if self.start is None else min(self.start, record.log_time)
+            self.end = record.log_time if self.end is None else max(self.end, record.log_time)
+        elif isinstance(record, Metadata) and record.name == "rosbag2":
+            self.rosbag2 = record.metadata.get("serialized_metadata")
+
+
+def _index(path: Path) -> _File:
+    """Read the summary of a finished file, or scan what there is of an unfinished one."""
+    try:
+        size = path.stat().st_size
+        stream = path.open("rb")
+    except OSError as err:
+        raise BagError(f"{path}: cannot open bag file: {err}") from err
+    with stream:
+        if size == 0:
+            raise BagError(f"{path}: empty file (0 bytes), not an MCAP bag")
+        head = stream.read(len(MCAP_MAGIC))
+        if head != MCAP_MAGIC:
+            raise BagError(f"{path}: not an MCAP file (bad magic {head[:8]!r})")
+        stream.seek(-len(MCAP_MAGIC), 2)
+        if size > 2 * len(MCAP_MAGIC) and stream.read() == MCAP_MAGIC:
+            info = _from_summary(path, stream)
+            if info is not None:
+                return info
+        info = _File(path, truncated=True)
+        stream.seek(0)
+        try:
+            for record in StreamReader(stream).records:
+                info.add(record)
+                if isinstance(record, Footer):
+                    info.truncated = False
+        except _SCAN_ERRORS:
+            info.truncated = True
+        return info
+
+
+def _from_summary(path: Path, stream: Any) -> _File | None:
+    """The file's index from its summary, or ``None`` if the summary is absent or incomplete."""
+    try:
+        reader = SeekingReader(stream)
+        summary = reader.get_summary()
+        if summary is None or summary.statistics is None or not summary.channels:
+            return None
+        info = _File(path, header=reader.get_header(), indexed=bool(summary.chunk_indexes))
+        for record in reader.iter_metadata():
+            info.add(record)
+    except _SCAN_ERRORS:
+        return None
+    stats = summary.statistics
+    info.schemas, info.channels = dict(summary.schemas), dict(summary.channels)
+    info.counts = {c: n for c, n in stats.channel_message_counts.items() if n}
+    if stats.message_count:
+        info.start, info.end = stats.message_start_time, stats.message_end_time
+    return info
+
+
+def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
+    """The data files of a bag path and its ``metadata.yaml`` content (``None`` if absent)."""
+    if path.is_file():
+        return [path], None
+    if not path.is_dir():
+        raise BagError(f"{path}: no such bag file or directory")
+    meta_path = path / "metadata.yaml"
+    if not meta_path.is_file():
+        files = sorted(path.glob("*.mcap"))
+        if not files:
+            raise BagError(f"{path}: bag directory has neither metadata.yaml nor a .mcap file")
+        return files, None
+    try:
+        metadata = yaml.safe_load(meta_path.read_text(encoding="utf-8"))[
+            "rosbag2_bagfile_information"
+        ]
+        storage = metadata["storage_identifier"]
+        files = [path / Path(p).name for p in metadata["relative_file_paths"]]
+    except (OSError, yaml.YAMLError, KeyError, TypeError) as err:
+        raise BagError(f"{meta_path}: not a rosbag2 metadata file ({err!r})") from err
+    if storage != "mcap" or metadata.get("compression_mode"):
+        mode = metadata.get("compression_mode") or "uncompressed"
+        raise BagError(f"{meta_path}: only uncompressed MCAP bags, not {mode} {storage!r}")
+    if missing := [str(f) for f in files if not f.is_file()]:
+        raise BagError(f"{meta_path}: data files are missing: {missing}")
+    return files, metadata
+
+
+class BagReader:
+    """A read-only view of one bag; see :func:`open_bag`.
+
+    Attributes:
+        path: The bag as given (file or directory).
+        files: The ``.mcap`` data files, in bag order.
+        truncated: ``True`` if any file lacks its footer (recovered by a forward scan).
+        metadata: ``metadata.yaml``'s ``rosbag2_bagfile_information``, else the last ``rosbag2``
+            record of the first file, else ``None`` (informational; counts come from the data).
+    """
+
+    def __init__(self, path: str | Path, *, allow_empty: bool = False) -> None:
+        self.path = Path(path)
+        self.files, self.metadata = _bag_files(self.path)
+        self._files = [_index(f) for f in self.files]
+        self.truncated = any(f.truncated for f in self._files)
+        for f in (f for f in self._files if f.truncated):
+            message = f"{f.path}: no footer (writer killed?); read up to the last flush"
+            warnings.warn(TruncatedBagWarning(message), stacklevel=3)
+        if self.metadata is None and self._files[0].rosbag2:
+            with contextlib.suppress(yaml.YAMLError):
+                loaded = yaml.safe_load(self._files[0].rosbag2)
+                self.metadata = loaded if isinstance(loaded, dict) else None
+        self._topics = self._collect_topics()
+        self._decoders: dict[str, Callable[[bytes], Any]] = {}
+        if self.message_count == 0 and not allow_empty:
+            hint = " (truncated: killed before the writer's first flush)" if self.truncated else ""
+            raise BagError(f"{self.path}: bag contains no messages{hint}")
+
+    def _collect_topics(self) -> dict[str, tuple[TopicInfo, Schema]]:
+        hashes = {
+            t["topic_metadata"]["name"]: t["topic_metadata"].get("type_description_hash", "")
+            for t in (self.metadata or {}).get("topics_with_message_count", [])
+            if isinstance(t, dict) and isinstance(t.get("topic_metadata"), dict)
+        }
+        topics: dict[str, tuple[TopicInfo, Schema]] = {}
+        for f in self._files:
+            for cid, channel in f.channels.items():
+                schema = f.schemas.get(channel.schema_id)
+                if schema is None:
+                    raise BagError(
+                        f"{f.path}: channel {cid} (topic {channel.topic!r}) has no schema "
+                        f"(schema id {channel.schema_id}), so its message type is unknown"
+                    )
+                count = f.counts.get(cid, 0)
+                if (old := topics.get(channel.topic)) is not None:
+                    if old[0].msg_type != schema.name:
+                        raise BagError(
+                            f"{f.path}: topic {channel.topic!r} has two types, "
+                            f"{old[0].msg_type!r} and {schema.name!r}"
+                        )
+                    info = replace(old[0], message_count=old[0].message_count + count)
+                    topics[channel.topic] = (info, old[1])
+                    continue
+                info = TopicInfo(
+                    name=channel.topic,
+                    msg_type=schema.name,
+                    message_count=count,
+                    serialization_format=channel.message_encoding,
+                    offered_qos_profiles=channel.metadata.get("offered_qos_profiles", ""),
+                    type_hash=channel.metadata.get("topic_type_hash")
+                    or hashes.get(channel.topic, ""),
+                )
+                topics[channel.topic] = (info, schema)
+        return topics
+
+    # -- summary ----------------------------------------------------------------------------
+
+    @property
+    def topics(self) -> tuple[TopicInfo, ...]:
+        """Every topic, in order of first appearance."""
+        return tuple(info for info, _ in self._topics.values())
+
+    def topic(self, name: str) -> TopicInfo:
+        """One topic by name. Raises :class:`BagError` if the bag has no such topic."""
+        self._check_topics([name])
+        return self._topics[name][0]
+
+    @property
+    def message_count(self) -> int:
+        """Messages in the bag (recovered ones, if truncated)."""
+        return sum(sum(f.counts.values()) for f in self._files)
+
+    @property
+    def start_time_ns(self) -> int:
+        """Earliest message log time [ns] (0 if empty)."""
+        return min((f.start for f in self._files if f.start is not None), default=0)
+
+    @property
+    def end_time_ns(self) -> int:
+        """Latest message log time [ns] (0 if empty)."""
+        return max((f.end for f in self._files if f.end is not None), default=0)
+
+    @property
+    def duration_ns(self) -> int:
+        """``end_time_ns - start_time_ns`` [ns], as rosbag2 metadata counts it."""
+        return self.end_time_ns - self.start_time_ns
+
+    @property
+    def profile(self) -> str:
+        """Header profile of the first file (``ros2`` for rosbag2-compatible bags)."""
+        return self._files[0].header.profile if self._files[0].header else ""
+
+    @property
+    def library(self) -> str:
+        """Header library of the first file (who wrote it)."""
+        return self._files[0].header.library if self._files[0].header else ""
+
+    # -- messages ---------------------------------------------------------------------------
+
+    def messages(self, topics: Iterable[str] | str | None = None) -> Iterator[BagMessage]:
+        """Iterate raw messages, optionally only some topics.
+
+        Finished files yield in log-time order (merged across files); truncated or unindexed
+        files in file order.
+
+        Raises:
+            BagError: A requested topic is not in the bag.
+        """
+        wanted = None if topics is None else ([topics] if isinstance(topics, str) else list(topics))
+        if wanted is not None:
+            self._check_topics(wanted)
+        streams = [self._file_messages(f, wanted) for f in self._files]
+        yield from heapq.merge(*streams, key=lambda m: m.log_time_ns)
+
+    def decoded(
+        self, topics: Iterable[str] | str | None = None
+    ) -> Iterator[tuple[BagMessage, Any]]:
+        """Iterate ``(message, decoded object)``; objects have the ``.msg`` fields as attributes."""
+        for message in self.messages(topics):
+            yield message, self.decode(message)
+
+    def decode(self, message: BagMessage) -> Any:
+        """Decode one message's CDR bytes with the schema stored in the bag (no rclpy).
+
+        Raises:
+            BagError: The topic is not CDR/``ros2msg``, the schema does not parse, or the bytes do
+                not match it.
+        """
+        decoder = self._decoders.get(message.topic) or self._make_decoder(message.topic)
+        try:
+            return decoder(message.data)
+        except Exception as err:  # the dynamic decoder raises struct/index/unicode errors alike
+            raise BagError(
+                f"{self.path}: cannot decode {message.topic!r} at {message.log_time_ns} ns as "
+                f"{message.msg_type}: {err}"
+            ) from err
+
+    def _make_decoder(self, topic: str) -> Callable[[bytes], Any]:
+        self._check_topics([topic])
+        info, schema = self._topics[topic]
+        if info.serialization_format != "cdr" or schema.encoding != "ros2msg":
+            raise BagError(
+                f"{self.path}: topic {topic!r} is {info.serialization_format!r} with a "
+                f"{schema.encoding!r} schema; only cdr with ros2msg schemas can be decoded"
+            )
+        try:
+            decoder = DecoderFactory().decoder_for("cdr", schema)
+        except Exception as err:  # the vendored .msg parser raises assorted errors
+            raise BagError(f"{self.path}: schema of {info.msg_type} does not parse: {err}") from err
+        self._decoders[topic] = decoder  # not None: cdr with a ros2msg schema always gets one
+        return decoder
+
+    def _file_messages(self, f: _File, wanted: list[str] | None) -> Iterator[BagMessage]:
+        channels = {c.id: c for c in f.channels.values() if wanted is None or c.topic in wanted}
+        if not channels:
+            return
+        with f.path.open("rb") as stream:
+            if f.indexed:  # chunk indexes: log-time order
+                found = SeekingReader(stream).iter_messages({c.topic for c in channels.values()})
+                records: Iterator[object] = (message for _, _, message in found)
+            else:
+                records = StreamReader(stream).records
+            try:
+                for record in records:
+                    if isinstance(record, Message) and record.channel_id in channels:
+                        topic = channels[record.channel_id].topic
+                        yield BagMessage(
+                            topic=topic,
+                            msg_type=self._topics[topic][0].msg_type,
+                            log_time_ns=record.log_time,
+                            publish_time_ns=record.publish_time,
+                            sequence=record.sequence,
+                            data=bytes(record.data),
+                        )
+            except _SCAN_ERRORS as err:
+                if not f.truncated:
+                    raise BagError(f"{f.path}: corrupt MCAP data: {err}") from err
+
+    def _check_topics(self, names: Iterable[str]) -> None:
+        if unknown := [n for n in names if n not in self._topics]:
+            raise BagError(
+                f"{self.path}: no topic {', '.join(map(repr, unknown))} in the bag; "
+                f"topics: {sorted(self._topics)}"
+            )
+
+    def __enter__(self) -> BagReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Nothing to release: files are opened per iteration."""
+
+
+def open_bag(path: str | Path, *, allow_empty: bool = False) -> BagReader:
+    """Open a bare ``.mcap`` file or a rosbag2 bag directory for reading.
+
+    Args:
+        path: The ``.mcap`` file or the bag directory.
+        allow_empty: Accept a bag without messages instead of raising.
+
+    Raises:
+        BagError: Missing path, not MCAP (bad magic), no messages, channel without schema, or an
+            unusable ``metadata.yaml``.
+    """
+    return BagReader(path, allow_empty=allow_empty)

@@ -1,0 +1,146 @@
+"""Settings of the bag recorder node and the choice of topics it records (pure, no rclpy).
+
+:class:`RecorderConfig` is a :mod:`auv_contract.paramspec` record: every :func:`param` field becomes
+a validated ROS parameter of ``auv_bag.ros.recorder_node.RecorderNode``. The topic list is the one
+exception: paramspec's ``tuple`` kind holds numbers only, so ``topics`` is a plain field that the
+node declares itself as a string-array parameter and checks with :func:`parse_topics`.
+
+Times: ``flush_period`` is *sim* time (the bag's log time); ``drain_timeout`` and ``drain_quiet``
+are *wall* time (how long the recorder keeps spinning after the run has ended).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from auv_contract.errors import ConfigError
+from auv_contract.interface import TOPICS, Topic
+from auv_contract.paramspec import check_ranges, param
+
+__all__ = ["ALL_TOPICS", "RecorderConfig", "parse_topics", "select_topics"]
+
+ALL_TOPICS: tuple[str, ...] = tuple(t.name for t in TOPICS)
+"""Default ``topics``: every topic of :data:`auv_contract.interface.TOPICS`, in README order."""
+
+TOPICS_DOC = (
+    "Topics to record: names from the interface table (e.g. [odom, odom_ned, /clock]); "
+    "default: all of them"
+)
+"""Description of the ``topics`` parameter (declared by the node, see the module docstring)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class RecorderConfig:
+    """What the recorder writes, where, and when it stops.
+
+    Raises:
+        ConfigError: An empty ``output``, an unknown choice, a value out of range or a bad topic
+            list; the message names the parameter and what was expected.
+    """
+
+    output: str = param(
+        "",
+        "Bag path (required): a .mcap file for layout=file, a bag directory for layout=directory",
+        read_only=True,
+    )
+    compression: str = param(
+        "zstd", "Chunk compression", choices=("zstd", "lz4", "none"), read_only=True
+    )
+    layout: str = param(
+        "file",
+        "file: one bare .mcap; directory: rosbag2 bag directory with metadata.yaml",
+        choices=("file", "directory"),
+        read_only=True,
+    )
+    overwrite: bool = param(False, "Replace an existing bag at output", read_only=True)
+    flush_period: float = param(
+        1.0,
+        "Close and flush the open chunk after this much sim time, so a killed recorder loses at "
+        "most that; 0 = only when a chunk is full",
+        unit="s",
+        lo=0.0,
+        hi=3600.0,
+        read_only=True,
+    )
+    stop_on_finish: bool = param(
+        True,
+        "Finish the bag and end the node when sim/status reports finished or fault and the final "
+        "tick is in (false: record until stopped)",
+        read_only=True,
+    )
+    drain_timeout: float = param(
+        2.0,
+        "Wall time to wait, after the run ended, for the final tick's odometry before finishing "
+        "the bag anyway",
+        unit="s",
+        lo=0.0,
+        hi=600.0,
+    )
+    drain_quiet: float = param(
+        0.1,
+        "After the final tick is in: finish once no message has arrived for this long (answers "
+        "to the final tick still in flight)",
+        unit="s",
+        lo=0.0,
+        hi=60.0,
+    )
+    skip_repeats: bool = param(
+        True,
+        "Do not record a message equal (topic, stamp and bytes) to one of the last few recorded "
+        "on its topic: lockstep re-sends of an unanswered tick",
+        read_only=True,
+    )
+    topics: tuple[str, ...] = field(default=ALL_TOPICS)
+    """Interface topic names to record (see :func:`parse_topics`); not a paramspec field."""
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+        if not self.output.strip():
+            raise ConfigError("output = '': a bag path is required (e.g. -p output:=run.mcap)")
+        object.__setattr__(self, "topics", parse_topics(self.topics))
+
+    @property
+    def flush_every_ns(self) -> int:
+        """``flush_period`` as integer sim nanoseconds (0 = no periodic flush)."""
+        return round(self.flush_period * 1e9)
+
+
+def _key(name: str) -> str:
+    return name.lstrip("/")
+
+
+def parse_topics(value: str | Sequence[str]) -> tuple[str, ...]:
+    """Normalise a topic list to interface names (``"/odom"`` -> ``"odom"``), order kept.
+
+    Args:
+        value: A sequence of names, or one string of names separated by commas or blanks (what
+            ``-p topics:=odom,odom_ned`` gives).
+
+    Raises:
+        ConfigError: Not strings, empty, a duplicate, or a name that is not in the interface table.
+    """
+    if isinstance(value, str):
+        value = value.replace(",", " ").split()
+    elif not isinstance(value, Sequence) or not all(isinstance(v, str) for v in value):
+        raise ConfigError(f"topics = {value!r}: expected a list of topic names")
+    known = {_key(t.name): t.name for t in TOPICS}
+    names: list[str] = []
+    for raw in value:
+        name = known.get(_key(raw.strip()))
+        if name is None:
+            raise ConfigError(
+                f"topics: {raw!r} is not a topic of the graph; known: {', '.join(ALL_TOPICS)}"
+            )
+        if name in names:
+            raise ConfigError(f"topics: {raw!r} is listed twice")
+        names.append(name)
+    if not names:
+        raise ConfigError("topics = []: expected at least one topic name")
+    return tuple(names)
+
+
+def select_topics(names: Sequence[str]) -> tuple[Topic, ...]:
+    """The interface :class:`~auv_contract.interface.Topic` records of ``names`` (parsed first)."""
+    by_name = {t.name: t for t in TOPICS}
+    return tuple(by_name[n] for n in parse_topics(names))

@@ -1,0 +1,1 @@
+"""The bag package's ROS layer: the recorder node (rclpy)."""

@@ -1,0 +1,345 @@
+"""The bag recorder node: the graph's topics, raw CDR, into one rosbag2-compatible MCAP bag.
+
+Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap`` or compose
+:class:`RecorderNode` with the other nodes in one process (``context=``, ``cli_args=`` ...).
+
+* **Subscriptions**: one per recorded topic, ``raw=True`` (bytes, never deserialized), with the
+  reliability and durability of :data:`auv_contract.interface.TOPICS`. The reader queue is at
+  least ``READER_DEPTH`` deep (a recorder in its own process that falls behind the lockstep graph
+  must not drop samples from a depth-1 queue); the bag stores the publishers' QoS from the
+  interface, unchanged. Bag topic names are the resolved names (``/odom``, ``/remus/odom``).
+* **Log time = sim time** [ns]: the stamp read from the raw CDR bytes for types that start with a
+  ``std_msgs/Header`` or a ``builtin_interfaces/Time`` (``rosgraph_msgs/Clock``); ``t`` of
+  ``sim/status``; else the latest sim stamp seen. ``publish_time = log_time`` (deterministic bags).
+* **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
+  by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
+  what it has.
+* **Drain**: when ``sim/status`` reports ``finished`` at ``t = T``, the recorder keeps spinning
+  until ``odom`` and ``odom_ned`` stamped ``T`` are in and no message has come for
+  ``drain_quiet`` (the answers to the final tick), or ``drain_timeout`` passes; then it finishes
+  the bag and sets ``done`` (with ``stop_on_finish``). After a ``fault`` only the quiet period
+  is waited for (the faulted tick's odometry went out long before).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import struct
+import sys
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import rclpy.logging
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+
+from auv_bag.errors import BagError
+from auv_bag.recorder_config import (
+    ALL_TOPICS,
+    TOPICS_DOC,
+    RecorderConfig,
+    parse_topics,
+    select_topics,
+)
+from auv_bag.writer import BagWriter
+from auv_contract.errors import ConfigError
+from auv_contract.interface import ODOM, ODOM_NED, SIM_STATUS, Topic, stamp_to_ns
+from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
+from auv_contract.ros.qos import msg_class, qos_profile
+from auv_contract.ros.spin import run_nodes
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+__all__ = [
+    "READER_DEPTH",
+    "RecorderNode",
+    "cdr_stamp_ns",
+    "main",
+    "starts_with_stamp",
+]
+
+READER_DEPTH = 1000
+"""Minimum subscription queue depth [messages] (local buffer only; QoS compatibility unchanged)."""
+_END_STATES = ("finished", "fault")
+_RECENT = 4  # messages per topic remembered for skip_repeats
+_DRAIN_POLL = 0.02  # wall [s]
+READY_TIMEOUT = (
+    5.0  # wall [s]: longest wait for the other topics' publishers (see _subscribe_odometry)
+)
+_ODOMETRY = (ODOM.name, ODOM_NED.name)
+_STAMP_FIRST = ("std_msgs/Header", "builtin_interfaces/Time")
+
+
+def cdr_stamp_ns(data: bytes) -> int | None:
+    """The leading ``builtin_interfaces/Time`` of a CDR message [ns], or ``None``.
+
+    After the 4-byte encapsulation header (``00 00`` big endian, ``00 01`` little endian, then
+    two option bytes) a message that starts with a ``Time`` (or a ``Header``, whose first field is
+    the stamp) holds ``int32 sec`` at offset 4 and ``uint32 nanosec`` at offset 8.
+    ``None`` for another encapsulation, a short buffer or a negative or malformed stamp.
+    """
+    if len(data) < 12 or data[0] != 0 or data[1] not in (0, 1):
+        return None
+    sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
+    if sec < 0 or nanosec >= 1_000_000_000:
+        return None
+    return stamp_to_ns(sec, nanosec)
+
+
+def starts_with_stamp(msg_type: str) -> bool:
+    """Whether messages of ``msg_type`` start with a ``std_msgs/Header`` or a ``Time``."""
+    fields = msg_class(msg_type).get_fields_and_field_types()
+    return next(iter(fields.values()), "") in _STAMP_FIRST
+
+
+def _status_report(data: bytes) -> tuple[str, int | None]:
+    """``(state, t [ns] or None)`` of a raw ``sim/status`` ``DiagnosticStatus``."""
+    try:
+        msg = deserialize_message(data, msg_class(SIM_STATUS))
+    except Exception:  # malformed bytes: recorded as they are, but not a status
+        return "", None
+    values = {kv.key: kv.value for kv in msg.values}
+    try:
+        t = float(values.get("t", "nan"))
+    except ValueError:
+        t = math.nan
+    return values.get("state", ""), (round(t * 1e9) if math.isfinite(t) and t >= 0.0 else None)
+
+
+@dataclass
+class _Channel:
+    """One subscription: what to record it as and what has been seen on it."""
+
+    topic: Topic
+    name: str  # resolved topic name, as stored in the bag
+    stamped: bool
+    record: bool = True
+    last_ns: int = -1  # latest sim stamp seen [ns]
+    recent: deque[tuple[int, bytes]] = field(default_factory=lambda: deque(maxlen=_RECENT))
+    sub: Any = None
+
+
+class RecorderNode(Node):
+    """Records the graph's topics into one bag (see the module docstring for times and drain).
+
+    Attributes:
+        done: True once the bag was finished after the end of the run (``stop_on_finish``).
+        exit_code: 0, or 1 after a write error.
+    """
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("recorder", **node_kwargs)
+        self._params = ConfigParameters(self, RecorderConfig)
+        topics = self._declare_topics()
+        warn_undeclared_overrides(self)
+        self._cfg = dataclasses.replace(self._params.current, topics=topics)
+        self.done, self.exit_code = False, 0
+        self.repeats = 0
+        self.final_time_ns: int | None = None
+        self._final_state, self._final_wall = "", 0.0
+        self._latest_ns, self._last_msg_wall = 0, time.monotonic()
+        self._drain_timer: Any = None
+        self._writer = self._open_bag()
+        try:
+            selected = select_topics(self._cfg.topics)
+            self._channels = [self._subscribe(t) for t in selected if t.name not in _ODOMETRY]
+            self._deferred = [t for t in selected if t.name in _ODOMETRY]
+            if self._cfg.stop_on_finish and SIM_STATUS.name not in self._cfg.topics:
+                self._channels.append(self._subscribe(SIM_STATUS, record=False))
+        except BaseException:
+            self._writer.close()
+            raise
+        # The simulator starts ticking once its odometry has enough matched subscribers. The
+        # odometry subscriptions are made last, once every other subscription has matched a
+        # publisher (or after READY_TIMEOUT), so that no topic misses the first ticks.
+        self._ready_since = time.monotonic()
+        self._ready_timer = self.create_timer(
+            _DRAIN_POLL, self._subscribe_odometry, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+        cfg = self._cfg
+        self.get_logger().info(
+            f"recording {len(cfg.topics)} topic(s) to {self._writer.path} ({cfg.compression}, "
+            f"flush every {cfg.flush_period} s sim time, stop_on_finish={cfg.stop_on_finish})"
+        )
+
+    # -- set-up ---------------------------------------------------------------------------------
+    def _declare_topics(self) -> tuple[str, ...]:
+        desc = ParameterDescriptor(description=TOPICS_DOC, read_only=True, dynamic_typing=True)
+        value = self.declare_parameter("topics", list(ALL_TOPICS), desc).value
+        try:
+            return parse_topics(value if value is not None else [])
+        except ConfigError as err:
+            raise ConfigError(f"{self.get_name()}: {err}") from err
+
+    def _open_bag(self) -> BagWriter:
+        cfg = self._cfg
+        try:
+            return BagWriter(
+                cfg.output,
+                compression=cfg.compression,  # one of the choices
+                flush_every_ns=cfg.flush_every_ns,
+                layout=cfg.layout,
+                overwrite=cfg.overwrite,
+                custom_data={"log_time": "sim", "recorder": self.get_fully_qualified_name()},
+            )
+        except BagError as err:
+            raise ConfigError(f"{self.get_name()}: output = {cfg.output!r}: {err}") from err
+
+    def _subscribe(self, topic: Topic, *, record: bool = True) -> _Channel:
+        profile = qos_profile(topic)
+        profile.depth = max(profile.depth, READER_DEPTH)
+        ch = _Channel(topic, "", starts_with_stamp(topic.msg_type), record)
+        sub = self.create_subscription(
+            msg_class(topic), topic.name, lambda data: self._on_message(ch, data), profile, raw=True
+        )
+        ch.name, ch.sub = sub.topic_name, sub
+        if record:
+            self._writer.add_topic(ch.name, topic.msg_type, topic.qos)
+        return ch
+
+    def _subscribe_odometry(self) -> None:
+        waiting = [ch for ch in self._channels if ch.sub.get_publisher_count() == 0]
+        if waiting and time.monotonic() - self._ready_since < READY_TIMEOUT:
+            return
+        self._ready_timer.cancel()
+        if waiting:
+            names = ", ".join(ch.name for ch in waiting)
+            self.get_logger().warning(f"no publisher yet on {names}; recording odometry anyway")
+        self._channels += [self._subscribe(t) for t in self._deferred]
+        self._deferred = []
+
+    # -- recording ------------------------------------------------------------------------------
+    def _on_message(self, ch: _Channel, data: bytes) -> None:
+        if self._writer.closed:
+            return
+        self._last_msg_wall = time.monotonic()
+        report = _status_report(data) if ch.topic is SIM_STATUS else None
+        stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
+        if stamp is None:
+            stamp = self._latest_ns
+        self._latest_ns, ch.last_ns = max(self._latest_ns, stamp), max(ch.last_ns, stamp)
+        if ch.record:
+            self._record(ch, stamp, data)
+        if report is not None and report[0] in _END_STATES and self.final_time_ns is None:
+            self._run_ended(report[0], stamp)
+
+    def _record(self, ch: _Channel, stamp: int, data: bytes) -> None:
+        if self._cfg.skip_repeats and (stamp, data) in ch.recent:
+            self.repeats += 1
+            return
+        try:
+            self._writer.write(ch.name, stamp, data)
+        except (BagError, OSError) as err:
+            self.get_logger().error(f"cannot write to {self._writer.path}: {err}; stopping")
+            self.exit_code, self.done = 1, True
+            self._finish()
+            return
+        ch.recent.append((stamp, bytes(data)))
+
+    # -- end of run -----------------------------------------------------------------------------
+    def _run_ended(self, state: str, t_ns: int) -> None:
+        self.final_time_ns, self._final_state = t_ns, state
+        self._final_wall = time.monotonic()
+        self._apply_pending()
+        if not self._cfg.stop_on_finish:
+            self.get_logger().info(f"run {state} at t = {t_ns * 1e-9:.3f} s; still recording")
+            return
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._drain_timer = self.create_timer(_DRAIN_POLL, self._check_drain, clock=wall)
+
+    def _missing_final_tick(self) -> list[str]:
+        """Recorded odometry topics without the final tick yet (only after ``finished``)."""
+        if self._final_state != "finished" or self.final_time_ns is None:
+            return []
+        return [
+            ch.name
+            for ch in self._channels
+            if ch.record and ch.topic in (ODOM, ODOM_NED) and ch.last_ns < self.final_time_ns
+        ]
+
+    def _check_drain(self) -> None:
+        self._apply_pending()
+        now, cfg, missing = time.monotonic(), self._cfg, self._missing_final_tick()
+        if not missing and now - self._last_msg_wall >= cfg.drain_quiet:
+            self._stop()
+        elif now - self._final_wall >= cfg.drain_timeout:
+            if missing:
+                t = (self.final_time_ns or 0) * 1e-9
+                self.get_logger().warning(
+                    f"drain_timeout = {cfg.drain_timeout} s passed without the final tick "
+                    f"(t = {t:.3f} s) on {', '.join(missing)}; finishing the bag without it"
+                )
+            self._stop()
+
+    def _stop(self) -> None:
+        if self._drain_timer is not None:
+            self._drain_timer.cancel()
+        self._finish()
+        self.done = True
+
+    def _apply_pending(self) -> None:
+        pending = self._params.take_pending()  # runtime sets of drain_timeout, drain_quiet
+        if pending is not None:
+            self._cfg = dataclasses.replace(pending, topics=self._cfg.topics)
+
+    # -- state and closing ----------------------------------------------------------------------
+    @property
+    def bag_path(self) -> Path:
+        """The bag (file or directory) being written [path]."""
+        return self._writer.path
+
+    @property
+    def finished(self) -> bool:
+        """Whether the bag is finished (summary and footer written)."""
+        return self._writer.closed
+
+    @property
+    def topic_counts(self) -> dict[str, int]:
+        """Messages written so far per bag topic name."""
+        return self._writer.topic_counts
+
+    def close(self) -> None:
+        """Finish the bag with what has been recorded (idempotent; works after shutdown)."""
+        self._finish()
+
+    def _finish(self) -> None:
+        writer = self._writer
+        if writer.closed:
+            return
+        meta = writer.metadata()
+        start = meta["starting_time"]["nanoseconds_since_epoch"] * 1e-9
+        end = start + meta["duration"]["nanoseconds"] * 1e-9
+        try:
+            writer.close()
+        except (BagError, OSError) as err:
+            self.exit_code = 1
+            self._close_logger().error(f"cannot finish {writer.path}: {err}")
+            return
+        counts = ", ".join(f"{name} {n}" for name, n in writer.topic_counts.items())
+        self._close_logger().info(
+            f"wrote {writer.message_count} messages (t = {start:.3f} .. {end:.3f} s) to "
+            f"{writer.path}: {counts}; {self.repeats} repeat(s) skipped"
+        )
+
+    def _close_logger(self) -> Any:
+        # After SIGINT/SIGTERM the context is gone and the node logger's /rosout publisher fails
+        # ("publisher's context is invalid"); a plain logger still writes to the console.
+        if self.context.ok():
+            return self.get_logger()
+        return rclpy.logging.get_logger(f"{self.get_logger().name}.close")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point: ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap``."""
+    return run_nodes([RecorderNode], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

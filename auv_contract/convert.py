@@ -1,0 +1,203 @@
+"""Messages <-> plain values for the simulator (common_interfaces types, no rclpy).
+
+The only place where the vehicle state becomes ``nav_msgs/Odometry`` and fin commands become
+numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from auv_contract.cdr import OdometryCodec, decode_odometry
+from auv_contract.frames import euler_from_quat, quat_from_euler, state_to_enu
+from auv_contract.interface import (
+    FIN_RUDDER,
+    FIN_STERN,
+    FRAME_BASE,
+    FRAME_BASE_FSD,
+    FRAME_ODOM,
+    FRAME_ODOM_NED,
+    REF_DEPTH,
+    REF_YAW,
+    ns_to_stamp,
+    stamp_to_ns,
+)
+
+# JointState arrays are always filled (velocity and effort too): rclpy serializes an empty trailing
+# array with extra alignment bytes that the rosbags reader rejects ("CDR message size mismatch").
+
+
+def time_msg(t_ns: int) -> Time:
+    """A ``builtin_interfaces/Time`` for integer nanoseconds."""
+    sec, nanosec = ns_to_stamp(t_ns)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def _fill(
+    msg: Odometry, pos: Sequence[float], quat: Sequence[float], twist: Sequence[float]
+) -> None:
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = float(pos[0]), float(pos[1]), float(pos[2])
+    o = msg.pose.pose.orientation
+    o.x, o.y, o.z, o.w = quat
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    lin.x, lin.y, lin.z = twist[0], twist[1], twist[2]
+    ang.x, ang.y, ang.z = twist[3], twist[4], twist[5]
+
+
+def odometry_ned(state: Sequence[float], stamp: Time) -> Odometry:
+    """Odometry of ``base_link_fsd`` in ``odom_ned``: the model state without conversion."""
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = FRAME_ODOM_NED
+    msg.child_frame_id = FRAME_BASE_FSD
+    x, y, z, phi, theta, psi, u, v, w, p, q, r = state
+    _fill(msg, (x, y, z), quat_from_euler(phi, theta, psi), (u, v, w, p, q, r))
+    return msg
+
+
+def odometry_enu(state: Sequence[float], stamp: Time) -> Odometry:
+    """REP-105 odometry of ``base_link`` (FLU) in ``odom`` (ENU)."""
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = FRAME_ODOM
+    msg.child_frame_id = FRAME_BASE
+    _fill(msg, *state_to_enu(state))
+    return msg
+
+
+ODOM_NED_CODEC = OdometryCodec(FRAME_ODOM_NED, FRAME_BASE_FSD)
+ODOM_ENU_CODEC = OdometryCodec(FRAME_ODOM, FRAME_BASE)
+
+
+def odometry_ned_bytes(state: Sequence[float], t_ns: int) -> bytes:
+    """:func:`odometry_ned` serialized (CDR), without building the Python message."""
+    sec, nanosec = ns_to_stamp(t_ns)
+    x, y, z, phi, theta, psi, u, v, w, p, q, r = state
+    return ODOM_NED_CODEC.encode(
+        sec, nanosec, (x, y, z), quat_from_euler(phi, theta, psi), (u, v, w, p, q, r)
+    )
+
+
+def odometry_enu_bytes(state: Sequence[float], t_ns: int) -> bytes:
+    """:func:`odometry_enu` serialized (CDR), without building the Python message."""
+    sec, nanosec = ns_to_stamp(t_ns)
+    return ODOM_ENU_CODEC.encode(sec, nanosec, *state_to_enu(state))
+
+
+def ned_pose_bytes(
+    data: bytes,
+) -> tuple[int, tuple[float, float, float], tuple[float, float, float]]:
+    """:func:`ned_pose` of a serialized ``odom_ned`` message (raw subscription)."""
+    stamp, pose, _ = decode_odometry(data)
+    return stamp, pose[0:3], euler_from_quat(pose[3:7])
+
+
+def _joint_state(names: list[str], out: JointState | None) -> JointState:
+    if out is not None:  # reuse a message built by this function: only values change per tick
+        return out
+    msg = JointState()
+    msg.name = names
+    msg.velocity = msg.effort = [0.0] * len(names)  # unused, but never empty (see above)
+    return msg
+
+
+def fin_state(
+    rudder: float, stern: float, stamp: Time, out: JointState | None = None
+) -> JointState:
+    """The applied fin angles [rad] as ``sensor_msgs/JointState`` (``out``: reuse that message)."""
+    msg = _joint_state([FIN_RUDDER, FIN_STERN], out)
+    msg.header.stamp = stamp
+    msg.position = [float(rudder), float(stern)]
+    return msg
+
+
+def fin_command(name: str, angle: float, stamp: Time, out: JointState | None = None) -> JointState:
+    """A one-fin command ``sensor_msgs/JointState`` (``out``: reuse that message)."""
+    msg = _joint_state([name], out)
+    msg.header.stamp = stamp
+    msg.position = [float(angle)]
+    return msg
+
+
+def parse_fin_command(msg: JointState, name: str) -> tuple[int, float] | None:
+    """``(stamp [ns], angle [rad])`` of a fin command, or ``None`` if it carries no angle.
+
+    The angle is returned as sent (possibly NaN or out of range): the simulator core decides what
+    to do with it and counts it. A message naming other joints only is ``None``.
+    """
+    names = list(msg.name)
+    if names:
+        if name not in names:
+            return None
+        idx = names.index(name)
+    else:
+        idx = 0
+    if idx >= len(msg.position):
+        return None
+    return stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec), float(msg.position[idx])
+
+
+def clock(stamp: Time) -> Clock:
+    """A ``rosgraph_msgs/Clock`` for a stamp."""
+    return Clock(clock=stamp)
+
+
+LEVELS = {"ok": DiagnosticStatus.OK, "warn": DiagnosticStatus.WARN, "error": DiagnosticStatus.ERROR}
+
+
+def status(level: str, message: str, values: dict[str, object], *, name: str) -> DiagnosticStatus:
+    """A ``diagnostic_msgs/DiagnosticStatus`` with stringified key values."""
+    msg = DiagnosticStatus(level=LEVELS[level], name=name, message=message, hardware_id="remus100")
+    msg.values = [KeyValue(key=k, value=_str(v)) for k, v in values.items()]
+    return msg
+
+
+def _str(v: object) -> str:
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else str(v)
+    return str(v)
+
+
+def reference(
+    depth: float,
+    yaw: float,
+    depth_rate: float,
+    yaw_rate: float,
+    stamp: Time,
+    out: JointState | None = None,
+) -> JointState:
+    """The guidance references as ``sensor_msgs/JointState`` (names ``depth``, ``yaw``;
+    ``out``: reuse that message)."""
+    msg = _joint_state([REF_DEPTH, REF_YAW], out)
+    msg.header.stamp = stamp
+    msg.position = [float(depth), float(yaw)]
+    msg.velocity = [float(depth_rate), float(yaw_rate)]
+    return msg
+
+
+def parse_reference(msg: JointState) -> tuple[int, dict[str, tuple[float, float]]]:
+    """``(stamp [ns], {name: (value, rate)})`` of a reference message (rates 0 when absent).
+
+    Values are returned as sent (possibly NaN): the consumer decides and counts.
+    """
+    values = {}
+    for i, name in enumerate(msg.name):
+        if i < len(msg.position):
+            rate = float(msg.velocity[i]) if i < len(msg.velocity) else 0.0
+            values[name] = (float(msg.position[i]), rate)
+    return stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec), values
+
+
+def ned_pose(msg: Odometry) -> tuple[int, tuple[float, float, float], tuple[float, float, float]]:
+    """``(stamp [ns], (x, y, z) [m], (phi, theta, psi) [rad])`` of an ``odom_ned`` message."""
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+    return stamp, (p.x, p.y, p.z), euler_from_quat((o.x, o.y, o.z, o.w))

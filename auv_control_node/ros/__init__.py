@@ -1,0 +1,1 @@
+"""The controllers' ROS layer: the heading and depth controller nodes (rclpy)."""

@@ -1,0 +1,212 @@
+"""Heading and depth controller nodes: odometry and references in, one fin command per control tick.
+
+Thin by design: the law is :class:`auv_control_node.axis.AxisController`. This module translates
+messages, parameters and time.
+
+Parameters: the run settings of :class:`~auv_control_node.axis.AxisConfig` (``controller_type``,
+``control_period``, ``structure``, ...) and, for every stage of the axis and every controller type,
+``<stage>.<type>.<field>`` (e.g. ``heading.sifoflc.alpha``, ``depth.fopid.kp``,
+``cascade_pitch.ts_flc.r``), so one parameter file can hold every type and a runtime swap of
+``controller_type`` finds its parameters already declared. Changes are validated when set (a bad
+value is refused with a reason, the old one kept) and applied at the next control tick.
+
+Timing. Lockstep: the node answers each odometry tick whose stamp is a multiple of
+``control_period`` once both the odometry and the reference of that stamp are in, with a command
+stamped like the tick. A repeated tick gets the same command again (the law is not stepped twice).
+Real time: a timer at ``control_period`` on the node clock (sim time with ``use_sim_time``) uses the
+latest odometry and reference.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from rclpy.node import Node
+
+from auv_contract import convert
+from auv_contract.interface import (
+    FIN_RUDDER,
+    FIN_STERN,
+    ODOM_NED,
+    REF_DEPTH,
+    REF_YAW,
+    REFERENCE,
+    RUDDER_CMD,
+    STERN_CMD,
+)
+from auv_contract.paramspec import check_ranges, param
+from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
+from auv_contract.ros.qos import msg_class, qos_profile
+from auv_contract.ros.spin import run_nodes
+from auv_control_node.axis import ALL_STAGES, STAGES, AxisConfig, AxisController, Measurement
+from auv_control_node.registry import CONTROLLER_TYPES, config_class
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControllerRunConfig:
+    """Clocking of a controller node."""
+
+    time_mode: str = param(
+        "lockstep",
+        "lockstep: answer odometry ticks; realtime: own timer",
+        choices=("lockstep", "realtime"),
+        read_only=True,
+    )
+
+    def __post_init__(self) -> None:
+        check_ranges(self)
+
+
+def measurement(data: bytes) -> tuple[int, Measurement]:
+    """(stamp [ns], yaw/depth/pitch) of a serialized ``odom_ned`` Odometry message."""
+    stamp, (_, _, z), (_, theta, psi) = convert.ned_pose_bytes(data)
+    return stamp, Measurement(psi=psi, z=z, theta=theta)
+
+
+class ControllerNode(Node):
+    """One axis controller (see the module docstring)."""
+
+    def __init__(self, node_name: str, axis: str, **node_kwargs: Any) -> None:
+        super().__init__(node_name, **node_kwargs)
+        self.axis = axis
+        self._run = ConfigParameters(self, ControllerRunConfig).current
+        self._axis_cfg = ConfigParameters(self, AxisConfig)
+        structure = self._axis_cfg.current.structure if axis == "depth" else "direct"
+        self._params = {
+            (stage, t): ConfigParameters(self, config_class(t), prefix=f"{stage}.{t}.")
+            for stage in STAGES[(axis, structure)]
+            for t in CONTROLLER_TYPES
+        }
+        used = {stage for stage, _ in self._params}
+        warn_undeclared_overrides(self, ignore=tuple(f"{s}." for s in ALL_STAGES if s not in used))
+        given: dict[str, dict[str, Any]] = {}
+        for (stage, t), binding in self._params.items():
+            given.setdefault(stage, {})[t] = binding.current
+        self.law = AxisController(axis, self._axis_cfg.current, given)
+        self._period_ns = round(self._axis_cfg.current.control_period * 1e9)
+        topic, self._joint = (
+            (RUDDER_CMD, FIN_RUDDER) if axis == "heading" else (STERN_CMD, FIN_STERN)
+        )
+        self._pub = self.create_publisher(msg_class(topic), topic.name, qos_profile(topic))
+        self._odom: dict[int, Measurement] = {}
+        self._refs: dict[int, tuple[float, float]] = {}
+        self._answered: tuple[int, float] | None = None
+        self.commands = 0
+        self._msg: Any = None  # reused for every command
+        self.create_subscription(
+            msg_class(ODOM_NED), ODOM_NED.name, self._on_odom, qos_profile(ODOM_NED), raw=True
+        )  # raw: decoded by auv_contract.convert (the per-tick hot path)
+        self.create_subscription(
+            msg_class(REFERENCE), REFERENCE.name, self._on_ref, qos_profile(REFERENCE)
+        )
+        if self._run.time_mode == "realtime":
+            self.create_timer(self._axis_cfg.current.control_period, self._on_timer)
+        self.get_logger().info(
+            f"{axis}: {self.law.active_type}, period "
+            f"{self._axis_cfg.current.control_period} s, {self._run.time_mode}"
+        )
+
+    # -- inputs --------------------------------------------------------------------------------
+    def _on_odom(self, msg: Any) -> None:
+        stamp, meas = measurement(msg)
+        if self._run.time_mode == "realtime":
+            self._odom = {0: meas}
+            return
+        if stamp % self._period_ns:
+            return  # not a control tick of this node
+        if self._answered is not None and self._answered[0] == stamp:
+            self._publish(stamp, self._answered[1])  # a repeated tick: same answer, no step
+            return
+        self._odom[stamp] = meas
+        self._try(stamp)
+
+    def _on_ref(self, msg: Any) -> None:
+        stamp, values = convert.parse_reference(msg)
+        ref = (
+            values.get(REF_DEPTH, (float("nan"), 0.0))[0],
+            values.get(REF_YAW, (float("nan"), 0.0))[0],
+        )
+        if self._run.time_mode == "realtime":
+            self._refs = {0: ref}
+            return
+        self._refs.setdefault(stamp, ref)
+        self._try(stamp)
+
+    def _try(self, stamp: int) -> None:
+        if stamp in self._odom and stamp in self._refs:
+            meas, (depth_ref, yaw_ref) = self._odom.pop(stamp), self._refs.pop(stamp)
+            self._prune(stamp)
+            self._apply_pending()
+            angle = self.law.step(meas, depth_ref, yaw_ref)
+            self._answered = (stamp, angle)
+            self._publish(stamp, angle)
+
+    def _prune(self, stamp: int) -> None:
+        for buf in (self._odom, self._refs):
+            for old in [k for k in buf if k < stamp]:
+                del buf[old]
+
+    def _on_timer(self) -> None:
+        if 0 in self._odom and 0 in self._refs:
+            self._apply_pending()
+            (depth_ref, yaw_ref) = self._refs[0]
+            angle = self.law.step(self._odom[0], depth_ref, yaw_ref)
+            self._publish(self.get_clock().now().nanoseconds, angle)
+
+    def _publish(self, stamp_ns: int, angle: float) -> None:
+        self.commands += 1
+        self._msg = convert.fin_command(
+            self._joint, angle, convert.time_msg(stamp_ns), out=self._msg
+        )
+        self._pub.publish(self._msg)
+
+    # -- parameters ----------------------------------------------------------------------------
+    def _apply_pending(self) -> None:
+        cfg = self._axis_cfg.take_pending()
+        if cfg is not None:
+            old = self.law.active_type
+            self.law.set_run_config(cfg)
+            if cfg.controller_type != old:
+                self.get_logger().info(f"swapped {old} -> {cfg.controller_type}")
+        for (stage, t), binding in self._params.items():
+            new = binding.take_pending()
+            if new is not None:
+                self.law.retune(stage, t, new)
+                self.get_logger().info(f"retuned {stage}.{t}")
+
+
+class HeadingControllerNode(ControllerNode):
+    """Yaw error -> rudder (node name ``heading_controller``)."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("heading_controller", "heading", **node_kwargs)
+
+
+class DepthControllerNode(ControllerNode):
+    """Depth error -> stern plane (node name ``depth_controller``)."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("depth_controller", "depth", **node_kwargs)
+
+
+NODES = {"heading": HeadingControllerNode, "depth": DepthControllerNode}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point: ``python -m auv_control_node heading|depth [--ros-args ...]``."""
+    args = list(sys.argv if argv is None else argv)
+    if len(args) < 2 or args[1] not in NODES:
+        print(
+            f"usage: {args[0] if args else 'auv_control_node'} heading|depth [--ros-args ...]",
+            file=sys.stderr,
+        )
+        return 2
+    axis = args.pop(1)
+    return run_nodes([NODES[axis]], args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,244 @@
+"""``launch()``: run a graph description once, as processes or composed, and say how it ended.
+
+Library use (the tuner calls it many times)::
+
+    from auv_launch import launch
+    result = launch("auv_launch/graphs/spiral_dive.yaml", mode="composed",
+                    overrides={"auv_sim.end_time": 60.0}, timeout=120.0)
+    if not result.ok:
+        print(result.message)
+
+Command line::
+
+    python -m auv_launch auv_launch/graphs/spiral_dive.yaml --mode composed \
+        -p auv_sim.end_time:=60.0
+
+prints one line (``finished: end node 'auv_sim' finished (exit 0) (exit 0, composed mode, domain 17,
+3.12 s wall)``; the tail of a dead node's output follows on stderr) and exits with the result's
+exit code (0 finished, 3 fault, 4 node_died, 5 timeout, 130 interrupted; 2 for a bad description).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import logging
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any, TextIO
+
+from auv_contract.stop import StopRequest
+from auv_launch.description import GraphDescription, load_description
+from auv_launch.domains import allocate_domain
+from auv_launch.errors import GraphError, NoFreeDomainError
+from auv_launch.params import parse_override
+from auv_launch.result import GraphResult, GraphStatus
+
+MODES = ("process", "composed")
+_logger = logging.getLogger("auv_launch")
+
+
+class _RunLog:
+    """The launcher's progress lines: ``<run_dir>/launcher.log`` (if any) and ``logging``."""
+
+    def __init__(self, path: Path | None) -> None:
+        self._t0 = time.monotonic()
+        self._file: TextIO | None = path.open("a", encoding="utf-8") if path else None
+
+    def __call__(self, line: str) -> None:
+        _logger.debug(line)
+        if self._file is not None:
+            self._file.write(f"[{time.monotonic() - self._t0:8.3f}] {line}\n")
+            self._file.flush()
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+
+
+def _overrides(overrides: Mapping[str, Any] | Sequence[str] | None) -> dict[str, Any]:
+    if overrides is None:
+        return {}
+    if isinstance(overrides, Mapping):
+        return dict(overrides)
+    return dict(parse_override(item) for item in overrides)
+
+
+def launch(
+    description: GraphDescription | str | Path,
+    *,
+    mode: str = "process",
+    overrides: Mapping[str, Any] | Sequence[str] | None = None,
+    without: Iterable[str] = (),
+    run_dir: str | Path | None = None,
+    timeout: float | None = None,
+    domain_id: int | None = None,
+    stop: threading.Event | None = None,
+    sigint_timeout: float = 1.0,
+    sigterm_timeout: float = 1.0,
+) -> GraphResult:
+    """Run a graph until its end node finishes, a required node dies, or it is stopped.
+
+    Args:
+        description: A :class:`GraphDescription` or the path of its YAML file.
+        mode: ``"process"`` (one process per node, the default) or ``"composed"`` (all nodes in
+            this process on one executor).
+        overrides: Parameter overrides, ``{"node.param": value}`` / ``{"node": {"param": value}}``
+            or CLI-style ``["node.param:=value", ...]``.
+        without: Names of nodes to leave out (not the end node).
+        run_dir: Folder for ``launcher.log`` and (process mode) ``<node>.log``; created if needed.
+            ``None``: process-mode logs go to a temporary folder, deleted afterwards.
+        timeout: Wall-clock limit [s]; ``None`` = none.
+        domain_id: Use this ROS domain id instead of allocating a free one.
+        stop: An event the caller may set (from another thread) to stop the graph.
+        sigint_timeout: Process mode: wait after SIGINT before SIGTERM [s].
+        sigterm_timeout: Process mode: wait after SIGTERM before SIGKILL [s].
+
+    Returns:
+        The :class:`GraphResult`. SIGINT/SIGTERM during the call (main thread) stop the graph
+        and give status ``interrupted`` instead of raising.
+
+    Raises:
+        GraphError: invalid description, overrides or node names.
+        NoFreeDomainError: no free ROS domain id.
+        ValueError: unknown ``mode``.
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode = {mode!r}, expected one of {', '.join(MODES)}")
+    t0 = time.monotonic()
+    desc = (
+        description if isinstance(description, GraphDescription) else load_description(description)
+    )
+    desc = desc.with_overrides(_overrides(overrides)).without(without)
+    folder = Path(run_dir).resolve() if run_dir is not None else None
+    used = desc.placeholders_in_use()
+    if used and folder is None:
+        raise GraphError(
+            f"{desc.source or desc.name}: {', '.join(used)} use{'s' * (len(used) == 1)}"
+            f" ${{run_dir}}: pass run_dir= (CLI: --run-dir DIR)"
+        )
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+        desc = desc.with_run_dir(folder)
+    log = _RunLog(folder / "launcher.log" if folder else None)
+    request = StopRequest(stop)
+    try:
+        with request.handling_signals(), _domain(domain_id) as domain:
+            log(f"graph {desc.name} ({desc.source}), {mode} mode, domain {domain}")
+            if mode == "composed":
+                from auv_launch.ros.composed import run_composed  # imports rclpy
+
+                result = run_composed(
+                    desc, domain_id=domain, stop=request, timeout=timeout, log=log
+                )
+            else:
+                from auv_launch.processes import run_processes
+
+                logs = (
+                    contextlib.nullcontext(str(folder))
+                    if folder is not None
+                    else tempfile.TemporaryDirectory(prefix="graph-logs-")
+                )
+                with logs as log_dir:
+                    result = run_processes(
+                        desc,
+                        domain_id=domain,
+                        log_dir=Path(log_dir),
+                        stop=request,
+                        timeout=timeout,
+                        log=log,
+                        sigint_timeout=sigint_timeout,
+                        sigterm_timeout=sigterm_timeout,
+                    )
+                    if folder is None:  # the logs are gone with the folder
+                        result = _without_logs(result)
+    finally:
+        log.close()
+    return GraphResult(
+        status=result.status,
+        message=result.message,
+        wall_time=time.monotonic() - t0,
+        domain_id=result.domain_id,
+        mode=mode,
+        nodes=result.nodes,
+        failed_node=result.failed_node,
+        run_dir=folder,
+    )
+
+
+@contextlib.contextmanager
+def _domain(domain_id: int | None) -> Iterator[int]:
+    """A freshly allocated domain id, or the fixed one when given."""
+    if domain_id is not None:
+        yield domain_id
+        return
+    with allocate_domain() as lease:
+        yield lease.domain_id
+
+
+def _without_logs(result: GraphResult) -> GraphResult:
+    return replace(result, nodes=tuple(replace(n, log=None) for n in result.nodes))
+
+
+# -- command line ------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    """The ``python -m auv_launch`` argument parser."""
+    p = argparse.ArgumentParser(
+        prog="python -m auv_launch", description="Run a ROS 2 graph description once."
+    )
+    p.add_argument("description", type=Path, help="graph description YAML file")
+    p.add_argument(
+        "--mode",
+        choices=MODES,
+        default="process",
+        help="process: one process per node (default); composed: one process",
+    )
+    p.add_argument(
+        "-p",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="NODE.PARAM:=VALUE",
+        help="parameter override (repeatable), e.g. -p auv_sim.end_time:=60.0",
+    )
+    p.add_argument(
+        "--without",
+        action="append",
+        default=[],
+        metavar="NODE",
+        help="leave this node out (repeatable)",
+    )
+    p.add_argument("--run-dir", type=Path, help="folder for launcher.log and the node logs")
+    p.add_argument("--timeout", type=float, help="wall-clock limit [s]")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON line")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``python -m auv_launch``; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        result = launch(
+            args.description,
+            mode=args.mode,
+            overrides=args.overrides,
+            without=args.without,
+            run_dir=args.run_dir,
+            timeout=args.timeout,
+        )
+    except (GraphError, NoFreeDomainError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(result.to_json(), flush=True)
+    else:
+        print(result.summary, flush=True)
+    rest = result.message.splitlines()[1:]
+    if rest and result.status is not GraphStatus.FINISHED:
+        print("\n".join(rest), file=sys.stderr)
+    return result.exit_code

@@ -1,0 +1,1 @@
+"""The launcher's ROS layer: composed mode (one rclpy Context) and the status monitor."""

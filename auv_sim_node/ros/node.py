@@ -1,0 +1,252 @@
+"""The REMUS-100 simulator node: odometry and /clock out, fin commands in, lockstep or real time.
+
+Thin by design: the physics is :class:`auv_sim_node.simulator.VehicleSimulator`, the handshake is
+:class:`auv_sim_node.lockstep.Lockstep`, messages are built in :mod:`auv_contract.convert`. This
+module translates messages, parameters and time, and owns the run state
+(``discovering`` -> ``running`` -> ``finished`` | ``fault``).
+
+Run it with ``auv-sim --ros-args --params-file my_sim.yaml`` (or ``python -m auv_sim_node``).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from auv_contract import convert
+from auv_contract.interface import (
+    CLOCK,
+    FIN_RUDDER,
+    FIN_STATE,
+    FIN_STERN,
+    ODOM,
+    ODOM_NED,
+    RUDDER_CMD,
+    SIM_STATUS,
+    STERN_CMD,
+)
+from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
+from auv_contract.ros.qos import msg_class, qos_profile
+from auv_contract.ros.spin import run_nodes
+from auv_sim_node.lockstep import Lockstep, SimRunConfig
+from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.vehicle import load_vehicle
+
+EXIT_FAULT = 3
+_WATCHDOG_PERIOD = 0.02  # wall [s]
+
+
+class SimNode(Node):
+    """Publishes the vehicle state every tick and integrates it with the fin commands."""
+
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__("auv_sim", **node_kwargs)
+        self._run = ConfigParameters(self, SimRunConfig)
+        self._phys = ConfigParameters(self, PhysicsConfig)
+        warn_undeclared_overrides(self)
+        run = self._run.current
+        vehicle = load_vehicle(run.vehicle_file or None)
+        self._sim = VehicleSimulator(vehicle, self._phys.current)
+        self._lock = Lockstep(run)
+        self._cmd = {"rudder": 0.0, "stern": 0.0}
+        self.state, self.exit_code, self.done = "discovering", 0, False
+        self.timeouts = 0
+        self._fin_msg: Any = None  # reused every tick
+        self._pub = {
+            t: self.create_publisher(msg_class(t), t.name, qos_profile(t))
+            for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)
+        }
+        self.create_subscription(
+            msg_class(RUDDER_CMD),
+            RUDDER_CMD.name,
+            lambda m: self._on_cmd("rudder", FIN_RUDDER, m),
+            qos_profile(RUDDER_CMD),
+        )
+        self.create_subscription(
+            msg_class(STERN_CMD),
+            STERN_CMD.name,
+            lambda m: self._on_cmd("stern", FIN_STERN, m),
+            qos_profile(STERN_CMD),
+        )
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._started = self._waiting_since = self._sent_at = self._status_at = time.monotonic()
+        self.create_timer(_WATCHDOG_PERIOD, self._watchdog, clock=wall)
+        if run.time_mode == "realtime":
+            self.create_timer(
+                run.tick_period / run.real_time_factor, self._realtime_tick, clock=wall
+            )
+        self._publish_status("ok", "waiting for discovery")
+        self.get_logger().info(
+            f"{run.time_mode}: tick {run.tick_period} s, waiting for "
+            f"{', '.join(self._lock.every) or 'no'} command(s)"
+        )
+
+    # -- lockstep ------------------------------------------------------------------------------
+    def _on_cmd(self, name: str, joint: str, msg: Any) -> None:
+        parsed = convert.parse_fin_command(msg, joint)
+        if parsed is None:
+            return
+        stamp_ns, angle = parsed
+        if self._run.current.time_mode == "realtime":
+            self._cmd[name] = angle
+            self._last_cmd_wall = time.monotonic()
+            return
+        if self.state != "running":
+            return
+        if self._lock.offer(name, stamp_ns, angle) == "accepted" and self._lock.ready():
+            self._step_lockstep()
+
+    def _step_lockstep(self) -> None:
+        while self.state == "running" and self._lock.ready():
+            self._cmd.update(self._lock.take())
+            self._integrate()
+            if self.state == "running":
+                self._publish_tick()
+
+    def _integrate(self) -> None:
+        run = self._run.current
+        t_ns = self._lock.t_ns - run.tick_ns
+        applied = self._sim.advance(run.tick_period, self._cmd["rudder"], self._cmd["stern"])
+        self._held_from_core()
+        self._fin_msg = convert.fin_state(
+            applied.rudder, applied.stern, convert.time_msg(t_ns), out=self._fin_msg
+        )
+        self._pub[FIN_STATE].publish(self._fin_msg)
+        self._apply_pending()
+        if run.end_time > 0.0 and self._lock.t_ns >= round(run.end_time * 1e9):
+            self._publish_tick()
+            self._finish("finished", "ok", f"finished at t = {self._lock.t_ns * 1e-9:.3f} s")
+
+    def _held_from_core(self) -> None:
+        # A rejected (non-finite) command is held at the previous one by the core; keep that value.
+        for name in ("rudder", "stern"):
+            if not math.isfinite(self._cmd[name]):
+                self._cmd[name] = self._sim.last_command(name)
+
+    def _publish_tick(self) -> None:
+        stamp = convert.time_msg(self._lock.t_ns)
+        if self._run.current.publish_clock:
+            self._pub[CLOCK].publish(convert.clock(stamp))
+        self._publish_odometry()
+        self._waiting_since = self._sent_at = time.monotonic()
+
+    def _publish_odometry(self) -> None:
+        state, t_ns = self._sim.state, self._lock.t_ns
+        self._pub[ODOM_NED].publish(convert.odometry_ned_bytes(state, t_ns))
+        self._pub[ODOM].publish(convert.odometry_enu_bytes(state, t_ns))
+
+    def _apply_pending(self) -> None:
+        phys = self._phys.take_pending()
+        if phys is not None:
+            self._sim.reconfigure(phys)
+        self._run.take_pending()
+
+    def _discovered(self) -> bool:
+        # matched readers of our own publishers (not the graph cache): tick 0 reaches them
+        subs = (
+            self._pub[ODOM].get_subscription_count() + self._pub[ODOM_NED].get_subscription_count()
+        )
+        topics = {"rudder": RUDDER_CMD.name, "stern": STERN_CMD.name}
+        return subs >= self._run.current.min_subscribers and all(
+            self.count_publishers(topics[n]) > 0 for n in self._lock.every
+        )
+
+    def _watchdog(self) -> None:
+        if not self.context.ok():
+            return
+        now, run = time.monotonic(), self._run.current
+        if now - self._status_at > 1.0:
+            self._publish_status("ok" if self.state != "fault" else "error", self.state)
+        if run.time_mode != "lockstep":
+            return
+        if self.state == "discovering":
+            if self._discovered():
+                self.state = "running"
+                self._publish_status("ok", "running")
+                self._publish_tick()
+                if self._lock.ready():  # nothing required at tick 0 (no waited inputs)
+                    self._step_lockstep()
+            elif now - self._started > run.discovery_timeout:
+                self._fault(
+                    f"no command publishers/odometry subscribers after "
+                    f"{run.discovery_timeout} s (discovery)"
+                )
+        elif self.state == "running":
+            if now - self._waiting_since > run.command_timeout:
+                self.timeouts += 1
+                self._fault(
+                    f"timeout: no {', '.join(self._lock.missing())} command for tick "
+                    f"{self._lock.tick} (t = {self._lock.t_ns * 1e-9:.3f} s) within "
+                    f"{run.command_timeout} s"
+                )
+            elif now - self._sent_at > run.resend_after:
+                self._publish_odometry()
+                self._sent_at = now
+
+    # -- real time -----------------------------------------------------------------------------
+    def _realtime_tick(self) -> None:
+        run = self._run.current
+        if self.state == "discovering":
+            self.state, self._last_cmd_wall = "running", time.monotonic()
+            self._publish_status("ok", "running (real time)")
+            self._publish_tick()
+            return
+        if self.state != "running":
+            return
+        if time.monotonic() - self._last_cmd_wall > run.command_timeout:
+            if self._cmd != {"rudder": 0.0, "stern": 0.0}:
+                self.get_logger().warning("no fin command within command_timeout: fins centred")
+                self.timeouts += 1
+            self._cmd = {"rudder": 0.0, "stern": 0.0}
+        self._lock.tick += 1
+        self._integrate()
+        if self.state == "running":
+            self._publish_tick()
+
+    # -- status --------------------------------------------------------------------------------
+    def _fault(self, reason: str) -> None:
+        self.get_logger().error(reason + "; fins centred, run ended")
+        self._cmd = {"rudder": 0.0, "stern": 0.0}
+        self._finish("fault", "error", reason)
+        self.exit_code = EXIT_FAULT
+
+    def _finish(self, state: str, level: str, message: str) -> None:
+        self.state = state
+        self._publish_status(level, message)
+        if self._run.current.exit_on_finish:
+            self.done = True
+
+    def _publish_status(self, level: str, message: str) -> None:
+        self._status_at = time.monotonic()
+        values = {
+            "state": self.state,
+            "tick": self._lock.tick,
+            "t": self._lock.t_ns * 1e-9,
+            "rejected": self._sim.rejected,
+            "saturated": self._sim.saturated,
+            "timeouts": self.timeouts,
+            "protocol_errors": self._lock.protocol_errors,
+        }
+        self._pub[SIM_STATUS].publish(convert.status(level, message, values, name=self.get_name()))
+
+    def close(self) -> None:
+        """Report the final status (if the context is still up)."""
+        if self.context.ok():
+            self._publish_status(
+                "error" if self.state == "fault" else "ok", f"stopped ({self.state})"
+            )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``auv-sim``."""
+    return run_nodes([SimNode], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

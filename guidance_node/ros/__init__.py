@@ -1,0 +1,1 @@
+"""The guidance's ROS layer: :class:`~guidance_node.ros.node.GuidanceNode` (rclpy)."""
