@@ -23,7 +23,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import yaml
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Footer, Header, Message, Metadata, Schema
@@ -32,6 +31,7 @@ from mcap_ros2.decoder import DecoderFactory
 from zstandard import ZstdError  # a dependency of mcap
 
 from auv_bag.errors import BagError, TruncatedBagWarning
+from auv_contract.yamlfile import YamlFileError, parse_yaml
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable, Iterator
@@ -165,12 +165,12 @@ def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
             raise BagError(f"{path}: bag directory has neither metadata.yaml nor a .mcap file")
         return files, None
     try:
-        metadata = yaml.safe_load(meta_path.read_text(encoding="utf-8"))[
+        metadata = parse_yaml(meta_path.read_text(encoding="utf-8"), where=str(meta_path))[
             "rosbag2_bagfile_information"
         ]
         storage = metadata["storage_identifier"]
         files = [path / Path(p).name for p in metadata["relative_file_paths"]]
-    except (OSError, yaml.YAMLError, KeyError, TypeError) as err:
+    except (OSError, YamlFileError, KeyError, TypeError) as err:
         raise BagError(f"{meta_path}: not a rosbag2 metadata file ({err!r})") from err
     if storage != "mcap" or metadata.get("compression_mode"):
         mode = metadata.get("compression_mode") or "uncompressed"
@@ -200,8 +200,8 @@ class BagReader:
             message = f"{f.path}: no footer (writer killed?); read up to the last flush"
             warnings.warn(TruncatedBagWarning(message), stacklevel=3)
         if self.metadata is None and self._files[0].rosbag2:
-            with contextlib.suppress(yaml.YAMLError):
-                loaded = yaml.safe_load(self._files[0].rosbag2)
+            with contextlib.suppress(YamlFileError):
+                loaded = parse_yaml(self._files[0].rosbag2, where=str(self.path))
                 self.metadata = loaded if isinstance(loaded, dict) else None
         self._topics = self._collect_topics()
         self._decoders: dict[str, Callable[[bytes], Any]] = {}

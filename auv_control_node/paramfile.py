@@ -27,10 +27,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import yaml
-
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import fields_of
+from auv_contract.yamlfile import parse_yaml
 from auv_control_node.registry import CONTROLLER_TYPES, config_class, make_config
 
 if TYPE_CHECKING:
@@ -107,11 +106,10 @@ def load_param_file(path: str | Path | Traversable) -> dict[str, Any]:
     name = str(path)
     try:
         source = Path(path) if isinstance(path, str) else path
-        doc = yaml.safe_load(source.read_text(encoding="utf-8"))
+        text = source.read_text(encoding="utf-8")
     except OSError as err:
         raise ConfigError(f"{name}: cannot read parameter file ({err.strerror or err})") from err
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{name}: not valid YAML ({err})") from err
+    doc = parse_yaml(text, where=name)  # YamlFileError is a ConfigError
     if not isinstance(doc, Mapping) or len(doc) != 1:
         raise ConfigError(f"{name}: expected exactly one node entry such as '/**:'")
     ((node, body),) = doc.items()

@@ -39,8 +39,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import yaml
-
+from auv_contract.yamlfile import YamlFileError, parse_yaml
 from auv_launch.errors import GraphError
 from auv_launch.params import (
     ParamValue,
@@ -48,9 +47,7 @@ from auv_launch.params import (
     check_param_name,
     check_param_value,
     format_param_value,
-    one_line,
     resolve_path,
-    strict_yaml,
 )
 
 _TOP_KEYS = frozenset({"name", "description", "nodes"})
@@ -276,9 +273,9 @@ def load_description(path: str | Path, *, check_files: bool = True) -> GraphDesc
     except OSError as err:
         raise GraphError(f"{path}: cannot read the graph description: {err.strerror}") from err
     try:
-        data = strict_yaml(text)
-    except yaml.YAMLError as err:
-        raise GraphError(f"{path}: malformed YAML: {one_line(err)}") from err
+        data = parse_yaml(text, where=str(path))
+    except YamlFileError as err:
+        raise GraphError(str(err)) from err
     return parse_description(data, source=path, check_files=check_files)
 
 

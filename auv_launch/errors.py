@@ -1,9 +1,11 @@
-"""Errors of the graph launcher (subclassing builtins, see STYLE.md §6)."""
+"""Errors of the graph launcher (a graph description is configuration: a ConfigError)."""
 
 from __future__ import annotations
 
+from auv_contract.errors import ConfigError
 
-class GraphError(ValueError):
+
+class GraphError(ConfigError):
     """A graph description is invalid: malformed YAML, unknown key, missing class, bad file.
 
     The message names the description file and the key (``nodes.auv_sim.param_files[0]``) and

@@ -5,7 +5,6 @@
 * :func:`parse_override`: the CLI's ``node.param:=value`` (value typed by YAML, as ``ros2 run -p``).
 * :func:`resolve_path` / :func:`check_param_file`: ``pkg://<package>/<path>`` or relative paths,
   and a parameter file that rcl will accept (``/**:`` or ``<node>:`` -> ``ros__parameters:``).
-* :func:`strict_yaml`: ``yaml.safe_load`` that rejects duplicate keys instead of keeping the last.
 """
 
 from __future__ import annotations
@@ -17,8 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Union
 
-import yaml
-
+from auv_contract.yamlfile import YamlFileError, parse_yaml
 from auv_launch.errors import GraphError
 
 Scalar = Union[bool, int, float, str]  # noqa: UP007 (a runtime alias)
@@ -27,32 +25,6 @@ ParamValue = Union[Scalar, tuple[Scalar, ...]]  # noqa: UP007
 
 PKG_SCHEME = "pkg://"
 _PARAM_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*\Z")
-
-
-class _StrictLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that rejects duplicate mapping keys (safe_load keeps the last)."""
-
-
-def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen: set[Any] = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if not isinstance(key, str | int | float | bool | None):
-            continue  # SafeLoader reports unhashable keys itself
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {key!r}", key_node.start_mark
-            )
-        seen.add(key)
-    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
-
-
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
-def strict_yaml(text: str) -> Any:
-    """Parse YAML like ``yaml.safe_load``, but a duplicate mapping key is a ``yaml.YAMLError``."""
-    return yaml.load(text, Loader=_StrictLoader)  # a SafeLoader subclass
 
 
 def resolve_path(ref: str, base: Path, *, where: str = "") -> Path:
@@ -81,9 +53,9 @@ def check_param_file(path: Path, where: str) -> None:
     except OSError as err:
         raise GraphError(f"{where}: cannot read parameter file {path}: {err.strerror}") from err
     try:
-        data = strict_yaml(text)
-    except yaml.YAMLError as err:
-        raise GraphError(f"{where}: malformed parameter file {path}: {one_line(err)}") from err
+        data = parse_yaml(text, where=str(path))
+    except YamlFileError as err:
+        raise GraphError(f"{where}: malformed parameter file {err}") from err
     if not _has_ros_parameters(data):
         raise GraphError(
             f"{where}: {path} is not a ROS parameter file (expected "
@@ -107,9 +79,9 @@ def parse_override(text: str) -> tuple[str, ParamValue]:
     if not sep or not dot or not node or not param:
         raise GraphError(f"override {text!r}: expected node.param:=value")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
-    except yaml.YAMLError as err:
-        raise GraphError(f"override {text!r}: malformed value: {one_line(err)}") from err
+        value = parse_yaml(raw, where=f"override {text!r}") if raw.strip() else ""
+    except YamlFileError as err:
+        raise GraphError(str(err)) from err
     return key, check_param_value(value, f"override {key}")
 
 
@@ -151,8 +123,3 @@ def check_param_value(value: Any, where: str) -> ParamValue:
         f"{where}: {value!r} is not a ROS parameter value (expected a bool, int, "
         f"float, string or a non-empty list of one of them)"
     )
-
-
-def one_line(err: Exception) -> str:
-    """An exception message on one line (YAML errors span several)."""
-    return " ".join(str(err).split())

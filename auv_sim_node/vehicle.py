@@ -15,9 +15,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from auv_contract.errors import ConfigError
+from auv_contract.yamlfile import YamlFileError, parse_yaml
 from auv_sim_node.errors import VehicleFileError
 
 PACKAGED_FILE = "remus100_prestero.yaml"
@@ -220,9 +219,9 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
 def parse_vehicle(text: str, *, where: str = "<string>") -> VehicleParams:
     """Parse the YAML text of a vehicle file (see :func:`load_vehicle`); ``where`` names it."""
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise VehicleFileError(f"{where}: malformed YAML: {err}") from err
+        data = parse_yaml(text, where=where)
+    except YamlFileError as err:
+        raise VehicleFileError(str(err)) from err
     if not isinstance(data, dict):
         raise VehicleFileError(
             f"{where}: expected a mapping of coefficient entries, got {type(data).__name__}"

@@ -15,11 +15,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from auv_bag import BagError
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import config_from_mapping
+from auv_contract.yamlfile import parse_yaml
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_launch import GraphError
 from auv_launch.domains import allocate_domain
@@ -151,11 +150,10 @@ def load_profile(path: str) -> GuidanceConfig:
     """The reference profile of a guidance parameter file (``guidance_node/params/guidance.yaml``
     shape: one node entry with ``ros__parameters``; run settings such as ``time_mode`` ignored)."""
     try:
-        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        text = Path(path).read_text(encoding="utf-8")
     except OSError as err:
         raise ConfigError(f"{path}: cannot read profile file ({err.strerror or err})") from err
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML ({err})") from err
+    doc = parse_yaml(text, where=str(path))  # YamlFileError is a ConfigError
     if not isinstance(doc, dict) or len(doc) != 1:
         raise ConfigError(f"{path}: expected exactly one node entry such as '/**:'")
     body = next(iter(doc.values()))

@@ -110,7 +110,7 @@ def test_flatten_gives_ros_dotted_names():
 
 
 BAD_FILES = [
-    ("/**: [unclosed\n", "not valid YAML"),
+    ("/**: [unclosed\n", "malformed YAML"),
     ("- 1\n- 2\n", "expected exactly one node entry"),
     ("/**:\n  parameters: {}\n", "has no 'ros__parameters:' mapping"),
     ("/**:\n  ros__parameters:\n    controller_type: pid\n    heading: {}\n",

@@ -435,7 +435,7 @@ def test_run_dir_placeholder(tmp_path):
             r"'nodes\.sim\.param_files\[0\]'.*no package 'no_such_pkg_xyz'",
         ),
         ("nodes:\n  sim: [1, 2\n", r"bad\.yaml: malformed YAML"),
-        ("nodes:\n" + SIM + SIM, r"bad\.yaml: malformed YAML.*duplicate key 'sim'"),
+        ("nodes:\n" + SIM + SIM, r"bad\.yaml: duplicate key 'sim' \(line \d+\)"),
         (
             "nodes:\n  sim:\n    class: a.b:C\n",
             r"exactly one node must have 'ends_graph: true'.*none",

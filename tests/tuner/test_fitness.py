@@ -218,7 +218,7 @@ targets:
         pytest.param(TARGETS_OK.replace('unit: "m*s^2"', "unit: m"), "has unit 'm'", id="unit"),
         pytest.param(TARGETS_OK.replace("{value: 5, unit: s}", "5", 1), "p_ts' must be", id="bare"),
         pytest.param("source: x\ntargets: [1, 2]\n", "'targets' must be a mapping", id="list"),
-        pytest.param("targets: {a: [\n", "not valid YAML", id="yaml"),
+        pytest.param("targets: {a: [\n", "malformed YAML", id="yaml"),
     ],
 )
 def test_load_targets_errors(tmp_path, text, match):

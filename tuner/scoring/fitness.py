@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import yaml
 
 from auv_contract.paramspec import ConfigError, check_ranges, param
+from auv_contract.yamlfile import YamlFileError, parse_yaml
 from tuner.scoring.metrics import (
     BAND_BASES,
     OSCILLATION_MODES,
@@ -42,7 +42,7 @@ class MetricsError(ValueError):
     """A metric or target value is not a finite number >= 0 (targets: > 0)."""
 
 
-class ScoringFileError(ValueError):
+class ScoringFileError(ConfigError):
     """A scoring data file (targets, paper table) is missing, malformed or has a bad value."""
 
 
@@ -310,9 +310,9 @@ def _read_data(name: str, path: str | Path | None) -> tuple[str, dict[str, Any]]
     except OSError as err:
         raise ScoringFileError(f"{where}: cannot read ({err.strerror or err})") from err
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise ScoringFileError(f"{where}: not valid YAML ({err})") from err
+        data = parse_yaml(text, where=where)
+    except YamlFileError as err:
+        raise ScoringFileError(str(err)) from err
     if not isinstance(data, dict) or not isinstance(data.get("source"), str):
         raise ScoringFileError(f"{where}: expected a mapping with a 'source:' string")
     return where, data

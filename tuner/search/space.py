@@ -24,9 +24,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import yaml
 
+from auv_contract.errors import ConfigError
 from auv_contract.paramspec import fields_of
+from auv_contract.yamlfile import YamlFileError, parse_yaml
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
 
 TABLE_A1_FILE = "table_a1_ranges.yaml"
@@ -36,7 +37,7 @@ HEADING_NODE, DEPTH_NODE = "heading_controller", "depth_controller"
 """Controller node names of the default graph (``auv_launch/graphs/spiral_dive.yaml``)."""
 
 
-class SearchSpaceError(ValueError):
+class SearchSpaceError(ConfigError):
     """Unknown controller type or structure, or a malformed / out-of-limits range file."""
 
 
@@ -137,9 +138,11 @@ def load_ranges(file_name: str) -> dict[str, Any]:
     """
     ref = importlib.resources.files("tuner") / "data" / file_name
     try:
-        doc = yaml.safe_load(ref.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as err:
+        doc = parse_yaml(ref.read_text(encoding="utf-8"), where=file_name)
+    except OSError as err:
         raise SearchSpaceError(f"{file_name}: cannot read range file ({err})") from err
+    except YamlFileError as err:
+        raise SearchSpaceError(str(err)) from err
     if not isinstance(doc, Mapping) or not doc.get("source"):
         raise SearchSpaceError(f"{file_name}: expected a mapping with a 'source:' entry")
     return {k: v for k, v in doc.items() if k not in ("source", "note")}
