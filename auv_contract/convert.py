@@ -95,7 +95,8 @@ def odometry_enu_bytes(state: Sequence[float], t_ns: int) -> bytes:
 def ned_pose_bytes(
     data: bytes,
 ) -> tuple[int, tuple[float, float, float], tuple[float, float, float]]:
-    """:func:`ned_pose` of a serialized ``odom_ned`` message (raw subscription)."""
+    """``(stamp [ns], (x, y, z) [m], (phi, theta, psi) [rad])`` of a serialized ``odom_ned``
+    message (raw subscription)."""
     stamp, pose, _ = decode_odometry(data)
     return stamp, pose[0:3], euler_from_quat(pose[3:7])
 
@@ -194,10 +195,3 @@ def parse_reference(msg: JointState) -> tuple[int, dict[str, tuple[float, float]
             rate = float(msg.velocity[i]) if i < len(msg.velocity) else 0.0
             values[name] = (float(msg.position[i]), rate)
     return stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec), values
-
-
-def ned_pose(msg: Odometry) -> tuple[int, tuple[float, float, float], tuple[float, float, float]]:
-    """``(stamp [ns], (x, y, z) [m], (phi, theta, psi) [rad])`` of an ``odom_ned`` message."""
-    p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
-    return stamp, (p.x, p.y, p.z), euler_from_quat((o.x, o.y, o.z, o.w))

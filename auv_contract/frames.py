@@ -73,11 +73,6 @@ def ned_to_enu_orientation(q_ned_fsd: Quat) -> Quat:
     return quat_mul(quat_mul(Q_ENU_NED, q_ned_fsd), Q_FSD_FLU)
 
 
-def enu_yaw_from_ned(psi: float) -> float:
-    """ENU yaw (counter-clockwise from east) of a NED heading psi (clockwise from north) [rad]."""
-    return 0.5 * math.pi - psi
-
-
 def state_to_enu(state: Sequence[float]) -> tuple[tuple[float, ...], Quat, tuple[float, ...]]:
     """ENU position, FLU-in-ENU quaternion and FLU twist (vx, vy, vz, wx, wy, wz) of a state."""
     x, y, z, phi, theta, psi, u, v, w, p, q, r = state

@@ -208,11 +208,6 @@ def config_from_mapping(cls: type[T], values: Mapping[str, Any], *, source: str 
         raise ConfigError(f"{where}{err}") from err
 
 
-def replace_checked(cfg: T, **changes: Any) -> T:
-    """A copy of ``cfg`` with ``changes`` applied and validated (the old object is untouched)."""
-    return config_from_mapping(type(cfg), {**as_dict(cfg), **changes})
-
-
 def as_dict(cfg: Any) -> dict[str, Any]:
     """The :func:`param` fields of a config as a plain dict (tuples kept)."""
     return {info.name: getattr(cfg, info.name) for info in fields_of(cfg)}

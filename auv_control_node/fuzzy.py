@@ -1,6 +1,7 @@
 """Membership functions and exact inference for the single-input and the 7x7 T-S fuzzy controllers.
 
-Input partition (paper Fig. 5a; control_algorithms note Sect. 2.2-2.3): peaks c_0 < ... < c_{n-1};
+Input partition (paper Fig. 5a; evenly spaced normalised sets, the usual choice when a paper gives
+none): peaks c_0 < ... < c_{n-1};
 inner sets are triangles tri(c_{k-1}, c_k, c_{k+1}) with their feet on the neighbours' peaks
 (Ruspini partition), the end sets are MATLAB-style S-shaped ``zmf(c_0, c_1)`` / ``smf(c_{n-2},
 c_{n-1})`` (``end_sets="s_shaped"``, paper) or linear shoulders (``"linear"``); both saturate at 1
@@ -35,7 +36,7 @@ if TYPE_CHECKING:
 END_SETS = ("s_shaped", "linear")
 LABELS7 = ("NL", "NM", "NS", "Z", "PS", "PM", "PL")
 DEFAULT_PEAKS = (-1.0, -2.0 / 3.0, -1.0 / 3.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0)
-"""Default peaks of the normalised universe [-1, 1] (note Sect. 2.3; the paper gives none)."""
+"""Default peaks of the normalised universe [-1, 1], evenly spaced (the paper gives none)."""
 
 
 def trimf(x: float, a: float, b: float, c: float) -> float:

@@ -15,7 +15,8 @@ The older Xue/FOMCON convention with k = -M..M (2M + 1 pairs) is this formula wi
 A transfer function run from zero state approximates the Riemann-Liouville/Grunwald-Letnikov
 derivative; the paper's Caputo form (Eq. 6) differs from it only by initial-value terms.
 
-Discretisation (control_algorithms note Sect. 1.5): partial fractions
+Discretisation (the triangle-hold equivalent of Franklin, Powell and Workman, *Digital Control of
+Dynamic Systems*, 3rd ed., 1998, applied mode by mode): partial fractions
 G(s) = K + sum_k c_k/(s + w_k) give modes x_k' = -w_k x_k + e, y = K e + sum_k c_k x_k, updated
 exactly under a first-order hold (e linear between samples)::
 
@@ -140,7 +141,7 @@ class Modal:
 
 
 def modal_form(zpk: Zpk) -> Modal:
-    """Partial fractions of a biproper zpk with simple real poles (note Sect. 1.5).
+    """Partial fractions of a biproper zpk with simple real poles.
 
     c_k = K prod_j (w'_j - w_k) / prod_{j != k} (w_j - w_k), written with s-plane roots.
     """

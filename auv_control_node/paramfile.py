@@ -22,6 +22,7 @@ doubles.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import importlib.resources
 from collections.abc import Mapping
 from pathlib import Path
@@ -30,6 +31,7 @@ from typing import TYPE_CHECKING, Any
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import fields_of
 from auv_contract.yamlfile import parse_yaml
+from auv_control_node.axis import AxisConfig
 from auv_control_node.registry import CONTROLLER_TYPES, config_class, make_config
 
 if TYPE_CHECKING:
@@ -38,8 +40,12 @@ if TYPE_CHECKING:
 AXES = ("heading", "depth", "cascade_depth", "cascade_pitch")
 """Stage sections of a controller parameter file (axes and the two cascade stages)."""
 
-RUN_KEYS = ("control_period", "structure", "pitch_limit", "swap_init", "time_mode", "use_sim_time")
-"""Scalar run settings allowed beside ``controller_type`` (validated by the node)."""
+RUN_KEYS = (
+    *(f.name for f in dataclasses.fields(AxisConfig) if f.name != "controller_type"),
+    "use_sim_time",
+)
+"""Scalar run settings allowed beside ``controller_type``: the fields of :class:`AxisConfig` and
+ROS's ``use_sim_time`` (validated by the node)."""
 
 
 def packaged_param_file(type_name: str) -> Traversable:

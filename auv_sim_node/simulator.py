@@ -39,7 +39,12 @@ DURATION_TOL = 1e-9
 
 @dataclass(frozen=True, kw_only=True)
 class PhysicsConfig:
-    """Settings of the vehicle simulation (validated on construction, see ``paramspec``)."""
+    """Settings of the vehicle simulation (validated on construction, see ``paramspec``).
+
+    Propeller thrust and torque are vehicle properties: they come from the vehicle file
+    (``X_prop``, ``K_prop``) and nowhere else; run with another thrust by pointing the simulator's
+    ``vehicle_file`` at an edited copy.
+    """
 
     dt: float = param(
         0.01,
@@ -59,10 +64,6 @@ class PhysicsConfig:
         0.0, "Fin first-order lag time constant, 0 = off", unit="s", lo=0.0, hi=10.0
     )
     fin_rate_limit: float = param(0.0, "Fin rate limit, 0 = off", unit="rad/s", lo=0.0, hi=20.0)
-    x_prop: float = param(3.86, "Constant propeller thrust X_prop", unit="N", lo=0.0, hi=100.0)
-    k_prop: float = param(
-        -0.543, "Constant propeller torque K_prop (< 0: rolls to port)", unit="N m", lo=-10, hi=10
-    )
     ballast: str = param(
         "neutral", "neutral: B = W | thesis: B from the vehicle file", choices=BALLAST_MODES
     )
@@ -158,7 +159,7 @@ class VehicleSimulator:
         x = [0.0] * 12
         x[2], x[5] = cfg.initial_depth, cfg.initial_yaw
         if cfg.initial == "cruise":
-            x[6] = cruise_speed(self._vehicle, cfg.x_prop)
+            x[6] = cruise_speed(self._vehicle)
         elif cfg.initial == "cruise_trimmed":
             trim = trim_level(self._vehicle, cfg)
             x = list(trim.state)

@@ -68,21 +68,17 @@ class TrimPoint:
         return self.state[STATE_INDEX["theta"]]
 
 
-def cruise_speed(vehicle: VehicleParams, x_prop: float) -> float:
+def cruise_speed(vehicle: VehicleParams) -> float:
     """Surge balance X_u|u| u|u| + X_prop = 0: u = sqrt(X_prop / -X_u|u|) [m/s] (W = B, level)."""
-    if vehicle.Xuu >= 0.0 or x_prop < 0.0:
-        raise ValueError(f"no surge balance for Xuu = {vehicle.Xuu}, X_prop = {x_prop}")
-    return math.sqrt(x_prop / -vehicle.Xuu)
+    if vehicle.Xuu >= 0.0 or vehicle.X_prop < 0.0:
+        raise ValueError(f"no surge balance for Xuu = {vehicle.Xuu}, X_prop = {vehicle.X_prop}")
+    return math.sqrt(vehicle.X_prop / -vehicle.Xuu)
 
 
 def model_for(vehicle: VehicleParams, cfg: PhysicsConfig) -> RemusModel:
-    """The fast model for ``vehicle`` with the ballast, thrust, torque and current of ``cfg``."""
-    return RemusModel(
-        with_ballast(vehicle, cfg.ballast),
-        x_prop=cfg.x_prop,
-        k_prop=cfg.k_prop,
-        current_ned=cfg.current_ned,
-    )
+    """The fast model for ``vehicle`` (its thrust and torque) with the ballast and current of
+    ``cfg``."""
+    return RemusModel(with_ballast(vehicle, cfg.ballast), current_ned=cfg.current_ned)
 
 
 def trim_level(vehicle: VehicleParams, cfg: PhysicsConfig) -> TrimPoint:
@@ -95,7 +91,7 @@ def trim_level(vehicle: VehicleParams, cfg: PhysicsConfig) -> TrimPoint:
 
     Args:
         vehicle: Vehicle parameters (``cfg.ballast`` is applied).
-        cfg: Thrust, torque, ballast, initial depth and yaw.
+        cfg: Ballast, initial depth and yaw (thrust and torque are the vehicle's).
 
     Raises:
         TrimError: The solver did not converge to a residual below 1e-10.
@@ -103,7 +99,7 @@ def trim_level(vehicle: VehicleParams, cfg: PhysicsConfig) -> TrimPoint:
     from scipy.optimize import root  # imported here: keeps scipy out of the package import
 
     params = with_ballast(vehicle, cfg.ballast)
-    f = RemusModel(params, x_prop=cfg.x_prop, k_prop=cfg.k_prop).derivatives
+    f = RemusModel(params).derivatives
     depth, yaw = cfg.initial_depth, cfg.initial_yaw
 
     def state_of(z: Sequence[float]) -> list[float]:
@@ -114,9 +110,9 @@ def trim_level(vehicle: VehicleParams, cfg: PhysicsConfig) -> TrimPoint:
         xd = f(state_of(z), z[5], z[6])
         return [xd[2], *xd[6:12]]
 
-    sin_phi = cfg.k_prop / (params.zg * params.W) if params.zg > 0.0 else 0.0
+    sin_phi = params.K_prop / (params.zg * params.W) if params.zg > 0.0 else 0.0
     phi0 = math.asin(max(-1.0, min(1.0, sin_phi)))
-    guess = [cruise_speed(params, cfg.x_prop), 0.0, 0.0, phi0, 0.0, 0.0, 0.0]
+    guess = [cruise_speed(params), 0.0, 0.0, phi0, 0.0, 0.0, 0.0]
     sol = root(residual, guess, method="hybr", tol=1e-14)
     worst = max(abs(e) for e in residual(sol.x))
     if not worst < _TRIM_TOL:

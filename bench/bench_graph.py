@@ -48,7 +48,6 @@ def _graph(mode: str, end_time: float, period: float) -> float:
         "auv_sim.end_time": end_time,
         "auv_sim.tick_period": period,
         "auv_sim.dt": min(0.01, period),
-        "guidance.tick_period": period,
         "heading_controller.control_period": period,
         "depth_controller.control_period": period,
     }

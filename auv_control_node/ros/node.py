@@ -10,18 +10,17 @@ Parameters: the run settings of :class:`~auv_control_node.axis.AxisConfig` (``co
 ``controller_type`` finds its parameters already declared. Changes are validated when set (a bad
 value is refused with a reason, the old one kept) and applied at the next control tick.
 
-Timing. Lockstep: the node answers each odometry tick whose stamp is a multiple of
-``control_period`` once both the odometry and the reference of that stamp are in, with a command
-stamped like the tick. A repeated tick gets the same command again (the law is not stepped twice).
-Real time: a timer at ``control_period`` on the node clock (sim time with ``use_sim_time``) uses the
-latest odometry and reference.
+Timing, event-driven in every time mode of the simulator (lockstep or real time): the node answers
+each odometry tick whose stamp is a multiple of ``control_period`` once both the odometry and the
+reference of that stamp are in, with a command stamped like the tick. A repeated tick gets the same
+command again (the law is not stepped twice). No timer races the simulator's clock: the tick
+period and the time mode are the simulator's alone.
 """
 
 from __future__ import annotations
 
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from rclpy.node import Node
@@ -37,27 +36,11 @@ from auv_contract.interface import (
     RUDDER_CMD,
     STERN_CMD,
 )
-from auv_contract.paramspec import check_ranges, param
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
 from auv_control_node.axis import ALL_STAGES, STAGES, AxisConfig, AxisController, Measurement
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
-
-
-@dataclass(frozen=True, kw_only=True)
-class ControllerRunConfig:
-    """Clocking of a controller node."""
-
-    time_mode: str = param(
-        "lockstep",
-        "lockstep: answer odometry ticks; realtime: own timer",
-        choices=("lockstep", "realtime"),
-        read_only=True,
-    )
-
-    def __post_init__(self) -> None:
-        check_ranges(self)
 
 
 def measurement(data: bytes) -> tuple[int, Measurement]:
@@ -72,7 +55,6 @@ class ControllerNode(Node):
     def __init__(self, node_name: str, axis: str, **node_kwargs: Any) -> None:
         super().__init__(node_name, **node_kwargs)
         self.axis = axis
-        self._run = ConfigParameters(self, ControllerRunConfig).current
         self._axis_cfg = ConfigParameters(self, AxisConfig)
         structure = self._axis_cfg.current.structure if axis == "depth" else "direct"
         self._params = {
@@ -102,19 +84,13 @@ class ControllerNode(Node):
         self.create_subscription(
             msg_class(REFERENCE), REFERENCE.name, self._on_ref, qos_profile(REFERENCE)
         )
-        if self._run.time_mode == "realtime":
-            self.create_timer(self._axis_cfg.current.control_period, self._on_timer)
         self.get_logger().info(
-            f"{axis}: {self.law.active_type}, period "
-            f"{self._axis_cfg.current.control_period} s, {self._run.time_mode}"
+            f"{axis}: {self.law.active_type}, period {self._axis_cfg.current.control_period} s"
         )
 
     # -- inputs --------------------------------------------------------------------------------
     def _on_odom(self, msg: Any) -> None:
         stamp, meas = measurement(msg)
-        if self._run.time_mode == "realtime":
-            self._odom = {0: meas}
-            return
         if stamp % self._period_ns:
             return  # not a control tick of this node
         if self._answered is not None and self._answered[0] == stamp:
@@ -129,9 +105,6 @@ class ControllerNode(Node):
             values.get(REF_DEPTH, (float("nan"), 0.0))[0],
             values.get(REF_YAW, (float("nan"), 0.0))[0],
         )
-        if self._run.time_mode == "realtime":
-            self._refs = {0: ref}
-            return
         self._refs.setdefault(stamp, ref)
         self._try(stamp)
 
@@ -148,13 +121,6 @@ class ControllerNode(Node):
         for buf in (self._odom, self._refs):
             for old in [k for k in buf if k < stamp]:
                 del buf[old]
-
-    def _on_timer(self) -> None:
-        if 0 in self._odom and 0 in self._refs:
-            self._apply_pending()
-            (depth_ref, yaw_ref) = self._refs[0]
-            angle = self.law.step(self._odom[0], depth_ref, yaw_ref)
-            self._publish(self.get_clock().now().nanoseconds, angle)
 
     def _publish(self, stamp_ns: int, angle: float) -> None:
         self.commands += 1

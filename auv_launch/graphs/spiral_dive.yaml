@@ -34,7 +34,7 @@ nodes:
     param_files: [pkg://auv_control_node/params/sifoflc_cascade.yaml]
   recorder:
     class: auv_bag.ros.recorder_node:RecorderNode
-    module: auv_bag.ros.recorder_node
+    module: auv_bag
     parameters:
       output: ${run_dir}/spiral_dive.mcap # needs --run-dir (or --without recorder)
     drains: true # after the sim finishes, the recorder catches the last tick and stops itself

@@ -2,8 +2,6 @@
 # depth ramped 0 -> 30 m and yaw 0 -> 720 deg (4 pi rad, unwrapped) over 300 s.
 /**:
   ros__parameters:
-    time_mode: lockstep
-    tick_period: 0.05
     depth_start: 0.0
     depth_end: 30.0
     depth_ramp_start: 0.0

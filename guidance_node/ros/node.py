@@ -1,54 +1,28 @@
 """The guidance node: publishes the spiral-dive references, in step with the simulator's ticks.
 
-Lockstep: on odometry tick k (stamp t_k) it publishes the references for t_k (unless already sent)
-and, ahead of time, for t_k + tick_period, so the controllers normally find tick k+1's references
-waiting when tick k+1 arrives (the references are a known function of time; publishing ahead takes
-the guidance hop off the tick's critical path). A repeated tick is answered again.
-Real time: a timer at ``publish_period`` of the node clock (sim time with ``use_sim_time``).
+Event-driven in every time mode of the simulator: on odometry tick k (stamp t_k) it publishes the
+references for t_k (unless already sent) and, ahead of time, for t_k + (t_k - t_{k-1}), so the
+controllers normally find tick k+1's references waiting when tick k+1 arrives (the references are
+a known function of time; publishing ahead takes the guidance hop off the tick's critical path).
+The tick period is the simulator's alone: guidance measures it from the stamps (no look-ahead
+before the second tick). A repeated tick is answered again. With ``use_sim_time`` or without, the
+stamps are the odometry's, so references and commands share the simulator's clock.
 """
 
 from __future__ import annotations
 
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from rclpy.node import Node
 
 from auv_contract import convert
 from auv_contract.interface import ODOM_NED, REFERENCE
-from auv_contract.paramspec import check_ranges, param
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
 from guidance_node.profiles import GuidanceConfig, SpiralReference
-
-
-@dataclass(frozen=True, kw_only=True)
-class GuidanceRunConfig:
-    """How the guidance node is clocked."""
-
-    time_mode: str = param(
-        "lockstep",
-        "lockstep: answer odometry ticks; realtime: own timer",
-        choices=("lockstep", "realtime"),
-        read_only=True,
-    )
-    tick_period: float = param(
-        0.05, "The simulator's tick period (lockstep look-ahead)", unit="s", lo=1e-3, hi=1.0
-    )
-    publish_period: float = param(
-        0.05,
-        "Real-time mode: period of the reference timer",
-        unit="s",
-        lo=1e-3,
-        hi=10.0,
-        read_only=True,
-    )
-
-    def __post_init__(self) -> None:
-        check_ranges(self)
 
 
 class GuidanceNode(Node):
@@ -56,7 +30,6 @@ class GuidanceNode(Node):
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__("guidance", **node_kwargs)
-        self._run = ConfigParameters(self, GuidanceRunConfig)
         self._cfg = ConfigParameters(self, GuidanceConfig)
         warn_undeclared_overrides(self)
         self._ref = SpiralReference(self._cfg.current)
@@ -65,12 +38,9 @@ class GuidanceNode(Node):
         )
         self._last_tick = self._ahead = -1
         self._msg: Any = None  # reused for every reference
-        if self._run.current.time_mode == "lockstep":
-            self.create_subscription(
-                msg_class(ODOM_NED), ODOM_NED.name, self._on_tick, qos_profile(ODOM_NED), raw=True
-            )
-        else:
-            self.create_timer(self._run.current.publish_period, self._on_timer)
+        self.create_subscription(
+            msg_class(ODOM_NED), ODOM_NED.name, self._on_tick, qos_profile(ODOM_NED), raw=True
+        )
 
     def _publish(self, t_ns: int) -> None:
         ref = self._ref.at(t_ns * 1e-9)
@@ -85,17 +55,16 @@ class GuidanceNode(Node):
         repeat = t_ns == self._last_tick  # the first answers may have been lost: send again
         if repeat or t_ns != self._ahead:
             self._publish(t_ns)
-        nxt = t_ns + round(self._run.current.tick_period * 1e9)
-        if repeat or nxt != self._ahead:
+        if repeat:
+            if self._ahead > t_ns:
+                self._publish(self._ahead)
+            return
+        nxt = 2 * t_ns - self._last_tick if 0 <= self._last_tick < t_ns else -1
+        if nxt > t_ns:
             self._publish(nxt)
         self._last_tick, self._ahead = t_ns, nxt
 
-    def _on_timer(self) -> None:
-        self._retune()
-        self._publish(self.get_clock().now().nanoseconds)
-
     def _retune(self) -> None:
-        self._run.take_pending()
         cfg = self._cfg.take_pending()
         if cfg is not None:
             self._ref = SpiralReference(cfg)

@@ -1,4 +1,4 @@
-"""Membership functions, SIFLC and 7x7 T-S inference (paper Tables 1-2; note Sect. 2.2-2.4)."""
+"""Membership functions, SIFLC and 7x7 T-S inference (paper Tables 1-2, Fig. 5)."""
 
 from __future__ import annotations
 
@@ -85,7 +85,8 @@ def test_siflc_with_linear_shoulders_is_a_lookup_table():
 
 
 def test_siflc_s_shaped_outer_segments():
-    assert siflc(0.8, S_SHAPED, U0) == pytest.approx(0.782609, abs=1e-6)  # note Sect. 2.2
+    # smf(0.8; 2/3, 1) = 2 (0.4)^2 = 0.32 and the 2/3 triangle 0.6: (0.32 + 0.6 * 2/3) / 0.92
+    assert siflc(0.8, S_SHAPED, U0) == pytest.approx(0.782609, abs=1e-6)
     assert siflc(-0.8, S_SHAPED, U0) == pytest.approx(-0.782609, abs=1e-6)
     inner = np.linspace(-2 / 3, 2 / 3, 101)
     np.testing.assert_allclose([siflc(x, S_SHAPED, U0) for x in inner], inner, atol=1e-15)

@@ -1,4 +1,5 @@
-"""Oustaloup filter oracles (control_algorithms note Sect. 1.2-1.5; FOTF ``ousta_fod``)."""
+"""Oustaloup filter oracles: values of FOTF ``ousta_fod`` (Xue, *Fractional-Order Control Systems*,
+De Gruyter 2017) for N = 4 on [1e-3, 1e3] rad/s, and closed forms."""
 
 from __future__ import annotations
 
@@ -51,7 +52,7 @@ def test_exact_identities(alpha):
     np.testing.assert_allclose(modal, g, rtol=1e-9, atol=1e-13 * 1e3**alpha)
 
 
-# note Sect. 1.3 spot values at w = 0.01, 0.1, 1, 10, 100 rad/s: |G| [dB], phase [deg].
+# ousta_fod spot values at w = 0.01, 0.1, 1, 10, 100 rad/s: |G| [dB], phase [deg].
 BODE = [
     (0.5, "direct", (-19.126, -10.8665, 0.0, 10.8665, 19.126),
      (46.236, 48.079, 38.409, 48.079, 46.236)),
@@ -153,7 +154,7 @@ def test_grunwald_letnikov_cross_check(alpha, gl_01, gl_001):
 
 @pytest.mark.parametrize(("rate", "y1"), [(10, 426.0), (20, 212.33), (100, 40.824), (1000, 3.4769)])
 def test_zoh_would_be_wrong(rate, y1):
-    """ZOH of the same modes driven by ramp samples: the K(1 - z^-1) artifact (note Sect. 1.4)."""
+    """ZOH of the same modes driven by ramp samples: the K(1 - z^-1) artifact of a biproper filter."""
     modal = modal_form(oustaloup_zpk(1.21))
     h, w, c = 1.0 / rate, np.array(modal.rates), np.array(modal.residues)
     x = np.zeros_like(w)

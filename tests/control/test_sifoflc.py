@@ -44,7 +44,7 @@ def test_zero_state_first_sample_kick():
 
 @pytest.mark.parametrize(("t", "frac"), [(1.0, 0.84142), (10.0, 0.56124), (20.0, 0.48458)])
 def test_ramp_response_linear_region(t, frac):
-    """e = 1e-3 t: D^1.21 e follows the filter's ramp table (note Sect. 1.3), u = r d inside."""
+    """e = 1e-3 t: D^1.21 e follows the filter's ramp response (ousta_fod), u = r d inside."""
     ctl = Sifoflc(SifoflcConfig(alpha=1.21, r=0.1), H)
     n = round(t / H)
     u = [ctl.step(1e-3 * k * H) for k in range(n + 1)][-1]

@@ -1,5 +1,6 @@
-"""Real-time mode: the simulator free-runs at real_time_factor; guidance and controllers run on
-sim-time timers (use_sim_time) and the simulator holds their latest commands."""
+"""Real-time mode: the simulator free-runs at real_time_factor; guidance and controllers (on
+use_sim_time) answer its odometry ticks as in lockstep, and the simulator holds their latest
+commands."""
 
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ class FinLog(Node):
 
 
 def test_realtime_graph_runs_and_applies_held_commands(ros_context):
-    rt = [Parameter("time_mode", value="realtime"), Parameter("use_sim_time", value=True)]
+    rt = [Parameter("use_sim_time", value=True)]
     files = [
         "--ros-args",
         "--params-file",
@@ -59,7 +60,7 @@ def test_realtime_graph_runs_and_applies_held_commands(ros_context):
     spin_until(ex, lambda: False, 0.1)
     fins = nodes[-1].fins
     assert len(fins) == 60  # 3 s of 0.05 s ticks, every one integrated
-    assert heading.commands > 10 and depth.commands > 10
+    assert heading.commands >= 50 and depth.commands >= 50  # nearly every tick answered
     # the controllers' commands were applied (held between their updates), not centred fins
     assert any(abs(m.position[1]) > 1e-4 for m in fins[len(fins) // 2 :])
     assert sim._sim.rejected == 0

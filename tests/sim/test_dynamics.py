@@ -13,12 +13,18 @@ from auv_sim_node.trim import cruise_speed
 from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
 
 I = STATE_INDEX  # noqa: E741
-U_CRUISE = math.sqrt(3.86 / 1.62)  # Prestero Table 8.1: X_prop / -X_u|u| -> 1.54 m/s
 
 
 @pytest.fixture(scope="module")
 def neutral() -> VehicleParams:
     return with_ballast(load_vehicle(), "neutral")
+
+
+def _u_balance(v: VehicleParams) -> float:
+    return math.sqrt(v.X_prop / -v.Xuu)  # X_prop + X_u|u| u|u| = 0
+
+
+U_CRUISE = _u_balance(load_vehicle())
 
 
 def _cruise(u: float = U_CRUISE, **kw: float) -> list[float]:
@@ -84,21 +90,22 @@ def test_returns_a_tuple_of_twelve_floats(neutral: VehicleParams):
 
 
 def test_at_rest_neutral_without_thrust_nothing_moves(neutral: VehicleParams):
-    model = RemusModel(neutral, x_prop=0.0, k_prop=0.0)
+    model = RemusModel(neutral, x_prop=0.0, k_prop=0.0)  # model-level overrides (tests, studies)
     for psi in (0.0, 1.0, -2.5):
         x = [3.0, -4.0, 25.0, 0.0, 0.0, psi, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
         assert model.derivatives(x, 0.0, 0.0) == (0.0,) * 12
 
 
 def test_thesis_ballast_at_rest_rises():
-    model = RemusModel(load_vehicle(), x_prop=0.0, k_prop=0.0)  # B - W = +7 N
+    buoyant = dataclasses.replace(load_vehicle(), B=load_vehicle().W + 7.0)
+    model = RemusModel(buoyant, x_prop=0.0, k_prop=0.0)
     xd = model.derivatives(_cruise(u=0.0), 0.0, 0.0)
     assert xd[I["w"]] < 0.0  # upward (NED z is down)
     assert (xd[I["v"]], xd[I["p"]], xd[I["r"]]) == (0.0, 0.0, 0.0)  # stays in the vertical plane
 
 
 def test_surge_balance_at_cruise_speed(neutral: VehicleParams):
-    assert cruise_speed(neutral, 3.86) == pytest.approx(1.5436, abs=1e-4)
+    assert cruise_speed(neutral) == _u_balance(neutral)
     xd = RemusModel(neutral).derivatives(_cruise(), 0.0, 0.0)
     assert xd[I["u"]] == pytest.approx(0.0, abs=1e-15)  # X_u|u| u|u| + X_prop = 0
     assert xd[I["x"]] == pytest.approx(U_CRUISE)

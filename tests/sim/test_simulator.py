@@ -13,7 +13,7 @@ from auv_contract.paramspec import config_from_mapping, fields_of
 from auv_sim_node.dynamics import STATE_INDEX
 from auv_sim_node.integrate import fin_step
 from auv_sim_node.simulator import AppliedFins, PhysicsConfig, VehicleSimulator
-from auv_sim_node.vehicle import VehicleParams, load_vehicle
+from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
 
 I = STATE_INDEX  # noqa: E741
 LIM = FIN_LIMIT_DEFAULT
@@ -51,7 +51,6 @@ def test_every_field_is_documented():
         ({"fin_limit": -0.1}, r"fin_limit = -0.1 rad is outside \[0.0, 0.8\]"),
         ({"fin_time_constant": -1.0}, r"fin_time_constant = -1.0 s is outside"),
         ({"fin_rate_limit": 100.0}, r"fin_rate_limit = 100.0 rad/s is outside"),
-        ({"x_prop": -1.0}, r"x_prop = -1.0 N is outside"),
         ({"ballast": "heavy"}, r"ballast = 'heavy' is not one of: neutral, thesis"),
         ({"initial": "moving"}, r"initial = 'moving' is not one of: rest, cruise, cruise_trimmed"),
         ({"current_ned": (0.1, 0.2)}, r"current_ned has 2 elements, expected 3"),
@@ -162,22 +161,24 @@ def test_reconfigure_keeps_time_and_state(vehicle: VehicleParams):
     sim = _sim(vehicle)
     sim.advance(0.5, 0.0, 0.0)
     state = sim.state
-    sim.reconfigure(PhysicsConfig(dt=0.005, x_prop=0.0))
+    sim.reconfigure(PhysicsConfig(dt=0.005, initial="rest"))
     assert (sim.t, sim.state) == (pytest.approx(0.5), state)
     sim.advance(0.005, 0.0, 0.0)
     assert sim.t == pytest.approx(0.505, abs=1e-15)
-    assert sim.state[I["u"]] < state[I["u"]]  # no thrust: slows down
+    assert sim.state[I["u"]] != 0.0  # the new initial condition applies at the next reset only
 
 
 # ---- initial conditions and short runs --------------------------------------------------------
 def test_initial_cruise_speed(vehicle: VehicleParams):
-    assert _sim(vehicle).state[I["u"]] == pytest.approx(math.sqrt(3.86 / 1.62), abs=1e-12)
+    u_balance = math.sqrt(vehicle.X_prop / -vehicle.Xuu)  # X_prop + X_u|u| u|u| = 0
+    assert _sim(vehicle).state[I["u"]] == pytest.approx(u_balance, abs=1e-12)
     assert _sim(vehicle, initial="rest").state == (0.0,) * 12
 
 
 def test_initial_cruise_includes_the_current(vehicle: VehicleParams):
     sim = _sim(vehicle, current_ned=(0.0, 0.2, 0.0), initial_yaw=math.pi / 2)
-    assert sim.state[I["u"]] == pytest.approx(math.sqrt(3.86 / 1.62) + 0.2, abs=1e-12)
+    u_balance = math.sqrt(vehicle.X_prop / -vehicle.Xuu)
+    assert sim.state[I["u"]] == pytest.approx(u_balance + 0.2, abs=1e-12)
 
 
 def test_cruise_trimmed_holds_its_speed_open_loop(vehicle: VehicleParams):
@@ -185,9 +186,10 @@ def test_cruise_trimmed_holds_its_speed_open_loop(vehicle: VehicleParams):
     # round-off grows like exp(1.02 t) and stays invisible for 10 s; fins at trim (zero) are held.
     sim = _sim(vehicle, initial="cruise_trimmed")
     start = sim.state
-    assert math.degrees(start[I["phi"]]) == pytest.approx(-5.32, abs=0.01)
+    v = with_ballast(vehicle, "neutral")
+    assert start[I["phi"]] == pytest.approx(math.asin(v.K_prop / (v.zg * v.W)), abs=1e-9)
     sim.advance(10.0, sim.fins.rudder, sim.fins.stern)
-    assert sim.state[I["u"]] == pytest.approx(1.5436, abs=1e-4)
+    assert sim.state[I["u"]] == pytest.approx(math.sqrt(v.X_prop / -v.Xuu), abs=1e-4)
     assert max(abs(a - b) for a, b in zip(sim.state[3:], start[3:], strict=True)) < 1e-9
 
 
@@ -195,10 +197,10 @@ def test_pure_surge_from_rest_matches_the_closed_form(vehicle: VehicleParams):
     # With zg = 0 and K_prop = 0 nothing couples into the other 5 DOF:
     # (m - X_udot) u_dot = X_prop + X_u|u| u^2, so u = U tanh(t / T), x = U T ln cosh(t / T),
     # with T = (m - X_udot) / (-X_uu U). (With zg > 0 the surge acceleration pitches the vehicle.)
-    params = dataclasses.replace(vehicle, zg=0.0)
-    sim = VehicleSimulator(params, PhysicsConfig(initial="rest", k_prop=0.0, ballast="neutral"))
+    params = dataclasses.replace(vehicle, zg=0.0, K_prop=0.0)
+    sim = VehicleSimulator(params, PhysicsConfig(initial="rest", ballast="neutral"))
     sim.advance(40.0, 0.0, 0.0)
-    big_u = math.sqrt(3.86 / 1.62)
+    big_u = math.sqrt(params.X_prop / -params.Xuu)
     tc = (params.m - params.Xud) / (-params.Xuu * big_u)
     assert sim.state[I["u"]] == pytest.approx(big_u * math.tanh(40.0 / tc), abs=1e-9)
     assert sim.state[I["x"]] == pytest.approx(big_u * tc * math.log(math.cosh(40.0 / tc)), abs=1e-8)
@@ -207,13 +209,14 @@ def test_pure_surge_from_rest_matches_the_closed_form(vehicle: VehicleParams):
 
 def test_open_loop_from_rest_with_propeller_torque_turns_to_port(vehicle: VehicleParams):
     # Honest open-loop behaviour: K_prop rolls the vehicle to port and it settles into a port turn
-    # instead of a straight line (fins at 0); the speed stays below the straight-line 1.5436 m/s.
+    # instead of a straight line (fins at 0); the speed stays below the straight-line balance.
     sim = _sim(vehicle, initial="rest")
     sim.advance(30.0, 0.0, 0.0)
     x = sim.state
     assert x[I["phi"]] < 0.0
     assert x[I["r"]] < -0.05
-    assert 1.3 < x[I["u"]] < 1.5436
+    assert 0.85 * math.sqrt(vehicle.X_prop / -vehicle.Xuu) < x[I["u"]]
+    assert x[I["u"]] < math.sqrt(vehicle.X_prop / -vehicle.Xuu)
 
 
 def test_stern_plane_step_pitches_nose_down_and_dives(vehicle: VehicleParams):

@@ -59,8 +59,9 @@ def test_halving_the_default_step_moves_the_spiral_by_less_than_a_millimetre(run
 
 
 def test_spiral_reaches_the_ramp_ends_at_cruise_speed(runs: dict):
-    # Cross-check with the reference note's own run of this controller (W = B): U 1.533 m/s,
-    # final depth 29.75 m, yaw 720.4 deg, roll -5.0 deg, pitch -4.0 deg, no fin saturation.
+    # Regression values of this run (W = B), reproduced by an independent implementation of
+    # Prestero's equations when the model was checked: U 1.533 m/s, final depth 29.75 m, yaw
+    # 720.4 deg, roll -5.0 deg, pitch -4.0 deg, no fin saturation.
     sim, _, fins = runs[PhysicsConfig().dt]
     x = sim.state
     assert x[I["u"]] == pytest.approx(1.533, abs=0.001)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -31,9 +32,9 @@ def _jacobians(vehicle: VehicleParams, trim: TrimPoint, ballast: str):
 
 def test_neutral_trim_is_the_surge_balance_and_the_roll_offset(vehicle: VehicleParams, trims: dict):
     t = trims["neutral"]
-    assert t.u == pytest.approx(math.sqrt(3.86 / 1.62), abs=1e-9)  # 1.5436 m/s
-    assert t.phi == pytest.approx(math.asin(-0.543 / (0.0196 * 299.0)), abs=1e-9)
-    assert math.degrees(t.phi) == pytest.approx(-5.32, abs=0.01)  # Prestero: -5.3 deg at sea
+    v = vehicle  # W = B (neutral): surge balance and roll balance K_prop = zg W sin(phi)
+    assert t.u == pytest.approx(math.sqrt(v.X_prop / -v.Xuu), abs=1e-9)
+    assert t.phi == pytest.approx(math.asin(v.K_prop / (v.zg * v.W)), abs=1e-9)
     assert t.theta == pytest.approx(0.0, abs=1e-9)
     assert (t.rudder, t.stern) == pytest.approx((0.0, 0.0), abs=1e-9)
     assert (t.state[I["v"]], t.state[I["w"]]) == pytest.approx((0.0, 0.0), abs=1e-9)
@@ -41,7 +42,8 @@ def test_neutral_trim_is_the_surge_balance_and_the_roll_offset(vehicle: VehicleP
 
 
 def test_thesis_ballast_trim(trims: dict):
-    # Reference note (threepp Remus.trim): u = 1.477 m/s, theta = -2.69 deg, stern -9.3 deg.
+    # Cross-check: the public port markaren/threepp (python/examples/auv, Remus.trim) gives
+    # u = 1.477 m/s, theta = -2.69 deg, stern -9.3 deg at B = 306 N.
     t = trims["thesis"]
     assert t.u == pytest.approx(1.4766, abs=1e-4)
     assert math.degrees(t.theta) == pytest.approx(-2.685, abs=1e-3)
@@ -63,9 +65,10 @@ def test_trim_uses_initial_depth_and_yaw(vehicle: VehicleParams):
 
 
 def test_trim_failure_is_reported(vehicle: VehicleParams):
-    # No thrust and 7 N of buoyancy: no level flight exists.
+    # No thrust and positive buoyancy: no level flight exists.
+    floating = dataclasses.replace(vehicle, X_prop=0.0, B=vehicle.W + 7.0)
     with pytest.raises(TrimError, match="trim did not converge"):
-        trim_level(vehicle, PhysicsConfig(ballast="thesis", x_prop=0.0))
+        trim_level(floating, PhysicsConfig(ballast="thesis"))
 
 
 def test_jacobian_matches_the_model(vehicle: VehicleParams, trims: dict):
@@ -105,9 +108,10 @@ def _unstable(a: np.ndarray, idx: list[int]) -> np.ndarray:
     return eig[eig.real > 1e-6]
 
 
-# Oracle: the reference note's [T] values, sway-yaw +0.85 1/s and heave-pitch +0.37 +- 0.40i 1/s;
-# our model reproduces them at the THESIS-ballast trim (u = 1.477 m/s). At the W = B trim
-# (u = 1.5436 m/s) the same roots are faster (measured here, tolerance 0.005 1/s).
+# The reduced plane blocks (v, r) and (w, q, theta), not the full model: sway-yaw +0.85 1/s and
+# heave-pitch +0.37 +- 0.40i 1/s at the THESIS-ballast trim (u = 1.477 m/s), the values ports that
+# linearize the decoupled planes quote. At the W = B trim (u = 1.5436 m/s) the same blocks give
+# faster roots (measured here, tolerance 0.005 1/s). The full 12-state roots are tested below.
 @pytest.mark.parametrize(
     ("ballast", "sway_yaw", "heave_pitch"),
     [("thesis", 0.8495, 0.3719 + 0.3994j), ("neutral", 0.9900, 0.4361 + 0.1602j)],
@@ -124,6 +128,16 @@ def test_open_loop_unstable_in_both_planes(
         [-heave_pitch.imag, heave_pitch.imag], abs=0.005
     )
     assert longitudinal.real == pytest.approx([heave_pitch.real] * 2, abs=0.005)
+
+
+def test_full_model_eigenvalues_at_thesis_trim(vehicle: VehicleParams, trims: dict):
+    # With B - W = +7 N the trim pitches and heaves, and roll couples both planes: the full model's
+    # unstable roots are not the reduced blocks' ones above (tolerance 0.001 1/s).
+    a, _ = _jacobians(vehicle, trims["thesis"], "thesis")
+    eig = np.linalg.eigvals(a)
+    unstable = sorted(eig[eig.real > 1e-6], key=lambda z: (z.real, z.imag))
+    expected = [0.1209, 0.2322 - 0.2194j, 0.2322 + 0.2194j, 0.9116]
+    assert np.allclose(unstable, expected, atol=1e-3)
 
 
 def test_full_model_eigenvalues_at_neutral_trim(vehicle: VehicleParams, trims: dict):

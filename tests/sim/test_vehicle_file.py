@@ -11,8 +11,10 @@ import pytest
 import yaml
 
 from auv_contract.errors import ConfigError
+from auv_sim_node.dynamics import STATE_INDEX
 from auv_sim_node.errors import VehicleFileError
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.trim import trim_level
 from auv_sim_node.vehicle import (
     VehicleParams,
     field_units,
@@ -78,6 +80,14 @@ def test_chosen_values(vehicle: VehicleParams, name: str, value: float):
     assert getattr(vehicle, name) == value
 
 
+def test_chosen_values_give_the_thesis_cruise(vehicle: VehicleParams):
+    # The packaged file's one pinned consequence: Prestero's 1.54 m/s cruise (Table 8.1, W = B)
+    # and his -5.3 deg roll offset at sea; every other test derives from the loaded values.
+    trim = trim_level(vehicle, PhysicsConfig(ballast="neutral"))
+    assert trim.u == pytest.approx(1.5436, abs=1e-4)
+    assert math.degrees(trim.phi) == pytest.approx(-5.32, abs=0.01)
+
+
 def test_mass_is_weight_over_g(vehicle: VehicleParams):
     assert vehicle.m == pytest.approx(30.479, abs=1e-3)  # Prestero: 30.48 kg
 
@@ -96,9 +106,16 @@ def test_fin_coefficients_follow_from_the_fin_geometry(vehicle: VehicleParams):
     assert math.degrees(v.fin_limit_thesis) == pytest.approx(13.6, abs=1e-3)
 
 
-def test_physics_config_defaults_equal_the_file(vehicle: VehicleParams):
+@pytest.mark.parametrize("scale", [0.5, 2.0])
+def test_thrust_comes_from_the_file(tmp_path: Path, raw: dict, scale: float):
+    # An edited copy of the file moves the trim speed as u ~ sqrt(X_prop): no other source.
+    data = {**raw, "X_prop": {**raw["X_prop"], "value": raw["X_prop"]["value"] * scale}}
+    edited = load_vehicle(_write(tmp_path, data))
     cfg = PhysicsConfig()
-    assert (cfg.x_prop, cfg.k_prop) == (vehicle.X_prop, vehicle.K_prop)
+    u0 = trim_level(load_vehicle(), cfg).u
+    assert trim_level(edited, cfg).u == pytest.approx(u0 * math.sqrt(scale), rel=1e-9)
+    u_start = VehicleSimulator(edited, cfg).state[STATE_INDEX["u"]]
+    assert u_start == pytest.approx(u0 * math.sqrt(scale), rel=1e-12)
 
 
 def test_ballast_modes(vehicle: VehicleParams):
@@ -163,9 +180,9 @@ def test_non_finite_value(tmp_path: Path, raw: dict, bad: float):
         load_vehicle(_write(tmp_path, data))
 
 
-def test_nan_spelled_in_yaml():
-    text = resources.files("auv_sim_node").joinpath("data", "remus100_prestero.yaml").read_text()
-    text = text.replace("  value: -1.62\n", "  value: .nan\n")
+def test_nan_spelled_in_yaml(raw: dict):
+    text = yaml.safe_dump({**raw, "Xuu": {**raw["Xuu"], "value": "__NAN__"}})
+    text = text.replace("__NAN__", ".nan")  # YAML's own spelling of NaN, not a string
     with pytest.raises(VehicleFileError, match=r"x\.yaml: 'Xuu' value nan is not a finite number"):
         parse_vehicle(text, where="x.yaml")
 

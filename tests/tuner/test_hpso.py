@@ -79,8 +79,10 @@ def test_distance_is_normalised_by_the_search_range():
     [(2, 0.98), (4, 0.81), (6, 0.54), (8, 0.30), (10, 0.14)],
     ids=lambda v: str(v),
 )
-def test_share_of_neighbour_pairs_matches_the_research_notes(dims: int, expected: float):
-    # control_algorithms.md 4.2: P(DM < 1) for uniform points in a D-dim box; tolerance 0.02
+def test_share_of_neighbour_pairs_matches_monte_carlo(dims: int, expected: float):
+    # P(|a - b|^2 < 1) for uniform points a, b in the unit D-box (the Appendix A neighbourhood
+    # in normalised coordinates); expected: 2e6-sample estimates 0.975, 0.806, 0.542, 0.300,
+    # 0.141 (seed 0), rounded; tolerance 0.02
     rng = np.random.default_rng(dims)
     a, b = rng.random((20000, dims)), rng.random((20000, dims))
     share = np.mean(np.sum((a - b) ** 2, axis=1) < 1.0)

@@ -108,13 +108,13 @@ def cruise_model(
 
     Args:
         vehicle: Vehicle parameters (default: the packaged Prestero file).
-        cfg: Physics configuration (default ``PhysicsConfig()``: W = B, X_prop = 3.86 N).
+        cfg: Physics configuration (default ``PhysicsConfig()``: W = B).
         decoupled: Set K_prop = 0 so the trim has phi = 0 and the plane blocks are exact.
     """
     vehicle = vehicle if vehicle is not None else load_vehicle()
     cfg = cfg if cfg is not None else PhysicsConfig()
     if decoupled:
-        cfg = dataclasses.replace(cfg, k_prop=0.0)
+        vehicle = dataclasses.replace(vehicle, K_prop=0.0)
     trim = trim_level(vehicle, cfg)
     a, b = linearize(vehicle, cfg, trim.state, (trim.rudder, trim.stern))
     a_lon, b_lon = subsystem(a, b, "longitudinal")
