@@ -21,6 +21,7 @@ from auv_bag import BagError, TruncatedBagWarning, open_bag
 from auv_bag.recorder_config import ALL_TOPICS, RecorderConfig, parse_topics
 from auv_bag.ros.recorder_node import RecorderNode, cdr_stamp_ns
 from auv_contract.errors import ConfigError
+from auv_contract.interface import TOPICS
 from auv_sim_node.ros.node import SimNode
 from guidance_node.ros.node import GuidanceNode
 
@@ -117,27 +118,20 @@ def test_whole_run_recorded_with_sim_time_and_the_final_tick(
     finally:
         g.shutdown()
     types, msgs = _rosbags(out)
-    assert types == {
-        "/odom": "nav_msgs/msg/Odometry",
-        "/odom_ned": "nav_msgs/msg/Odometry",
-        "/fins/state": "sensor_msgs/msg/JointState",
-        "/fins/rudder_cmd": "sensor_msgs/msg/JointState",
-        "/fins/stern_cmd": "sensor_msgs/msg/JointState",
-        "/guidance/reference": "sensor_msgs/msg/JointState",
-        "/sim/status": "diagnostic_msgs/msg/DiagnosticStatus",
-        "/clock": "rosgraph_msgs/msg/Clock",
-    }
+    assert types == {"/" + t.name.lstrip("/"): t.msg_type for t in TOPICS}  # the whole contract
     counts = {topic: len(m) for topic, m in msgs.items()}
     assert counts.pop("/sim/status") >= 2  # running, finished (+ re-sent each wall second)
-    assert counts == {
-        "/odom": 41,
-        "/odom_ned": 41,
-        "/clock": 41,
-        "/fins/state": 40,
-        "/fins/rudder_cmd": 41,
-        "/fins/stern_cmd": 41,
-        "/guidance/reference": 42,
+    ticks = round(END / 0.05) + 1  # ticks 0 .. END, each published once
+    expected = {
+        "/odom": ticks,
+        "/odom_ned": ticks,
+        "/clock": ticks,
+        "/fins/state": ticks - 1,  # one per integrated interval
+        "/fins/rudder_cmd": ticks,
+        "/fins/stern_cmd": ticks,
+        "/guidance/reference": ticks + 1,  # and the look-ahead past the last tick
     }
+    assert {k: counts[k] for k in expected} == expected
     # log time = header stamp (clock stamp) everywhere; the final tick t = 2.0 s is in
     for topic, items in msgs.items():
         if topic == "/clock":

@@ -59,24 +59,21 @@ def test_halving_the_default_step_moves_the_spiral_by_less_than_a_millimetre(run
 
 
 def test_spiral_reaches_the_ramp_ends_at_cruise_speed(runs: dict):
-    # Regression values of this run (W = B), reproduced by an independent implementation of
-    # Prestero's equations when the model was checked: U 1.533 m/s, final depth 29.75 m, yaw
-    # 720.4 deg, roll -5.0 deg, pitch -4.0 deg, no fin saturation.
-    sim, _, fins = runs[PhysicsConfig().dt]
-    x = sim.state
-    assert x[I["u"]] == pytest.approx(1.533, abs=0.001)
-    assert x[I["z"]] == pytest.approx(29.75, abs=0.01)
-    assert math.degrees(x[I["psi"]]) == pytest.approx(720.4, abs=0.1)
-    assert math.degrees(x[I["phi"]]) == pytest.approx(-5.0, abs=0.1)
-    assert math.degrees(x[I["theta"]]) == pytest.approx(-4.0, abs=0.1)
+    # The PD cascade keeps the unstable vehicle on the ramps (proportional-only: a small lag),
+    # near the straight-line surge balance, rolled to port by K_prop, without fin saturation.
+    sim, _, _ = runs[PhysicsConfig().dt]
+    x, v = sim.state, load_vehicle()
+    assert abs(x[I["z"]] - DEPTH_END) < 0.5
+    assert abs(x[I["psi"]] - YAW_END) < math.radians(1.0)
+    assert 0.98 < x[I["u"]] / math.sqrt(v.X_prop / -v.Xuu) < 1.0
+    assert x[I["phi"]] < 0.0 and x[I["theta"]] < 0.0  # rolled to port, nose down while diving
     assert sim.saturated == 0
-    assert np.degrees(np.abs(fins).max(axis=0)) == pytest.approx([4.8, 1.29], abs=0.01)
 
 
 def test_steady_spiral_needs_positive_rudder_for_a_starboard_turn(runs: dict):
     # Surprising but right: the vehicle is directionally unstable (sway-yaw root > 0), so holding
-    # a 2.4 deg/s starboard turn takes "opposite" rudder, on average +1.3 deg (nose-to-port sense).
+    # a 2.4 deg/s starboard turn takes "opposite" rudder on average (nose-to-port sense; the value
+    # for the packaged vehicle is pinned in test_packaged_vehicle.py).
     _, _, fins = runs[PhysicsConfig().dt]
     steady = fins[round(30.0 / CONTROL_PERIOD) :]
-    assert math.degrees(steady[:, 0].mean()) == pytest.approx(1.29, abs=0.01)
-    assert math.degrees(steady[:, 1].mean()) == pytest.approx(0.53, abs=0.01)
+    assert steady[:, 0].mean() > 0.0

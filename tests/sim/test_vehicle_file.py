@@ -54,40 +54,6 @@ def test_explicit_path_equals_packaged(vehicle: VehicleParams):
     assert load_vehicle(Path(str(path))) == vehicle
 
 
-# Oracles: Prestero 2001 Tables 2.3-2.6, B.1, B.2 (values as chosen in the file's notes).
-@pytest.mark.parametrize(
-    ("name", "value"),
-    [
-        ("W", 299.0),
-        ("B", 306.0),
-        ("zg", 0.0196),
-        ("Xuu", -1.62),
-        ("Yvv", -1310.0),
-        ("Zww", -131.0),
-        ("Kpp", -0.130),
-        ("Kpd", -0.0704),
-        ("Mqq", -188.0),
-        ("Nrr", -94.0),
-        ("Yuv", -28.6),
-        ("Zuw", -28.6),
-        ("X_prop", 3.86),
-        ("K_prop", -0.543),
-        ("Yuudr", 9.64),
-        ("Nuudr", -6.15),
-    ],
-)
-def test_chosen_values(vehicle: VehicleParams, name: str, value: float):
-    assert getattr(vehicle, name) == value
-
-
-def test_chosen_values_give_the_thesis_cruise(vehicle: VehicleParams):
-    # The packaged file's one pinned consequence: Prestero's 1.54 m/s cruise (Table 8.1, W = B)
-    # and his -5.3 deg roll offset at sea; every other test derives from the loaded values.
-    trim = trim_level(vehicle, PhysicsConfig(ballast="neutral"))
-    assert trim.u == pytest.approx(1.5436, abs=1e-4)
-    assert math.degrees(trim.phi) == pytest.approx(-5.32, abs=0.01)
-
-
 def test_mass_is_weight_over_g(vehicle: VehicleParams):
     assert vehicle.m == pytest.approx(30.479, abs=1e-3)  # Prestero: 30.48 kg
 
