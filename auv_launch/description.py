@@ -10,6 +10,9 @@ A description is a YAML file (``auv_launch/graphs/spiral_dive.yaml`` is the defa
         module: auv_sim_node          # process mode: python -m <module>; default: the class module
         script: responder.py          # or: python <script> (relative to this file); composed
                                       #   mode then loads the class's module from this file
+        cmd: [my_autopilot, --fast]   # or: any executable (a foreign node, C++ or Python), instead
+                                      #   of class/module/script; process mode only. ${python} is
+                                      #   the launcher's interpreter, ${graph_dir} this folder
         args: []                      # extra arguments before --ros-args
         param_files: [pkg://auv_sim_node/params/sim.yaml]   # relative to this file, or pkg://
         parameters: {end_time: 60.0}  # inline overrides (-p name:=value), scalars or lists
@@ -54,6 +57,7 @@ _TOP_KEYS = frozenset({"name", "description", "nodes"})
 _NODE_KEYS = frozenset(
     {
         "class",
+        "cmd",
         "module",
         "script",
         "args",
@@ -67,6 +71,10 @@ _NODE_KEYS = frozenset(
 )
 RUN_DIR = "${run_dir}"
 """Placeholder for the run folder in string parameter values and ``args``."""
+PYTHON = "${python}"
+"""Placeholder in ``cmd``: the launcher's Python interpreter (the one with this project)."""
+GRAPH_DIR = "${graph_dir}"
+"""Placeholder in ``cmd``: the folder of the description file."""
 _NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _DOTTED = r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*"
 _CLASS_REF = re.compile(rf"{_DOTTED}:[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -79,8 +87,10 @@ class NodeSpec:
 
     name: str
     """ROS node name [-r __node:=name]; also the key of overrides (``name.param``)."""
-    cls: str
-    """``"module:Class"`` of the node class (composed mode)."""
+    cls: str = ""
+    """``"module:Class"`` of the node class (composed mode); empty for a :attr:`cmd` node."""
+    cmd: tuple[str, ...] = ()
+    """An external executable and its first arguments (process mode only): a foreign node."""
     module: str | None = None
     """Process mode runs ``python -m <module>``; ``None``: the class's module."""
     script: Path | None = None
@@ -123,6 +133,9 @@ class NodeSpec:
 
     def command(self, python: str) -> list[str]:
         """The process-mode argv with interpreter ``python``: entry point, args, ROS args."""
+        if self.cmd:
+            cmd = [a.replace(PYTHON, python) for a in self.cmd]
+            return [*cmd, *self.args, *self.ros_args()]
         entry = (
             [str(self.script)]
             if self.script is not None
@@ -313,10 +326,23 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
     if not isinstance(entry, Mapping):
         raise GraphError(f"{where}: '{key}' must be a mapping, got {type(entry).__name__}")
     _no_unknown(entry, _NODE_KEYS, where, key)
-    if "class" not in entry:
-        raise GraphError(f"{where}: '{key}' has no 'class' (expected 'module:Class')")
-    cls = entry["class"]
-    if not isinstance(cls, str) or not _CLASS_REF.match(cls):
+    cmd: tuple[str, ...] = ()
+    if "cmd" in entry:
+        if clash := [k for k in ("class", "module", "script") if k in entry]:
+            raise GraphError(f"{where}: '{key}' has 'cmd' and {clash[0]!r}; give one")
+        items = _list(entry["cmd"], where, f"{key}.cmd")
+        cmd = tuple(
+            _string(a, where, f"{key}.cmd[{i}]").replace(GRAPH_DIR, str(base))
+            for i, a in enumerate(items)
+        )
+        if not cmd:
+            raise GraphError(f"{where}: '{key}.cmd' is empty, expected [executable, args...]")
+        cls = ""
+    elif "class" not in entry:
+        raise GraphError(f"{where}: '{key}' has no 'class' (expected 'module:Class') nor 'cmd'")
+    else:
+        cls = entry["class"]
+    if not cmd and (not isinstance(cls, str) or not _CLASS_REF.match(cls)):
         raise GraphError(f"{where}: '{key}.class' = {cls!r}, expected 'module:Class'")
     module = entry.get("module")
     if module is not None and (not isinstance(module, str) or not _MODULE.match(module)):
@@ -358,6 +384,7 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
     return NodeSpec(
         name=name,
         cls=cls,
+        cmd=cmd,
         module=module,
         script=script,
         args=args,

@@ -115,6 +115,11 @@ def launch(
         description if isinstance(description, GraphDescription) else load_description(description)
     )
     desc = desc.with_overrides(_overrides(overrides)).without(without)
+    if mode == "composed" and (foreign := [n.name for n in desc.nodes if n.cmd]):
+        raise GraphError(
+            f"{desc.source or desc.name}: node(s) {', '.join(foreign)} run an external 'cmd': "
+            "process mode only (--mode process)"
+        )
     folder = Path(run_dir).resolve() if run_dir is not None else None
     used = desc.placeholders_in_use()
     if used and folder is None:
@@ -175,6 +180,8 @@ def launch(
 def _domain(domain_id: int | None) -> Iterator[int]:
     """A freshly allocated domain id, or the fixed one when given."""
     if domain_id is not None:
+        if not 0 <= domain_id <= 232:
+            raise GraphError(f"domain id {domain_id} is outside 0..232 (the DDS limit)")
         yield domain_id
         return
     with allocate_domain() as lease:
@@ -214,6 +221,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="leave this node out (repeatable)",
     )
     p.add_argument("--run-dir", type=Path, help="folder for launcher.log and the node logs")
+    p.add_argument(
+        "--domain-id",
+        type=int,
+        metavar="N",
+        help="use this ROS_DOMAIN_ID (0-232) so outside nodes can join; default: a free one",
+    )
     p.add_argument("--timeout", type=float, help="wall-clock limit [s]")
     p.add_argument("--json", action="store_true", help="print the result as one JSON line")
     return p
@@ -230,6 +243,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             without=args.without,
             run_dir=args.run_dir,
             timeout=args.timeout,
+            domain_id=args.domain_id,
         )
     except (GraphError, NoFreeDomainError) as err:
         print(f"error: {err}", file=sys.stderr)

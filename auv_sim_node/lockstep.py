@@ -11,6 +11,12 @@ A controller running slower than the ticks (``<input>_period`` a multiple of ``t
 only required at the ticks that are multiples of its period; in between, its last command is held (a
 zero-order hold at the controller's rate). Answers with an older stamp are duplicates or late and
 are ignored; answers with a newer stamp violate the protocol and are ignored and counted.
+
+Paced mode (``time_mode: paced``) is the same loop for controllers that know nothing of the
+protocol (an ordinary node with a ``use_sim_time`` timer and its own stamps): at a tick where an
+input is required, any finite command received after the tick was published answers it, whatever
+its stamp; an input that does not answer within ``pace_timeout`` (wall time) keeps its last
+command for that tick (counted as a hold) and the simulation goes on, so it never deadlocks.
 """
 
 from __future__ import annotations
@@ -19,6 +25,9 @@ from dataclasses import dataclass
 
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import check_ranges, param
+
+TIME_MODES = ("lockstep", "paced", "realtime")
+"""How the simulator is clocked (see the module docstring)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -32,9 +41,11 @@ class SimRunConfig:
     )
     time_mode: str = param(
         "lockstep",
-        "lockstep: wait for the commands of each tick (deterministic, as fast as the graph); "
-        "realtime: free-running at real_time_factor, last command held",
-        choices=("lockstep", "realtime"),
+        "lockstep: wait for the commands stamped with each tick (deterministic, as fast as the "
+        "graph); paced: wait for any command received after each tick, hold it after "
+        "pace_timeout (controllers that ignore stamps); realtime: free-running at "
+        "real_time_factor, last command held",
+        choices=TIME_MODES,
         read_only=True,
     )
     tick_period: float = param(
@@ -65,6 +76,14 @@ class SimRunConfig:
     wait_stern: bool = param(True, "Lockstep requires a stern-plane command (else: held, centred)")
     real_time_factor: float = param(
         1.0, "Real-time mode: sim seconds per wall second", lo=0.01, hi=1000.0
+    )
+    pace_timeout: float = param(
+        0.5,
+        "Paced mode: wall time to wait for a required command after a tick before holding the "
+        "last one for that tick",
+        unit="s",
+        lo=0.001,
+        hi=60.0,
     )
     command_timeout: float = param(
         5.0,
@@ -139,6 +158,8 @@ class Lockstep:
         self.tick = 0
         self._answers: dict[str, float] = {}
         self.protocol_errors = 0
+        self.holds = 0
+        """Paced mode: required inputs that did not answer a tick and kept their command."""
 
     @property
     def t_ns(self) -> int:
@@ -164,6 +185,21 @@ class Lockstep:
             return "unexpected" if name not in self.required() else "stale"
         self._answers[name] = value
         return "accepted"
+
+    def offer_any(self, name: str, value: float) -> str:
+        """Paced mode: the first command of a required input after the tick answers it, whatever
+        its stamp; returns ``accepted`` or ``unexpected`` (not required now, or already answered,
+        so the latest value is only held)."""
+        if name not in self.required() or name in self._answers:
+            return "unexpected"
+        self._answers[name] = value
+        return "accepted"
+
+    def hold_missing(self, held: dict[str, float]) -> None:
+        """Paced mode: answer this tick's missing inputs with ``held`` (their last commands)."""
+        for name in self.missing():
+            self._answers[name] = held[name]
+            self.holds += 1
 
     def ready(self) -> bool:
         """All required answers for the current tick are in."""

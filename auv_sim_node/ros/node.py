@@ -1,4 +1,5 @@
-"""The REMUS-100 simulator node: odometry and /clock out, fin commands in, lockstep or real time.
+"""The REMUS-100 simulator node: odometry and /clock out, fin commands in; lockstep, paced or
+real time.
 
 Thin by design: the physics is :class:`auv_sim_node.simulator.VehicleSimulator`, the handshake is
 :class:`auv_sim_node.lockstep.Lockstep`, messages are built in :mod:`auv_contract.convert`. This
@@ -55,6 +56,7 @@ class SimNode(Node):
         self._sim = VehicleSimulator(vehicle, self._phys.current)
         self._lock = Lockstep(run)
         self._cmd = {"rudder": 0.0, "stern": 0.0}
+        self._latest = dict(self._cmd)  # paced mode: last command received per input
         self.state, self.exit_code, self.done = "discovering", 0, False
         self.timeouts = 0
         self._fin_msg: Any = None  # reused every tick
@@ -93,13 +95,20 @@ class SimNode(Node):
         if parsed is None:
             return
         stamp_ns, angle = parsed
-        if self._run.current.time_mode == "realtime":
+        mode = self._run.current.time_mode
+        if mode == "realtime":
             self._cmd[name] = angle
             self._last_cmd_wall = time.monotonic()
             return
         if self.state != "running":
             return
-        if self._lock.offer(name, stamp_ns, angle) == "accepted" and self._lock.ready():
+        if mode == "paced":
+            if math.isfinite(angle):  # a NaN still answers the tick; the core rejects and holds
+                self._latest[name] = angle
+            offered = self._lock.offer_any(name, angle)
+        else:
+            offered = self._lock.offer(name, stamp_ns, angle)
+        if offered == "accepted" and self._lock.ready():
             self._step_lockstep()
 
     def _step_lockstep(self) -> None:
@@ -163,7 +172,7 @@ class SimNode(Node):
         now, run = time.monotonic(), self._run.current
         if now - self._status_at > 1.0:
             self._publish_status("ok" if self.state != "fault" else "error", self.state)
-        if run.time_mode != "lockstep":
+        if run.time_mode == "realtime":
             return
         if self.state == "discovering":
             if self._discovered():
@@ -178,7 +187,10 @@ class SimNode(Node):
                     f"{run.discovery_timeout} s (discovery)"
                 )
         elif self.state == "running":
-            if now - self._waiting_since > run.command_timeout:
+            if run.time_mode == "paced" and now - self._waiting_since > run.pace_timeout:
+                self._lock.hold_missing(self._latest)  # never deadlock on a foreign controller
+                self._step_lockstep()
+            elif now - self._waiting_since > run.command_timeout:
                 self.timeouts += 1
                 self._fault(
                     f"timeout: no {', '.join(self._lock.missing())} command for tick "
@@ -232,6 +244,7 @@ class SimNode(Node):
             "saturated": self._sim.saturated,
             "timeouts": self.timeouts,
             "protocol_errors": self._lock.protocol_errors,
+            "paced_holds": self._lock.holds,
         }
         self._pub[SIM_STATUS].publish(convert.status(level, message, values, name=self.get_name()))
 

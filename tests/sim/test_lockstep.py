@@ -56,10 +56,23 @@ def test_not_waited_inputs_are_never_required():
     [
         ({"stern_period": 0.07}, "stern_period = 0.07 s is not a whole multiple"),
         ({"tick_period": 2.0}, r"tick_period = 2.0 s is outside \[0.001, 1.0\]"),
-        ({"time_mode": "fast"}, "time_mode = 'fast' is not one of: lockstep, realtime"),
+        ({"time_mode": "fast"}, "time_mode = 'fast' is not one of: lockstep, paced, realtime"),
         ({"end_time": float("nan")}, "end_time = nan: expected a finite number"),
     ],
 )
 def test_bad_run_settings_are_refused(kw, match):
     with pytest.raises(ConfigError, match=match):
         SimRunConfig(**kw)
+
+
+def test_paced_answers_take_any_stamp_and_holds_keep_the_last_command():
+    lock = Lockstep(SimRunConfig(tick_period=0.05, stern_period=0.1))
+    assert lock.required() == ("rudder", "stern")
+    assert lock.offer_any("rudder", 0.1) == "accepted"
+    assert lock.offer_any("rudder", 0.2) == "unexpected"  # one answer per tick
+    assert not lock.ready()
+    lock.hold_missing({"rudder": 0.0, "stern": -0.3})
+    assert lock.ready() and lock.holds == 1
+    assert lock.take() == {"rudder": 0.1, "stern": -0.3}
+    assert lock.required() == ("rudder",)  # stern only every other tick
+    assert lock.offer_any("stern", 0.5) == "unexpected"
