@@ -154,7 +154,7 @@ def test_grunwald_letnikov_cross_check(alpha, gl_01, gl_001):
 
 @pytest.mark.parametrize(("rate", "y1"), [(10, 426.0), (20, 212.33), (100, 40.824), (1000, 3.4769)])
 def test_zoh_would_be_wrong(rate, y1):
-    """ZOH of the same modes driven by ramp samples: the K(1 - z^-1) artifact of a biproper filter."""
+    """ZOH of the same modes driven by ramp samples: the K(1 - z^-1) artifact (biproper filter)."""
     modal = modal_form(oustaloup_zpk(1.21))
     h, w, c = 1.0 / rate, np.array(modal.rates), np.array(modal.residues)
     x = np.zeros_like(w)
