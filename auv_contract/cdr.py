@@ -12,7 +12,11 @@ import struct
 from collections.abc import Sequence
 
 _HEAD = b"\x00\x01\x00\x00"  # CDR little endian encapsulation
-_ZEROS36 = (0.0,) * 36
+
+
+def diagonal_covariance(variance: float) -> tuple[float, ...]:
+    """A row-major 6x6 covariance with ``variance`` on the diagonal (36 values)."""
+    return tuple(variance if i % 7 == 0 else 0.0 for i in range(36))
 
 
 def _string(text: str, offset: int) -> tuple[bytes, int]:
@@ -24,14 +28,21 @@ def _string(text: str, offset: int) -> tuple[bytes, int]:
 
 
 class OdometryCodec:
-    """Encoder/decoder for Odometry messages with fixed frame ids (zero covariances)."""
+    """Encoder for Odometry messages with fixed frame ids and a fixed diagonal covariance.
 
-    def __init__(self, frame_id: str, child_frame_id: str) -> None:
+    Args:
+        frame_id: ``header.frame_id``.
+        child_frame_id: ``child_frame_id``.
+        variance: Diagonal of the pose and twist covariances [m^2, rad^2, (m/s)^2, (rad/s)^2].
+    """
+
+    def __init__(self, frame_id: str, child_frame_id: str, variance: float = 0.0) -> None:
         off = 8  # stamp
         s1, off = _string(frame_id, off)
         s2, off = _string(child_frame_id, off)
         pad = (-off) % 8
         self._strings = s1 + s2 + b"\x00" * pad
+        self._cov = diagonal_covariance(variance)
         self._pose = struct.Struct("<7d36d")
         self._twist = struct.Struct("<6d36d")
         self._stamp = struct.Struct("<iI")
@@ -50,8 +61,8 @@ class OdometryCodec:
                 _HEAD,
                 self._stamp.pack(sec, nanosec),
                 self._strings,
-                self._pose.pack(*pos, *quat, *_ZEROS36),
-                self._twist.pack(*twist, *_ZEROS36),
+                self._pose.pack(*pos, *quat, *self._cov),
+                self._twist.pack(*twist, *self._cov),
             )
         )
 

@@ -6,6 +6,7 @@ numbers.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -15,7 +16,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from auv_contract.cdr import OdometryCodec, decode_odometry
+from auv_contract.cdr import OdometryCodec, decode_odometry, diagonal_covariance
 from auv_contract.frames import euler_from_quat, quat_from_euler, state_to_enu
 from auv_contract.interface import (
     FIN_RUDDER,
@@ -41,7 +42,11 @@ def time_msg(t_ns: int) -> Time:
 
 
 def _fill(
-    msg: Odometry, pos: Sequence[float], quat: Sequence[float], twist: Sequence[float]
+    msg: Odometry,
+    pos: Sequence[float],
+    quat: Sequence[float],
+    twist: Sequence[float],
+    variance: float,
 ) -> None:
     p = msg.pose.pose.position
     p.x, p.y, p.z = float(pos[0]), float(pos[1]), float(pos[2])
@@ -50,46 +55,65 @@ def _fill(
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
     lin.x, lin.y, lin.z = twist[0], twist[1], twist[2]
     ang.x, ang.y, ang.z = twist[3], twist[4], twist[5]
+    msg.pose.covariance = msg.twist.covariance = diagonal_covariance(variance)
 
 
-def odometry_ned(state: Sequence[float], stamp: Time) -> Odometry:
-    """Odometry of ``base_link_fsd`` in ``odom_ned``: the model state without conversion."""
+def odometry_ned(
+    state: Sequence[float], stamp: Time, *, frame_prefix: str = "", variance: float = 0.0
+) -> Odometry:
+    """Odometry of ``base_link_fsd`` in ``odom_ned``: the model state without conversion.
+
+    ``frame_prefix`` is put before both frame ids; ``variance`` is the diagonal of both
+    covariances (see :func:`auv_contract.cdr.diagonal_covariance`).
+    """
     msg = Odometry()
     msg.header.stamp = stamp
-    msg.header.frame_id = FRAME_ODOM_NED
-    msg.child_frame_id = FRAME_BASE_FSD
+    msg.header.frame_id = frame_prefix + FRAME_ODOM_NED
+    msg.child_frame_id = frame_prefix + FRAME_BASE_FSD
     x, y, z, phi, theta, psi, u, v, w, p, q, r = state
-    _fill(msg, (x, y, z), quat_from_euler(phi, theta, psi), (u, v, w, p, q, r))
+    _fill(msg, (x, y, z), quat_from_euler(phi, theta, psi), (u, v, w, p, q, r), variance)
     return msg
 
 
-def odometry_enu(state: Sequence[float], stamp: Time) -> Odometry:
-    """REP-105 odometry of ``base_link`` (FLU) in ``odom`` (ENU)."""
+def odometry_enu(
+    state: Sequence[float], stamp: Time, *, frame_prefix: str = "", variance: float = 0.0
+) -> Odometry:
+    """REP-105 odometry of ``base_link`` (FLU) in ``odom`` (ENU); options as
+    :func:`odometry_ned`."""
     msg = Odometry()
     msg.header.stamp = stamp
-    msg.header.frame_id = FRAME_ODOM
-    msg.child_frame_id = FRAME_BASE
-    _fill(msg, *state_to_enu(state))
+    msg.header.frame_id = frame_prefix + FRAME_ODOM
+    msg.child_frame_id = frame_prefix + FRAME_BASE
+    _fill(msg, *state_to_enu(state), variance)
     return msg
 
 
-ODOM_NED_CODEC = OdometryCodec(FRAME_ODOM_NED, FRAME_BASE_FSD)
-ODOM_ENU_CODEC = OdometryCodec(FRAME_ODOM, FRAME_BASE)
+@functools.cache
+def odometry_codecs(frame_prefix: str = "", variance: float = 0.0) -> tuple[OdometryCodec, ...]:
+    """The ``(odom_ned, odom)`` encoders for a frame prefix and covariance diagonal."""
+    return (
+        OdometryCodec(frame_prefix + FRAME_ODOM_NED, frame_prefix + FRAME_BASE_FSD, variance),
+        OdometryCodec(frame_prefix + FRAME_ODOM, frame_prefix + FRAME_BASE, variance),
+    )
 
 
-def odometry_ned_bytes(state: Sequence[float], t_ns: int) -> bytes:
+def odometry_ned_bytes(
+    state: Sequence[float], t_ns: int, *, frame_prefix: str = "", variance: float = 0.0
+) -> bytes:
     """:func:`odometry_ned` serialized (CDR), without building the Python message."""
     sec, nanosec = ns_to_stamp(t_ns)
     x, y, z, phi, theta, psi, u, v, w, p, q, r = state
-    return ODOM_NED_CODEC.encode(
+    return odometry_codecs(frame_prefix, variance)[0].encode(
         sec, nanosec, (x, y, z), quat_from_euler(phi, theta, psi), (u, v, w, p, q, r)
     )
 
 
-def odometry_enu_bytes(state: Sequence[float], t_ns: int) -> bytes:
+def odometry_enu_bytes(
+    state: Sequence[float], t_ns: int, *, frame_prefix: str = "", variance: float = 0.0
+) -> bytes:
     """:func:`odometry_enu` serialized (CDR), without building the Python message."""
     sec, nanosec = ns_to_stamp(t_ns)
-    return ODOM_ENU_CODEC.encode(sec, nanosec, *state_to_enu(state))
+    return odometry_codecs(frame_prefix, variance)[1].encode(sec, nanosec, *state_to_enu(state))
 
 
 def ned_pose_bytes(

@@ -83,7 +83,8 @@ ODOM = Topic(
     RELIABLE,
     "auv_sim",
     "REP-105 odometry: pose of base_link (FLU) in odom (ENU) [m, quaternion]; twist in base_link "
-    "[m/s, rad/s]. One message per tick.",
+    "[m/s, rad/s]. One message per tick. Ground truth: covariances diagonal odom_variance "
+    "(default 1e-9); frame ids after the simulator's frame_prefix.",
 )
 ODOM_NED = Topic(
     "odom_ned",
@@ -91,7 +92,8 @@ ODOM_NED = Topic(
     RELIABLE,
     "auv_sim",
     "Marine twin (REP-156 draft): pose of base_link_fsd in odom_ned (NED) [m, quaternion]; twist "
-    "(u, v, w, p, q, r) in base_link_fsd [m/s, rad/s]; position.z is depth, positive down.",
+    "(u, v, w, p, q, r) in base_link_fsd [m/s, rad/s]; position.z is depth, positive down. "
+    "Covariances and frame prefix as odom.",
 )
 FIN_STATE = Topic(
     "fins/state",

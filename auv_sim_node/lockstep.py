@@ -122,6 +122,21 @@ class SimRunConfig:
         False, "End the node when the run finishes (exit 0) or faults (exit 3)"
     )
     publish_clock: bool = param(True, "Publish /clock every tick (for use_sim_time nodes)")
+    frame_prefix: str = param(
+        "",
+        "Put before every frame id of the odometry (odom, base_link and the NED twins), e.g. "
+        "'remus1/' so that two vehicles in one graph do not share frames",
+        read_only=True,
+    )
+    odom_variance: float = param(
+        1e-9,
+        "Diagonal of the odometry pose and twist covariances (units squared of each "
+        "component). The odometry is the simulation's ground truth: the default says 'exact' "
+        "without the all-zero matrix that many consumers read as 'unknown'",
+        lo=0.0,
+        hi=1e6,
+        read_only=True,
+    )
 
     def __post_init__(self) -> None:
         check_ranges(self)

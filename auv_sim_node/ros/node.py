@@ -57,6 +57,7 @@ class SimNode(Node):
         self._lock = Lockstep(run)
         self._cmd = {"rudder": 0.0, "stern": 0.0}
         self._latest = dict(self._cmd)  # paced mode: last command received per input
+        self._frames = {"frame_prefix": run.frame_prefix, "variance": run.odom_variance}
         self.state, self.exit_code, self.done = "discovering", 0, False
         self.timeouts = 0
         self._fin_msg: Any = None  # reused every tick
@@ -147,8 +148,8 @@ class SimNode(Node):
 
     def _publish_odometry(self) -> None:
         state, t_ns = self._sim.state, self._lock.t_ns
-        self._pub[ODOM_NED].publish(convert.odometry_ned_bytes(state, t_ns))
-        self._pub[ODOM].publish(convert.odometry_enu_bytes(state, t_ns))
+        self._pub[ODOM_NED].publish(convert.odometry_ned_bytes(state, t_ns, **self._frames))
+        self._pub[ODOM].publish(convert.odometry_enu_bytes(state, t_ns, **self._frames))
 
     def _apply_pending(self) -> None:
         phys = self._phys.take_pending()
@@ -205,6 +206,13 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         run = self._run.current
         if self.state == "discovering":
+            if not self._discovered():  # as in lockstep: every reader sees the first tick
+                if time.monotonic() - self._started > run.discovery_timeout:
+                    self._fault(
+                        f"no command publishers/odometry subscribers after "
+                        f"{run.discovery_timeout} s (discovery)"
+                    )
+                return
             self.state, self._last_cmd_wall = "running", time.monotonic()
             self._publish_status("ok", "running (real time)")
             self._publish_tick()

@@ -68,6 +68,20 @@ def test_commands_in_odometry_out_frames_consistent(ros_context):
     assert [tuple(m.position) for m in resp.fins][-1] == pytest.approx((0.05, 0.02))
 
 
+def test_frame_prefix_and_covariance(ros_context):
+    sim, resp = _run(ros_context, {}, end_time=0.2, frame_prefix="remus1/", odom_variance=2.5e-7)
+    assert sim.state == "finished"
+    frames = {(m.header.frame_id, m.child_frame_id) for m in resp.odom_ned + resp.odom_enu}
+    assert frames == {
+        ("remus1/odom_ned", "remus1/base_link_fsd"),
+        ("remus1/odom", "remus1/base_link"),
+    }
+    for m in resp.odom_ned + resp.odom_enu:
+        for cov in (m.pose.covariance, m.twist.covariance):
+            matrix = [list(cov[6 * i : 6 * i + 6]) for i in range(6)]
+            assert matrix == [[2.5e-7 if i == j else 0.0 for j in range(6)] for i in range(6)]
+
+
 def test_two_lockstep_runs_identical(ros_domain):
     import rclpy
     from rclpy.context import Context
