@@ -19,28 +19,123 @@ Every controller supports the same two bumpless-transfer mechanisms:
 Either way the swap itself is atomic: between two ticks the node replaces the active core; the
 outgoing core can keep running as the new shadow. Outputs are u = the paper's control law [rad];
 the node maps u to the fin sign convention of :mod:`auv_contract.interface`.
+
+Adding a type
+-------------
+A type is one :class:`ControllerType` entry of :data:`REGISTRY`: name, display name, config and
+core classes, and its small-signal model (:class:`LinearTerm` branches, used by the stability
+study). Everything else (nodes, parameter files, tuner, studies, results page) takes the list of
+types from here; the type also needs ``params/<name>.yaml`` and its ranges in
+``tuner/data/table_a1_ranges.yaml`` (and ``cascade_ranges.yaml``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import config_from_mapping
 from auv_control_node.fopid import Fopid, FopidConfig
+from auv_control_node.fuzzy import Partition, siflc
 from auv_control_node.sifoflc import Sifoflc, SifoflcConfig
 from auv_control_node.ts_flc import TsFlc, TsFlcConfig
 
-CONTROLLER_TYPES = ("sifoflc", "fopid", "ts_flc")
-"""Known controller type names (the ``controller_type`` parameter)."""
+LINEAR_KINDS = ("gain", "fractional", "difference")
 
-_CLASSES: dict[str, tuple[type, type]] = {
-    "sifoflc": (SifoflcConfig, Sifoflc),
-    "fopid": (FopidConfig, Fopid),
-    "ts_flc": (TsFlcConfig, TsFlc),
+
+@dataclass(frozen=True)
+class LinearTerm:
+    """One parallel branch of a core's small-signal model u = sum of branches acting on e.
+
+    Attributes:
+        kind: ``gain`` (u = gain e), ``fractional`` (u = gain D^order e, the core's Oustaloup
+            operator) or ``difference`` (u = gain (e[n] - e[n-1]) / h).
+        gain: Branch gain [rad per unit of e and of its derivative].
+        order: ``fractional``: operator order (negative: integral) [-].
+        int_order: ``fractional``: 0 = direct Oustaloup form, -1 = exact integrator s^-1 times
+            the filter of order ``order + 1``.
+        band: ``fractional``: Oustaloup (N, wb [rad/s], wh [rad/s]).
+    """
+
+    kind: str
+    gain: float
+    order: float = 0.0
+    int_order: int = 0
+    band: tuple[int, float, float] = (4, 1e-3, 1e3)
+
+
+def siflc_slope(cfg: Any) -> float:
+    """Slope du0/dd_n of a config's single-input fuzzy map at 0 (central difference) [-]."""
+    part = Partition(tuple(cfg.breakpoints), cfg.end_sets)
+    eps = 1e-6
+    return (siflc(eps, part, cfg.singletons) - siflc(-eps, part, cfg.singletons)) / (2.0 * eps)
+
+
+def _band(cfg: Any) -> tuple[int, float, float]:
+    if cfg.oustaloup_form != "direct":
+        raise ValueError("only the direct Oustaloup form is modelled")
+    return (cfg.oustaloup_n, cfg.oustaloup_wb, cfg.oustaloup_wh)
+
+
+def _sifoflc_linear(cfg: SifoflcConfig) -> tuple[LinearTerm, ...]:
+    """u = k (D^alpha e + lam e), k = r u0'(0) k_d / sqrt(1 + lam^2) (paper Eq. 9)."""
+    k = cfg.r * siflc_slope(cfg) * cfg.input_gain / math.sqrt(1.0 + cfg.lam**2)
+    return (
+        LinearTerm("fractional", k, cfg.alpha, band=_band(cfg)),
+        LinearTerm("gain", k * cfg.lam),
+    )
+
+
+def _fopid_linear(cfg: FopidConfig) -> tuple[LinearTerm, ...]:
+    """u = Ki D^-lambda e + Kd D^mu e + Kp e."""
+    band, m = _band(cfg), -1 if cfg.integrator == "exact" else 0
+    return (
+        LinearTerm("fractional", cfg.ki, -cfg.lam, m, band),
+        LinearTerm("fractional", cfg.kd, cfg.mu, band=band),
+        LinearTerm("gain", cfg.kp),
+    )
+
+
+def _ts_flc_linear(cfg: TsFlcConfig) -> tuple[LinearTerm, ...]:
+    """Central region: u = r u0'(0) (k_edot e_dot + k_e e), e_dot by backward difference."""
+    k = cfg.r * siflc_slope(cfg)
+    return (LinearTerm("difference", k * cfg.k_edot), LinearTerm("gain", k * cfg.k_e))
+
+
+@dataclass(frozen=True)
+class ControllerType:
+    """One registered controller type.
+
+    Attributes:
+        name: The ``controller_type`` value and parameter-file key, e.g. ``"ts_flc"``.
+        display_name: Name in tables and figures (the paper's), e.g. ``"T-S FLC"``.
+        config: The frozen config dataclass.
+        core: The core class, ``core(config, period)`` satisfies :class:`Controller`.
+        linear: Small-signal model of a config as parallel :class:`LinearTerm` branches.
+    """
+
+    name: str
+    display_name: str
+    config: type
+    core: type
+    linear: Callable[[Any], tuple[LinearTerm, ...]]
+
+
+REGISTRY: dict[str, ControllerType] = {
+    t.name: t
+    for t in (
+        ControllerType("sifoflc", "SIFOFLC", SifoflcConfig, Sifoflc, _sifoflc_linear),
+        ControllerType("fopid", "FOPID", FopidConfig, Fopid, _fopid_linear),
+        ControllerType("ts_flc", "T-S FLC", TsFlcConfig, TsFlc, _ts_flc_linear),
+    )
 }
+"""The controller types by name, in display order."""
+
+CONTROLLER_TYPES = tuple(REGISTRY)
+"""Known controller type names (the ``controller_type`` parameter)."""
 
 PERIOD_RANGE = (1e-4, 1.0)
 """Accepted control periods [s]."""
@@ -78,17 +173,37 @@ class Controller(Protocol):
         ...
 
 
-def _check_type(type_name: str) -> None:
-    if type_name not in _CLASSES:
+def controller_type(type_name: str) -> ControllerType:
+    """The registry entry of ``type_name``.
+
+    Raises:
+        ConfigError: unknown type name.
+    """
+    if type_name not in REGISTRY:
         raise ConfigError(
             f"unknown controller type {type_name!r}; known: {', '.join(CONTROLLER_TYPES)}"
         )
+    return REGISTRY[type_name]
+
+
+def display_name(type_name: str) -> str:
+    """The display name of ``type_name`` (e.g. ``"T-S FLC"``)."""
+    return controller_type(type_name).display_name
 
 
 def config_class(type_name: str) -> type:
     """The frozen config dataclass of ``type_name`` (e.g. :class:`SifoflcConfig`)."""
-    _check_type(type_name)
-    return _CLASSES[type_name][0]
+    return controller_type(type_name).config
+
+
+def linear_terms(type_name: str, params: Mapping[str, Any] | object) -> tuple[LinearTerm, ...]:
+    """The small-signal model of a core of ``type_name`` with ``params`` (mapping or config).
+
+    Raises:
+        ConfigError: unknown type or bad parameters.
+        ValueError: the configuration has no linear model here (e.g. a split Oustaloup form).
+    """
+    return controller_type(type_name).linear(make_config(type_name, params))
 
 
 def make_config(type_name: str, params: Mapping[str, Any] | object, *, source: str = "") -> Any:
@@ -121,4 +236,4 @@ def make_controller(
         raise ConfigError(f"control period = {period!r}: expected a number of seconds")
     if not (math.isfinite(period) and lo <= period <= hi):
         raise ConfigError(f"control period = {period!r} s is outside [{lo}, {hi}]")
-    return _CLASSES[type_name][1](cfg, float(period))
+    return REGISTRY[type_name].core(cfg, float(period))

@@ -17,6 +17,7 @@ import argparse
 import time
 
 from auv_control_node.paramfile import load_param_file
+from auv_control_node.registry import CONTROLLER_TYPES
 from tuner.study import closed_loop as cl
 from tuner.study import linear as lin
 
@@ -28,7 +29,7 @@ def linear_rows(model: lin.CruiseModel, rates: list[int]) -> list[str]:
         "'-' if unstable)"
     ]
     for kind in ("paper", "working"):
-        for type_name in cl.CONTROLLER_TYPES:
+        for type_name in CONTROLLER_TYPES:
             if kind == "paper":
                 params = load_param_file(cl.param_file(type_name))
             else:
@@ -66,8 +67,8 @@ def main() -> None:
         "paper sets: direct depth structure; working sets: cascade =="
     )
     print(cl.TABLE_LEGEND)
-    sets = [cl.paper_set(t) for t in cl.CONTROLLER_TYPES]
-    sets += [cl.working_set(t) for t in cl.CONTROLLER_TYPES]
+    sets = [cl.paper_set(t) for t in CONTROLLER_TYPES]
+    sets += [cl.working_set(t) for t in CONTROLLER_TYPES]
     results = cl.run_table(sets, args.rates, end_time=args.end_time)
     print(cl.format_table(results))
     print()

@@ -12,11 +12,10 @@ import argparse
 import time
 
 from auv_control_node.paramfile import packaged_param_file
+from auv_control_node.registry import CONTROLLER_TYPES
 from auv_sim_node.vehicle import load_vehicle
 from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.study.robustness import current_cases, distribution, run_case, uncertainty_cases
-
-SETS = ("sifoflc", "fopid", "ts_flc")
 
 
 def main() -> None:
@@ -38,7 +37,7 @@ def main() -> None:
         f"coefficients +-10 % and +-20 %, {args.samples} vehicles each, "
         f"seed {args.seed}"
     )
-    for name in SETS:
+    for name in CONTROLLER_TYPES:
         f = packaged_param_file(name).with_name(f"{name}_cascade.yaml")
         base = MissionSpec(
             heading=axis_setup_from_files(f), depth=axis_setup_from_files(f), end_time=args.end_time

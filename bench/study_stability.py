@@ -27,6 +27,7 @@ import time
 import numpy as np
 
 from auv_control_node.paramfile import load_param_file
+from auv_control_node.registry import CONTROLLER_TYPES
 from auv_control_node.sifoflc import SifoflcConfig
 from tuner.study import closed_loop as cl
 from tuner.study import linear as lin
@@ -54,9 +55,10 @@ def _list(values: np.ndarray) -> str:
 
 
 def _paper_params(type_name: str, stage: str) -> dict:
-    """Table 3 values as loaded from the packaged file (checked against PAPER)."""
+    """Table 3 values as loaded from the packaged file (checked against PAPER where it has them:
+    a type the paper does not have is taken from its file as is)."""
     loaded = load_param_file(cl.param_file(type_name))[stage][type_name]
-    for key, value in PAPER[type_name][stage].items():
+    for key, value in PAPER.get(type_name, {}).get(stage, {}).items():
         assert math.isclose(loaded[key], value), (type_name, stage, key)
     return dict(loaded)
 
@@ -162,11 +164,11 @@ def section_paper_loops(model: lin.CruiseModel) -> None:
     print("== 4. Paper Table 3 sets, linear closed loops (direct depth structure) ==")
     print("measure = spectral radius at the rate (stable < 1) or max Re [1/s] (cont., stable < 0)")
     print("DF = describing-function limit cycles of the fin saturation (kind: stable = attracting)")
-    print("(the T-S FLC differentiates by backward difference: no continuous-time version)")
-    for type_name in cl.CONTROLLER_TYPES:
+    print("(a backward difference, as in the T-S FLC, has no continuous-time version)")
+    for type_name in CONTROLLER_TYPES:
         pd, ph = _paper_params(type_name, "depth"), _paper_params(type_name, "heading")
         for rate in (None, *RATES):
-            if rate is None and type_name == "ts_flc":
+            if rate is None and not lin.has_continuous_model(type_name, pd):
                 continue
             h = None if rate is None else 1.0 / rate
             cd = lin.controller_ss(type_name, pd, h)
@@ -275,7 +277,7 @@ def best_direct_margin(model: lin.CruiseModel, h: float) -> tuple[float, float, 
 def section_working(model: lin.CruiseModel) -> None:
     print("== 6. Working cascade sets: linear robustness (loop broken at the fin) ==")
     print("rho = spectral radius; mm = min |1 + L|; fin gain = stable range of fin effectiveness")
-    for type_name in cl.CONTROLLER_TYPES:
+    for type_name in CONTROLLER_TYPES:
         params = load_param_file(cl.param_file(f"{type_name}_cascade"))
         o = params["cascade_depth"][type_name]
         i = params["cascade_pitch"][type_name]
@@ -301,9 +303,9 @@ def section_missions(end_time: float) -> None:
     )
     print(cl.TABLE_LEGEND)
     results = []
-    for type_name in cl.CONTROLLER_TYPES:
+    for type_name in CONTROLLER_TYPES:
         results.append(cl.run_set(cl.paper_set(type_name), 20, end_time=end_time))
-    for type_name in cl.CONTROLLER_TYPES:
+    for type_name in CONTROLLER_TYPES:
         results.append(cl.run_set(cl.working_set(type_name), 20, end_time=end_time))
     for rate in (20, 100):
         results.append(cl.run_set(cl.direct_candidate_set(), rate, end_time=end_time))
@@ -318,7 +320,7 @@ def section_missions(end_time: float) -> None:
         results.append(
             cl.run_set(mm_set, 100, end_time=end_time, initial_depth=0.5, label="mm-best +0.5m")
         )
-    for type_name in cl.CONTROLLER_TYPES:
+    for type_name in CONTROLLER_TYPES:
         results.append(
             cl.run_set(
                 cl.working_set(type_name),

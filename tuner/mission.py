@@ -25,6 +25,7 @@ from auv_control_node.paramfile import load_param_file
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 from guidance_node.profiles import GuidanceConfig, SpiralReference
+from tuner.scoring.bagdata import RunData
 
 AXIS_RUN_KEYS = ("controller_type", "control_period", "structure", "pitch_limit", "swap_init")
 
@@ -80,11 +81,38 @@ class MissionRecord:
     yaw_ref: np.ndarray
     pitch_cmd: np.ndarray
     diverged: bool = False
+    current_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """The constant ocean current of the run (north, east, down) [m/s]."""
 
     @property
     def speed(self) -> np.ndarray:
-        """Speed through the water |(u, v, w)| [m/s]."""
+        """Speed over ground |(u, v, w)| [m/s].
+
+        The state's body velocity is relative to the ground (the model adds the current in the
+        kinematics, :mod:`auv_sim_node.dynamics`); see :attr:`water_speed`.
+        """
         return np.linalg.norm(self.state[:, 6:9], axis=1)
+
+    @property
+    def water_speed(self) -> np.ndarray:
+        """Speed through the water |(u, v, w) - R^T v_c| [m/s] (equal to :attr:`speed` in still
+        water; R: body-to-NED rotation of the ZYX Euler angles)."""
+        phi, th, psi = self.state[:, 3], self.state[:, 4], self.state[:, 5]
+        sph, cph, sth, cth = np.sin(phi), np.cos(phi), np.sin(th), np.cos(th)
+        sps, cps = np.sin(psi), np.cos(psi)
+        n, e, d = self.current_ned
+        uc = cps * cth * n + sps * cth * e - sth * d
+        vc = (cps * sth * sph - sps * cph) * n + (sps * sth * sph + cps * cph) * e + cth * sph * d
+        wc = (cps * sth * cph + sps * sph) * n + (sps * sth * cph - cps * sph) * e + cth * cph * d
+        rel = self.state[:, 6:9] - np.column_stack((uc, vc, wc))
+        return np.linalg.norm(rel, axis=1)
+
+    def to_run(self, label: str = "mission") -> RunData:
+        """The record in the shape the bag scorer uses (yaw unwrapped as in bags)."""
+        state = self.state.copy()
+        state[:, 5] = np.unwrap(state[:, 5]) if np.all(np.isfinite(state[:, 5])) else state[:, 5]
+        return RunData(Path(label), self.t, state, self.depth_ref, self.yaw_ref, self.rudder,
+                       self.stern, False, "mission")  # fmt: skip
 
 
 def measure(state: tuple[float, ...]) -> Measurement:
@@ -136,4 +164,5 @@ def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionR
     return MissionRecord(
         t=t[sl], state=states[sl], rudder=fins[sl, 0], stern=fins[sl, 1],
         depth_ref=refs[sl, 0], yaw_ref=refs[sl, 1], pitch_cmd=refs[sl, 2], diverged=diverged,
+        current_ned=spec.physics.current_ned,
     )  # fmt: skip

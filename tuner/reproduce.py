@@ -15,10 +15,11 @@ import time
 from pathlib import Path
 
 from auv_control_node.paramfile import packaged_param_file
+from auv_control_node.registry import display_name
 from auv_launch.launch import launch
 from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.report.plots import plot_rates, plot_states, plot_trajectory
-from tuner.report.results_page import NAMES, TYPES, Run, render
+from tuner.report.results_page import TYPES, Run, render
 from tuner.report.summary import summarize
 from tuner.scoring import load_paper_table4
 from tuner.scoring.bagdata import load_run
@@ -64,7 +65,7 @@ def robustness(samples: int, seed: int, end_time: float = 300.0) -> list[list[st
             dy = distribution([s.rms_yaw_error_last200_deg for s in ok])
             rows.append(
                 [
-                    NAMES[controller],
+                    display_name(controller),
                     group,
                     str(len(res)),
                     str(len(res) - len(ok)),
@@ -96,9 +97,10 @@ def reproduce(
     (work_dir / "tuning").mkdir(parents=True, exist_ok=True)
     t0 = time.monotonic()
     print(
-        f"reproduce: 3 HPSO runs of 210 graph evaluations (about 8 min each with 2 workers on "
-        f"a 2-core machine; an existing results file is replayed), 9 recorded runs, "
-        f"{12 + 6 * samples} robustness missions: expect 25-30 min from nothing.",
+        f"reproduce: {len(TYPES)} HPSO runs of {particles * (generations + 1)} graph evaluations "
+        f"(about 8 min each with 2 workers on a 2-core machine; an existing results file is "
+        f"replayed), {3 * len(TYPES)} recorded runs, {len(TYPES) * (12 + 2 * samples)} robustness "
+        f"missions: expect 25-30 min from nothing.",
         file=sys.stderr,
     )
     tuned = {}
@@ -138,7 +140,7 @@ def reproduce(
                 end_time,
             )
     for (controller, kind), run in runs.items():
-        title = f"{NAMES[controller]} ({kind} parameters)"
+        title = f"{display_name(controller)} ({kind} parameters)"
         plot_rates(run.data, out_dir / f"rates_{controller}_{kind}.png", title)
         if controller == "sifoflc":
             plot_trajectory(run.data, out_dir / f"trajectory_sifoflc_{kind}.png", title)

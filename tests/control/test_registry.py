@@ -20,8 +20,13 @@ from auv_control_node.paramfile import (
 )
 from auv_control_node.registry import (
     CONTROLLER_TYPES,
+    REGISTRY,
     Controller,
+    LinearTerm,
     config_class,
+    controller_type,
+    display_name,
+    linear_terms,
     make_controller,
 )
 from auv_control_node.sifoflc import Sifoflc, SifoflcConfig
@@ -39,8 +44,40 @@ TABLE3 = [
 
 
 def test_types_and_config_classes():
-    assert CONTROLLER_TYPES == ("sifoflc", "fopid", "ts_flc")
-    assert [config_class(t) for t in CONTROLLER_TYPES] == [SifoflcConfig, FopidConfig, TsFlcConfig]
+    assert tuple(REGISTRY) == CONTROLLER_TYPES
+    assert CONTROLLER_TYPES[:3] == ("sifoflc", "fopid", "ts_flc")  # the paper's three first
+    assert [config_class(t) for t in CONTROLLER_TYPES[:3]] == [
+        SifoflcConfig,
+        FopidConfig,
+        TsFlcConfig,
+    ]
+    # the paper's names (Table 4 column headings), as the results page prints them
+    assert [display_name(t) for t in CONTROLLER_TYPES[:3]] == ["SIFOFLC", "FOPID", "T-S FLC"]
+    assert all(controller_type(t).name == t for t in CONTROLLER_TYPES)
+
+
+@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
+def test_every_type_has_a_linear_model_of_known_branches(type_name):
+    terms = linear_terms(type_name, {})
+    assert terms and all(isinstance(t, LinearTerm) for t in terms)
+    assert {t.kind for t in terms} <= {"gain", "fractional", "difference"}
+    cfg = config_class(type_name)()
+    assert linear_terms(type_name, cfg) == terms  # a mapping or a config
+
+
+def test_linear_terms_follow_the_config():
+    (frac, gain) = linear_terms("sifoflc", {"alpha": 0.7, "r": 2.0, "lam": 0.5})
+    assert (frac.kind, frac.order, gain.kind) == ("fractional", 0.7, "gain")
+    assert gain.gain == pytest.approx(0.5 * frac.gain)  # k lam next to k D^alpha
+    integ, deriv, kp = linear_terms(
+        "fopid", {"kp": 3.0, "ki": 2.0, "lam": 0.4, "integrator": "exact"}
+    )
+    assert (integ.gain, integ.order, integ.int_order, kp.gain) == (2.0, -0.4, -1, 3.0)
+    assert deriv.order == 1.0
+    with pytest.raises(ValueError, match="only the direct Oustaloup form"):
+        linear_terms("sifoflc", {"oustaloup_form": "split"})
+    with pytest.raises(ConfigError, match="unknown controller type 'no_such_type'"):
+        linear_terms("no_such_type", {})
 
 
 @pytest.mark.parametrize(
@@ -61,7 +98,7 @@ def test_make_controller_satisfies_the_protocol(type_name, cls):
 @pytest.mark.parametrize(
     ("args", "match"),
     [
-        (("pid", {}, 0.01), r"unknown controller type 'pid'; known: sifoflc, fopid, ts_flc"),
+        (("no_such_type", {}, 0.01), r"type 'no_such_type'; known: sifoflc, fopid, ts_flc"),
         (("sifoflc", {"alpah": 1.0}, 0.01), r"sifoflc: unknown parameter\(s\) alpah; known: "),
         (("fopid", {"kp": "high"}, 0.01), "kp = 'high': expected a number"),
         (("ts_flc", {"r": 1e9}, 0.01), "r = 1000000000.0 rad is outside"),
@@ -93,9 +130,11 @@ def test_param_files_hold_table3(type_name, axis, values):
 
 
 def test_param_file_headers_cite_table3():
-    for type_name in CONTROLLER_TYPES:
+    for type_name in CONTROLLER_TYPES:  # every type ships a file with a header comment
         text = packaged_param_file(type_name).read_text(encoding="utf-8")
-        assert text.startswith("#") and "Table 3" in text.split("/**:")[0]
+        assert text.startswith("#")
+        if type_name in {t for t, _, _ in TABLE3}:  # the paper's types cite their table
+            assert "Table 3" in text.split("/**:")[0]
 
 
 def test_flatten_gives_ros_dotted_names():
@@ -113,15 +152,15 @@ BAD_FILES = [
     ("/**: [unclosed\n", "malformed YAML"),
     ("- 1\n- 2\n", "expected exactly one node entry"),
     ("/**:\n  parameters: {}\n", "has no 'ros__parameters:' mapping"),
-    ("/**:\n  ros__parameters:\n    controller_type: pid\n    heading: {}\n",
-     "controller_type = 'pid'"),
+    ("/**:\n  ros__parameters:\n    controller_type: no_such_type\n    heading: {}\n",
+     "controller_type = 'no_such_type'"),
     ("/**:\n  ros__parameters:\n    controller_type: fopid\n", "no stage section"),
     ("/**:\n  ros__parameters:\n    controller_type: fopid\n    roll: {fopid: {kp: 1.0}}\n",
      "unknown section 'roll'"),
     ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {fopid: 3.0}\n",
      "depth.fopid: expected a mapping"),
-    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {pid: {kp: 1.0}}\n",
-     "depth: unknown controller type 'pid'"),
+    ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {no_such_type: {kp: 1.0}}\n",
+     "depth: unknown controller type 'no_such_type'"),
     ("/**:\n  ros__parameters:\n    controller_type: fopid\n    depth: {fopid: {ki: 0}}\n",
      r"depth.fopid.ki = 0: write 0.0 \(ROS double\)"),
     ("/**:\n  ros__parameters:\n    controller_type: sifoflc\n"

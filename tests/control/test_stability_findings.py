@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from auv_control_node.paramfile import load_param_file
-from auv_control_node.registry import make_controller
+from auv_control_node.paramfile import load_param_file, packaged_param_file
+from auv_control_node.registry import CONTROLLER_TYPES, make_controller
 from tuner.mission import axis_setup_from_files
 from tuner.study import closed_loop as cl
 from tuner.study import linear as lin
@@ -105,7 +105,7 @@ def test_the_linear_ts_model_is_the_core_in_its_central_region():
             assert abs(u_core - u_lin) < 1e-12
 
 
-@pytest.mark.parametrize("type_name", cl.CONTROLLER_TYPES)
+@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
 def test_working_files_load_and_are_linearly_stable_from_10_to_100_hz(type_name, model):
     path = cl.param_file(f"{type_name}_cascade")
     params = load_param_file(path)
@@ -123,20 +123,64 @@ def test_working_files_load_and_are_linearly_stable_from_10_to_100_hz(type_name,
 
 def test_working_cascade_sifoflc_tracks_the_spiral():
     res = cl.run_set(cl.working_set("sifoflc"), 20, end_time=100.0, window=50.0)
-    m = res.metrics
-    assert not m.diverged
-    assert abs(m.final_depth_error) < 0.12  # 0.074 m (no integral action on the ramp)
-    assert m.rms_yaw_error < 0.5  # 0.228 deg
-    assert m.stern_saturation < 0.01 and m.rudder_saturation < 0.01
-    assert m.stern_flips == 0.0 and m.pitch_oscillation < 0.5
-    assert abs(m.mean_speed - 1.54) < 0.02 and m.peak_pitch < 10.0
+    m, x = res.metrics.summary, res.metrics.extras
+    assert not x.diverged and math.isfinite(m.fitness) and m.metrics
+    assert abs(m.final_depth_error_m) < 0.12  # 0.074 m (no integral action on the ramp)
+    assert m.rms_yaw_error_last200_deg < 0.5  # 0.228 deg
+    assert m.stern_saturated_pct < 1.0 and m.rudder_saturated_pct < 1.0
+    assert x.stern_flips == 0.0 and x.pitch_oscillation < 0.5
+    assert abs(m.cruise_speed_mps - 1.54) < 0.02 and m.peak_abs_pitch_deg < 10.0
 
 
 def test_the_paper_sifoflc_set_is_a_bang_bang_limit_cycle():
     res = cl.run_set(cl.paper_set("sifoflc"), 20, end_time=100.0, window=50.0)
-    m = res.metrics
-    assert not m.diverged  # bounded, by the nonlinear hydrodynamics only
-    assert m.stern_saturation > 0.9  # 99.9 % over 300 s
-    assert m.pitch_oscillation > 20.0  # +-41 deg over 300 s
-    assert m.mean_speed < 1.35  # 1.23 m/s instead of 1.54
-    assert m.rudder_saturation > 0.5  # the heading law chatters at 20 Hz (82 %)
+    m, x = res.metrics.summary, res.metrics.extras
+    assert not x.diverged  # bounded, by the nonlinear hydrodynamics only
+    assert m.stern_saturated_pct > 90.0  # 99.9 % over 300 s
+    assert x.stern_saturated_window_pct > 90.0
+    assert x.pitch_oscillation > 20.0  # +-41 deg over 300 s
+    assert m.cruise_speed_mps < 1.35  # 1.23 m/s instead of 1.54
+    assert m.rudder_saturated_pct > 50.0  # the heading law chatters at 20 Hz (82 %)
+
+
+def test_the_study_summary_is_the_main_jobs_record():
+    """One record: a mission's study summary is :func:`summarize` of the same record."""
+    from tuner.mission import run_mission
+    from tuner.report.summary import summarize
+
+    heading, depth = cl.working_set("fopid").setups(0.05)
+    rec = run_mission(cl.mission_spec(heading, depth, end_time=60.0))
+    study = cl.mission_summary(rec, window=20.0)
+    assert study.summary == summarize(rec.to_run())
+    assert study.extras.window_s == 20.0 and not study.extras.diverged
+    row = study.as_dict()
+    assert row["fitness"] == study.summary.fitness and "pitch_oscillation" in row
+
+
+def test_a_diverged_mission_is_summarized_but_not_scored():
+    from tuner.mission import run_mission
+
+    heading, depth = cl.paper_set("sifoflc").setups(0.05)
+    rec = run_mission(cl.mission_spec(heading, depth, end_time=20.0), divergence_depth=1.0)
+    assert rec.diverged
+    study = cl.mission_summary(rec)
+    assert study.extras.diverged and study.summary.metrics == {}
+    assert math.isnan(study.summary.fitness) and math.isfinite(study.summary.peak_abs_pitch_deg)
+
+
+@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
+def test_every_registered_linear_model_is_its_core_for_small_errors(type_name: str):
+    """The registry's small-signal model of each type (paper set, heading) against its core."""
+    params, h = load_param_file(packaged_param_file(type_name))["heading"][type_name], 0.05
+    core = make_controller(type_name, params, h)
+    ss = lin.controller_ss(type_name, params, h)
+    e = 1e-6 * np.sin(np.arange(200) * 0.3)  # e[0] = 0: both start from rest
+    xi = np.zeros((ss.a.shape[0], 1))
+    u_lin = np.empty_like(e)
+    u_core = np.empty_like(e)
+    for k, ek in enumerate(e):
+        u_lin[k] = (ss.c @ xi).item() + ss.d * ek
+        xi = ss.a @ xi + ss.b * ek
+        u_core[k] = core.step(float(ek))
+    assert np.max(np.abs(u_core)) < 0.5 * math.radians(13.8)  # unsaturated
+    np.testing.assert_allclose(u_core, u_lin, rtol=0, atol=1e-9 * np.max(np.abs(u_core)))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import astuple, replace
 
 import numpy as np
 import pytest
@@ -17,6 +16,7 @@ from tuner.scoring import (
     SignalError,
     compute_metrics,
     compute_report,
+    default_metric_set,
     fitness,
     fitness_terms,
     itae,
@@ -39,11 +39,19 @@ TABLE4 = [
 ]
 
 
+NAMES = default_metric_set().names
+
+
+def _metrics(*values: float) -> Metrics:
+    return Metrics(dict(zip(NAMES, values, strict=True)))
+
+
 def test_targets_are_table_a2():
     targets = load_targets()
-    assert astuple(targets) == (6.0, 4.0, 2.0, 5.0, 5.0, 5.0, 5.0, 5.0)
-    assert Metrics.names()[0] == "p_vibration"
-    assert Metrics.names()[-1] == "psi_itae"
+    # pins the packaged data on purpose: Table A2 in the order of tuner/data/metrics.yaml
+    assert tuple(targets.values()) == (6.0, 4.0, 2.0, 5.0, 5.0, 5.0, 5.0, 5.0)
+    assert NAMES[0] == "p_vibration" and NAMES[-1] == "psi_itae"
+    assert tuple(targets) == NAMES == targets.names()
 
 
 @pytest.mark.parametrize(("name", "paper", "four_decimals"), TABLE4)
@@ -58,29 +66,31 @@ def test_table4_terms_sifoflc():
     # per-term ln values from control_algorithms.md §5, tolerance 1e-4
     terms = fitness_terms(load_paper_table4()["SIFOFLC"].metrics, load_targets())
     expected = (0.9163, 0.8109, 0.4055, 0.9670, 1.3717, 0.6901, 0.4305, 1.2361)
-    assert tuple(terms) == Metrics.names()
+    assert tuple(terms) == NAMES
     np.testing.assert_allclose(list(terms.values()), expected, atol=1e-4)
 
 
 def test_fitness_properties():
     targets = load_targets()
-    zero = Metrics(*([0] * 8))
+    zero = Metrics(dict.fromkeys(NAMES, 0))
     assert fitness(zero, targets) == 0.0
     on_target = targets
-    assert fitness(on_target, targets) == pytest.approx(8 * math.log(2.0))
-    worse = replace(on_target, psi_itae=on_target.psi_itae * 3)
+    assert fitness(on_target, targets) == pytest.approx(len(NAMES) * math.log(2.0))
+    worse = on_target.replace(psi_itae=on_target["psi_itae"] * 3)
     assert fitness(worse, targets) > fitness(on_target, targets)
 
 
 def test_metrics_validation():
     with pytest.raises(MetricsError, match=r"q_ts = -1\.0: expected a finite number >= 0"):
-        Metrics(0, 0, 0, 0, -1.0, 0, 0, 0)
+        _metrics(0, 0, 0, 0, -1.0, 0, 0, 0)
     with pytest.raises(MetricsError, match="z_itae = nan"):
-        Metrics(0, 0, 0, 0, 0, 0, float("nan"), 0)
+        _metrics(0, 0, 0, 0, 0, 0, float("nan"), 0)
     with pytest.raises(MetricsError, match="p_vibration = '3': expected a number"):
-        Metrics("3", 0, 0, 0, 0, 0, 0, 0)
+        _metrics("3", 0, 0, 0, 0, 0, 0, 0)
     with pytest.raises(MetricsError, match=r"target r_ts = 0\.0: expected a value > 0"):
-        fitness(load_targets(), Metrics(1, 1, 1, 1, 1, 0, 1, 1))
+        fitness(load_targets(), _metrics(1, 1, 1, 1, 1, 0, 1, 1))
+    with pytest.raises(MetricsError, match=r"missing \['psi_itae'\] / have unknown \['psi'\]"):
+        Metrics({**dict.fromkeys(NAMES[:-1], 1.0), "psi": 1.0})
 
 
 def _record(options: ScoringOptions | None = None):
@@ -96,12 +106,12 @@ def test_compute_metrics_matches_the_metric_functions():
     (t, p, q, r, e_z, e_psi), report = _record()
     m = report.metrics
     assert m == compute_metrics(t, p, q, r, e_z, e_psi)
-    assert (m.p_vibration, m.q_vibration, m.r_vibration) == (4.0, 3.0, 0.0)
-    assert m.p_ts == pytest.approx(13.334, abs=1e-3)
-    assert m.q_ts == pytest.approx(5.916, abs=1e-3)
-    assert m.r_ts == 0.0
-    assert m.z_itae == pytest.approx(3.999992, abs=1e-6)
-    assert m.psi_itae == pytest.approx(0.01 * 3.999992, abs=1e-8)
+    assert (m["p_vibration"], m["q_vibration"], m["r_vibration"]) == (4.0, 3.0, 0.0)
+    assert m["p_ts"] == pytest.approx(13.334, abs=1e-3)
+    assert m["q_ts"] == pytest.approx(5.916, abs=1e-3)
+    assert m["r_ts"] == 0.0
+    assert m["z_itae"] == pytest.approx(3.999992, abs=1e-6)
+    assert m["psi_itae"] == pytest.approx(0.01 * 3.999992, abs=1e-8)
     assert report.unsettled == ()
 
 
@@ -111,19 +121,20 @@ def test_compute_metrics_options():
     )
     (t, p, _, _, e_z, e_psi), report = _record(opt)
     m = report.metrics
-    assert m.p_vibration == oscillation_count(t, p, t0=2.0, mode="half_crossings")
-    assert m.p_ts == settling_time(t, p, t0=2.0).time
-    assert m.z_itae == pytest.approx(itae(t, e_z, t0=2.0, t_end=22.0))
-    assert m.psi_itae == pytest.approx(itae(t, np.degrees(e_psi), t0=2.0, t_end=22.0))
+    assert m["p_vibration"] == oscillation_count(t, p, t0=2.0, mode="half_crossings")
+    assert m["p_ts"] == settling_time(t, p, t0=2.0).time
+    assert m["z_itae"] == pytest.approx(itae(t, e_z, t0=2.0, t_end=22.0))
+    assert m["psi_itae"] == pytest.approx(itae(t, np.degrees(e_psi), t0=2.0, t_end=22.0))
     long = compute_metrics(*_record()[0], ScoringOptions(itae_horizon=500.0))
-    assert long.z_itae == compute_metrics(*_record()[0]).z_itae  # horizon capped at the record
+    # horizon capped at the record
+    assert long["z_itae"] == compute_metrics(*_record()[0])["z_itae"]
 
 
 def test_compute_report_flags_unsettled_rates():
     (t, p, q, _, e_z, e_psi), _ = _record()
     report = compute_report(t, p, q, t.copy(), e_z, e_psi)
     assert report.unsettled == ("r",)
-    assert report.metrics.r_ts == pytest.approx(60.0)
+    assert report.metrics["r_ts"] == pytest.approx(60.0)
 
 
 def test_compute_metrics_rejects_bad_signals():
@@ -209,7 +220,6 @@ targets:
     ("text", "match"),
     [
         pytest.param(TARGETS_OK.replace("source: test", ""), "'source:' string", id="no-source"),
-        pytest.param(TARGETS_OK + "  extra: {value: 1, unit: s}\n", "unknown", id="unknown"),
         pytest.param(TARGETS_OK.replace("  r_ts: {value: 5, unit: s}\n", ""), "missing", id="miss"),
         pytest.param(
             TARGETS_OK.replace("value: 4,", "value: 0,"), "q_vibration' must be > 0", id="0"
@@ -231,7 +241,7 @@ def test_load_targets_errors(tmp_path, text, match):
 
 def test_load_targets_from_a_file_and_missing_file(tmp_path):
     path = tmp_path / "targets.yaml"
-    path.write_text(TARGETS_OK)
+    path.write_text(TARGETS_OK + "  extra: {value: 1, unit: s}\n")  # not in the set: ignored
     assert load_targets(path) == load_targets()
     with pytest.raises(ScoringFileError, match=r"nope\.yaml: cannot read"):
         load_targets(tmp_path / "nope.yaml")

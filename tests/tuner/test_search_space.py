@@ -11,7 +11,7 @@ import yaml
 
 from auv_control_node.axis import AxisConfig
 from auv_control_node.paramfile import load_param_file, validate_params
-from auv_control_node.registry import make_config
+from auv_control_node.registry import CONTROLLER_TYPES, make_config
 from tuner.mission import AxisSetup, MissionSpec, run_mission
 from tuner.search.space import (
     CASCADE_FILE,
@@ -72,7 +72,7 @@ def test_direct_order_is_heading_then_depth_in_file_order():
     assert build_space("sifoflc").names == tuple(r[1] for r in TABLE_A1[:4])
 
 
-@pytest.mark.parametrize("type_name", ["sifoflc", "fopid", "ts_flc"])
+@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
 def test_cascade_keeps_the_heading_range_and_adds_both_depth_stages(type_name: str):
     direct, cascade = build_space(type_name), build_space(type_name, structure="cascade")
     heading = [d for d in direct.dimensions if d.stage == "heading"]
@@ -83,7 +83,7 @@ def test_cascade_keeps_the_heading_range_and_adds_both_depth_stages(type_name: s
     assert {d.source for d in cascade.dimensions if d.node == D} == {CASCADE_FILE}
 
 
-@pytest.mark.parametrize("type_name", ["sifoflc", "fopid", "ts_flc"])
+@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
 def test_cascade_stages_use_the_depth_sign_pattern(type_name: str):
     for d in build_space(type_name, structure="cascade").dimensions:
         if d.node == D and d.field in ("r", "kp", "ki", "kd"):
@@ -94,7 +94,7 @@ def test_cascade_stages_use_the_depth_sign_pattern(type_name: str):
 
 def test_cascade_file_cites_its_source_and_covers_every_type():
     ranges = load_ranges(CASCADE_FILE)
-    assert set(ranges) == {"sifoflc", "fopid", "ts_flc"}
+    assert set(ranges) == set(CONTROLLER_TYPES)
     assert all(set(v) == {"cascade_depth", "cascade_pitch"} for v in ranges.values())
 
 
@@ -135,7 +135,7 @@ def test_ros_parameters_layout_matches_the_packaged_files():
     }
 
 
-@pytest.mark.parametrize("type_name", ["sifoflc", "fopid", "ts_flc"])
+@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
 def test_the_working_cascade_sets_lie_inside_the_box(type_name: str):
     ref = importlib.resources.files("auv_control_node") / "params" / f"{type_name}_cascade.yaml"
     if not ref.is_file():
@@ -165,8 +165,8 @@ def test_the_cascade_box_corners_fly_the_spiral_briefly():
 
 # -- errors ---------------------------------------------------------------------------------------
 def test_unknown_type_and_structure_are_refused():
-    with pytest.raises(SearchSpaceError, match="controller type 'pid'; expected one of: sifoflc"):
-        build_space("pid")
+    with pytest.raises(SearchSpaceError, match="type 'no_such_type'; expected one of: sifoflc"):
+        build_space("no_such_type")
     with pytest.raises(SearchSpaceError, match="structure 'parallel'; expected one of: direct"):
         build_space("sifoflc", structure="parallel")
 

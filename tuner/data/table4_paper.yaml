@@ -4,7 +4,8 @@ source: >-
   Controller", Fractal Fract. 2022, 6(9), 519, Section 5, Table 4 (Quantitative analysis of system
   performance).
 note: >-
-  Units as in table_a2_targets.yaml (the paper states none). The fitness values are rounded to 2
+  Units as in table_a2_targets.yaml (the paper states none). Rows hold the paper metrics of
+  metrics.yaml (paper: true) and nothing else: a metric the paper does not have is absent. The fitness values are rounded to 2
   decimals; sum ln(1 + x_i / x0_i) with the Table A2 targets reproduces all three
   (6.8280, 8.3936, 7.9198).
 controllers:

@@ -11,18 +11,18 @@ from typing import Any
 import numpy as np
 
 from auv_control_node.paramfile import load_param_file
+from auv_control_node.registry import CONTROLLER_TYPES, display_name
 from tuner.report.summary import RunSummary
-from tuner.scoring import Metrics, yaw_error
+from tuner.scoring import default_metric_set, yaw_error
 from tuner.scoring.bagdata import RunData
 
-TYPES = ("sifoflc", "fopid", "ts_flc")
-NAMES = {"sifoflc": "SIFOFLC", "fopid": "FOPID", "ts_flc": "T-S FLC"}
+TYPES = CONTROLLER_TYPES
+"""The controller types on the page: every registered type, in registry order."""
 KINDS = {
     "paper": "paper's Table 3 (direct)",
     "tuned": "our HPSO (direct)",
     "working": "working cascade set",
 }
-METRICS = Metrics.names()
 
 
 @dataclass
@@ -101,7 +101,7 @@ def _table3(tuned: dict, runs: dict) -> str:
             runs[(c, "working")].params, c, ("heading", "cascade_depth", "cascade_pitch")
         )
         parts.append(
-            f"**{NAMES[c]}**\n\n"
+            f"**{display_name(c)}**\n\n"
             + table(["parameter", "paper Table 3", "our HPSO"], rows)
             + "\n\nWorking cascade set: "
             + ", ".join(f"{k} {fmt(v)}" for k, v in work.items())
@@ -110,42 +110,48 @@ def _table3(tuned: dict, runs: dict) -> str:
 
 
 def _table4(runs: dict, paper: dict) -> str:
+    """Metrics of the metric set: the paper's Table 4 columns (types it has; ``-`` for a metric
+    it does not have) and ours."""
     cols = [(c, k) for k in KINDS for c in TYPES]
+    rows4 = {c: paper[k] for c in TYPES if (k := _key(paper, display_name(c))) is not None}
     header = (
-        ["metric"] + [f"paper {NAMES[c]}" for c in TYPES] + [f"{NAMES[c]}, {k}" for c, k in cols]
+        ["metric"]
+        + [f"paper {display_name(c)}" for c in rows4]
+        + [f"{display_name(c)}, {k}" for c, k in cols]
     )
-    keys = {"sifoflc": "SIFOFLC", "fopid": "FOPID", "ts_flc": "T-S FLC"}
     rows = []
-    for m in METRICS:
-        row = [m] + [fmt(float(getattr(paper[_key(paper, keys[c])].metrics, m))) for c in TYPES]
+    for m in default_metric_set().names:
+        row = [m] + [fmt(row4.metrics.get(m)) for row4 in rows4.values()]
         rows.append(row + [fmt(runs[ck].summary.metrics[m]) for ck in cols])
     rows.append(
         ["fitness"]
-        + [fmt(paper[_key(paper, keys[c])].fitness) for c in TYPES]
+        + [fmt(row4.fitness) for row4 in rows4.values()]
         + [fmt(runs[ck].summary.fitness) for ck in cols]
     )
     return table(header, rows)
 
 
-def _key(paper: dict, name: str) -> str:
-    for k in paper:
-        if (
-            k.replace("-", "").replace(" ", "").lower()
-            == name.replace("-", "").replace(" ", "").lower()
-        ):
-            return k
-    return name
+def _key(paper: dict, name: str) -> str | None:
+    """The paper's row name for a display name (ignoring case, blanks and dashes), or None."""
+    plain = name.replace("-", "").replace(" ", "").lower()
+    return next((k for k in paper if k.replace("-", "").replace(" ", "").lower() == plain), None)
 
 
-def _claims(runs: dict, tuned: dict) -> str:
+def _paper_order(paper: dict) -> str:
+    """The paper's Table 4 fitness values in increasing order, e.g. ``6.83 < 7.92 < 8.39``."""
+    values = sorted(row.fitness for row in paper.values())
+    return " < ".join(f"{v:.2f}" for v in values)
+
+
+def _claims(runs: dict, tuned: dict, paper: dict) -> str:
     measured = {k: claims(runs[("sifoflc", k)]) for k in KINDS}
     rows = [[q, PAPER_CLAIMS[q]] + [fmt(measured[k][q]) for k in KINDS] for q in PAPER_CLAIMS]
     best = min(TYPES, key=lambda c: tuned[c].best_fitness)
-    fits = ", ".join(f"{NAMES[c]} {tuned[c].best_fitness:.3f}" for c in TYPES)
+    fits = ", ".join(f"{display_name(c)} {tuned[c].best_fitness:.3f}" for c in TYPES)
     rows.append(
         [
             "SIFOFLC best on fitness (HPSO, paper structure)",
-            "yes (6.83 < 7.92 < 8.39)",
+            f"yes ({_paper_order(paper)})",
             f"{'yes' if best == 'sifoflc' else 'no'}: {fits}",
             "",
             "",
@@ -182,7 +188,7 @@ def render(
     traj = [f"![trajectory {k}](results/trajectory_sifoflc_{k}.png)" for k in KINDS]
     states = [f"![states {k}](results/states_sifoflc_{k}.png)" for k in KINDS]
     rates = [f"![rates {c} {k}](results/rates_{c}_{k}.png)" for c in TYPES for k in KINDS]
-    tuning = ", ".join(f"{NAMES[c]} {_tuning_minutes(tuned[c]):.1f} min" for c in TYPES)
+    tuning = ", ".join(f"{display_name(c)} {_tuning_minutes(tuned[c]):.1f} min" for c in TYPES)
     today = time.strftime("%Y-%m-%d")
     # fmt: off
     return f"""# Reproducing the paper: results
@@ -214,7 +220,7 @@ only our columns compare with each other.
 
 ## The paper's Sect. 5 claims, checked (SIFOFLC)
 
-{_claims(runs, tuned)}
+{_claims(runs, tuned, paper)}
 
 ## Figures
 
@@ -253,9 +259,9 @@ Angular velocities p, q, r (Figs. 15-16) of every controller and set:
 ## Robustness beyond the paper (working cascade sets)
 
 `.venv/bin/python bench/study_robustness.py --samples {samples}` runs the same cases. Horizontal
-currents leave the metrics unchanged (the model is in water-relative velocity: a uniform current
-only carries the vehicle along); vertical currents and coefficient uncertainty (each hydrodynamic
-coefficient scaled by U(1 -+ u), seeded) do not.
+currents leave the metrics unchanged (the hydrodynamics see the water-relative velocity: a
+uniform current only carries the vehicle along); vertical currents and coefficient uncertainty
+(each hydrodynamic coefficient scaled by U(1 -+ u), seeded) do not.
 
 {
         table(

@@ -1,14 +1,10 @@
-"""Scoring of closed-loop records: response metrics and the paper's Eq. 12 fitness (no rclpy)."""
+"""Scoring of closed-loop records: the metric set (data), response metrics, Eq. 12 fitness."""
 
 from __future__ import annotations
 
 from tuner.scoring.fitness import (
-    METRIC_UNITS,
-    Metrics,
-    MetricsError,
     MetricsReport,
     PaperRow,
-    ScoringFileError,
     ScoringOptions,
     compute_metrics,
     compute_report,
@@ -18,6 +14,15 @@ from tuner.scoring.fitness import (
     load_targets,
     wrap_angle,
     yaw_error,
+)
+from tuner.scoring.metric_set import (
+    Metrics,
+    MetricsError,
+    MetricSet,
+    MetricSpec,
+    ScoringFileError,
+    default_metric_set,
+    load_metric_set,
 )
 from tuner.scoring.metrics import (
     Band,
@@ -31,8 +36,9 @@ from tuner.scoring.metrics import (
 )
 
 __all__ = [
-    "METRIC_UNITS",
     "Band",
+    "MetricSet",
+    "MetricSpec",
     "Metrics",
     "MetricsError",
     "MetricsReport",
@@ -43,9 +49,11 @@ __all__ = [
     "SignalError",
     "compute_metrics",
     "compute_report",
+    "default_metric_set",
     "fitness",
     "fitness_terms",
     "itae",
+    "load_metric_set",
     "load_paper_table4",
     "load_targets",
     "oscillation_count",

@@ -43,7 +43,8 @@ class RunData:
 
     @property
     def speed(self) -> np.ndarray:
-        """Speed through the water |(u, v, w)| [m/s]."""
+        """Speed over ground |(u, v, w)| [m/s]: the odometry's body velocity is relative to the
+        ground, so this is the speed through the water only in still water."""
         return np.linalg.norm(self.state[:, 6:9], axis=1)
 
 

@@ -1,8 +1,10 @@
-"""The paper's Eq. 12 fitness: eight response metrics and ``F = sum ln(1 + x_i / x0_i)``.
+"""The paper's Eq. 12 fitness ``F = sum ln(1 + x_i / x0_i)`` over the metric set.
 
-Pure numpy/yaml (no rclpy). :func:`compute_metrics` turns one closed-loop record (body rates and
-tracking errors on a common time grid) into :class:`Metrics`; :func:`fitness` scores them against
-the Table A2 targets from :func:`load_targets`. Every choice the paper leaves open is a field of
+Pure numpy/yaml (no rclpy). The metrics, their order and their targets are data
+(:mod:`tuner.scoring.metric_set`, ``tuner/data/metrics.yaml``). :func:`compute_metrics` turns one
+closed-loop record (body rates and tracking errors on a common time grid) into :class:`Metrics`
+of that set; :func:`fitness` scores them against the targets from :func:`load_targets` (the
+paper's Table A2 for the paper's terms). Every choice the paper leaves open is a field of
 :class:`ScoringOptions` with a documented default.
 
 The log is the natural log: it reproduces all three Table 4 fitness values (6.83, 8.39, 7.92) from
@@ -11,19 +13,26 @@ the Table 4 metrics and the Table A2 targets; ``log10`` would give about 2.97 / 
 
 from __future__ import annotations
 
-import math
-from dataclasses import astuple, dataclass, fields
-from importlib.resources import files
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from auv_contract.paramspec import ConfigError, check_ranges, param
-from auv_contract.yamlfile import YamlFileError, parse_yaml
+from tuner.scoring.metric_set import (
+    Metrics,
+    MetricsError,
+    MetricSet,
+    ScoringFileError,
+    load_metric_set,
+    read_data,
+)
 from tuner.scoring.metrics import (
     BAND_BASES,
     OSCILLATION_MODES,
+    Band,
     SignalError,
     itae,
     oscillation_count,
@@ -34,76 +43,35 @@ from tuner.scoring.metrics import (
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
 
-TARGETS_FILE = "table_a2_targets.yaml"
+__all__ = [
+    "BAND_BASES",
+    "OSCILLATION_MODES",
+    "Metrics",
+    "MetricsError",
+    "MetricsReport",
+    "PaperRow",
+    "ScoringFileError",
+    "ScoringOptions",
+    "compute_metrics",
+    "compute_report",
+    "fitness",
+    "fitness_terms",
+    "load_paper_table4",
+    "load_targets",
+    "wrap_angle",
+    "yaw_error",
+]
+
 TABLE4_FILE = "table4_paper.yaml"
-
-
-class MetricsError(ValueError):
-    """A metric or target value is not a finite number >= 0 (targets: > 0)."""
-
-
-class ScoringFileError(ConfigError):
-    """A scoring data file (targets, paper table) is missing, malformed or has a bad value."""
-
-
-@dataclass(frozen=True)
-class Metrics:
-    """The eight Eq. 12 quantities, in the paper's order (also used for the Table A2 targets).
-
-    Attributes:
-        p_vibration: Oscillation count of the roll rate p [1].
-        q_vibration: Oscillation count of the pitch rate q [1].
-        r_vibration: Oscillation count of the yaw rate r [1].
-        p_ts: Settling time of p after ``t0`` [s].
-        q_ts: Settling time of q after ``t0`` [s].
-        r_ts: Settling time of r after ``t0`` [s].
-        z_itae: ITAE of the depth error e_z [m s^2].
-        psi_itae: ITAE of the yaw error e_psi [rad s^2, or deg s^2 with ``yaw_itae_unit="deg"``].
-    """
-
-    p_vibration: float
-    q_vibration: float
-    r_vibration: float
-    p_ts: float
-    q_ts: float
-    r_ts: float
-    z_itae: float
-    psi_itae: float
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise MetricsError(f"{f.name} = {value!r}: expected a number")
-            if not (math.isfinite(value) and value >= 0.0):
-                raise MetricsError(f"{f.name} = {value!r}: expected a finite number >= 0")
-            object.__setattr__(self, f.name, float(value))
-
-    def as_array(self) -> NDArray[np.float64]:
-        """The eight values in Eq. 12 order."""
-        return np.array(astuple(self), dtype=float)
-
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        """Field names in Eq. 12 order."""
-        return tuple(f.name for f in fields(cls))
-
-
-METRIC_UNITS: dict[str, str] = {
-    "p_vibration": "1",
-    "q_vibration": "1",
-    "r_vibration": "1",
-    "p_ts": "s",
-    "q_ts": "s",
-    "r_ts": "s",
-    "z_itae": "m*s^2",
-    "psi_itae": "rad*s^2",
-}
 
 
 @dataclass(frozen=True, kw_only=True)
 class ScoringOptions:
     """How a record is turned into :class:`Metrics` (every open reading of Eq. 12 is a field)."""
+
+    metric_file: str = param(
+        "", "Metric set file (shape of tuner/data/metrics.yaml); empty = the packaged set"
+    )
 
     t0: float = param(0.0, "Manoeuvre start (command time); metrics use t >= t0", unit="s", lo=0.0)
     t_end: float = param(0.0, "End of the scoring window; 0 = end of the record", unit="s", lo=0.0)
@@ -145,6 +113,10 @@ class ScoringOptions:
         """``t_end`` [s], or None for the end of the record."""
         return self.t_end or None
 
+    def metric_set(self) -> MetricSet:
+        """The metric set these options score with (:func:`load_metric_set`)."""
+        return load_metric_set(self.metric_file or None)
+
 
 def compute_metrics(
     t: ArrayLike,
@@ -174,12 +146,12 @@ def compute_metrics(
 
 @dataclass(frozen=True)
 class MetricsReport:
-    """:class:`Metrics` plus what the eight numbers hide.
+    """:class:`Metrics` plus what the numbers hide.
 
     Attributes:
-        metrics: The Eq. 12 metrics.
-        unsettled: Names of the rates (``"p"``, ``"q"``, ``"r"``) still outside their band at the
-            end; their settling time is the window length.
+        metrics: The metrics of the set.
+        unsettled: Signals (e.g. ``"p"``, ``"q"``, ``"r"``) of settling-time metrics still
+            outside their band at the end; their settling time is the window length.
     """
 
     metrics: Metrics
@@ -195,54 +167,66 @@ def compute_report(
     e_psi: ArrayLike,
     options: ScoringOptions | None = None,
 ) -> MetricsReport:
-    """Like :func:`compute_metrics`, also reporting which rates did not settle."""
+    """Like :func:`compute_metrics`, also reporting which signals did not settle.
+
+    Each metric of the set is its ``kind`` measured on its ``signal``; the settling band of a
+    signal is computed once and shared by its settling time and oscillation count.
+    """
     opt = options if options is not None else ScoringOptions()
+    ms = opt.metric_set()
     end = opt.window_end()
-    band_kw = {
-        "window": opt.steady_window,
-        "fraction": opt.band_fraction,
-        "floor": opt.band_floor,
-        "basis": opt.band_basis,
-    }
-    counts, times, unsettled = [], [], []
-    for name, x in (("p", p), ("q", q), ("r", r)):
-        band = settling_band(t, x, t0=opt.t0, t_end=end, **band_kw)
-        settle = settling_time(t, x, t0=opt.t0, t_end=end, band=band)
-        counts.append(
-            oscillation_count(t, x, mode=opt.oscillation_mode, t0=opt.t0, t_end=end, band=band)
-        )
-        times.append(settle.time)
-        if not settle.settled:
-            unsettled.append(name)
+    signals = {"p": p, "q": q, "r": r, "e_z": e_z, "e_psi": e_psi}
     last = end if end is not None else float(np.asarray(t, dtype=float)[-1])
     itae_end = min(opt.t0 + opt.itae_horizon, last) if opt.itae_horizon else end
-    yaw = np.asarray(e_psi, dtype=float)
-    if opt.yaw_itae_unit == "deg":
-        yaw = np.degrees(yaw)
-    metrics = Metrics(
-        *counts,
-        *times,
-        itae(t, e_z, t0=opt.t0, t_end=itae_end),
-        itae(t, yaw, t0=opt.t0, t_end=itae_end),
-    )
-    return MetricsReport(metrics=metrics, unsettled=tuple(unsettled))
+    bands: dict[str, Band] = {}
+    values, unsettled = {}, []
+    for spec in ms.specs:
+        x = signals[spec.signal]
+        if spec.kind == "itae":
+            if spec.signal == "e_psi" and opt.yaw_itae_unit == "deg":
+                x = np.degrees(np.asarray(x, dtype=float))
+            values[spec.name] = itae(t, x, t0=opt.t0, t_end=itae_end)
+            continue
+        band = bands.get(spec.signal)
+        if band is None:
+            band = bands[spec.signal] = settling_band(
+                t, x, t0=opt.t0, t_end=end, window=opt.steady_window,
+                fraction=opt.band_fraction, floor=opt.band_floor, basis=opt.band_basis,
+            )  # fmt: skip
+        if spec.kind == "settling_time":
+            settle = settling_time(t, x, t0=opt.t0, t_end=end, band=band)
+            values[spec.name] = settle.time
+            if not settle.settled and spec.signal not in unsettled:
+                unsettled.append(spec.signal)
+        else:
+            values[spec.name] = oscillation_count(
+                t, x, mode=opt.oscillation_mode, t0=opt.t0, t_end=end, band=band
+            )
+    return MetricsReport(metrics=Metrics(values, ms), unsettled=tuple(unsettled))
 
 
-def fitness(metrics: Metrics, targets: Metrics) -> float:
+def fitness(metrics: Mapping[str, float], targets: Mapping[str, float]) -> float:
     """Eq. 12 fitness ``F = sum_i ln(1 + x_i / x0_i)`` (natural log, unweighted; lower is better).
 
+    The sum runs over the metrics held, in their order (a paper Table 4 row: the paper's terms).
+
     Args:
-        metrics: The eight measured values ``x_i``.
-        targets: The expected values ``x0_i`` (paper Table A2, :func:`load_targets`), all > 0.
+        metrics: The measured values ``x_i`` (:class:`Metrics`).
+        targets: The expected values ``x0_i`` (:func:`load_targets`), all > 0.
 
     Raises:
-        MetricsError: a target is 0.
+        MetricsError: a target is missing or 0.
     """
-    x0 = targets.as_array()
+    names = tuple(metrics)
+    missing = [n for n in names if n not in targets]
+    if missing:
+        raise MetricsError(f"no target for {missing}; targets are for {list(targets)}")
+    x0 = np.array([targets[n] for n in names], dtype=float)
     if np.any(x0 <= 0.0):
-        bad = Metrics.names()[int(np.flatnonzero(x0 <= 0.0)[0])]
-        raise MetricsError(f"target {bad} = {getattr(targets, bad)}: expected a value > 0")
-    return float(np.sum(np.log1p(metrics.as_array() / x0)))
+        bad = names[int(np.flatnonzero(x0 <= 0.0)[0])]
+        raise MetricsError(f"target {bad} = {targets[bad]}: expected a value > 0")
+    x = np.array([metrics[n] for n in names], dtype=float)
+    return float(np.sum(np.log1p(x / x0)))
 
 
 def wrap_angle(angle: ArrayLike) -> NDArray[np.float64]:
@@ -291,7 +275,7 @@ class PaperRow:
     """One controller column of the paper's Table 4.
 
     Attributes:
-        metrics: The eight reported metrics.
+        metrics: The reported metrics: the paper metrics of the set (others are absent).
         fitness: The reported fitness value (2 decimals).
     """
 
@@ -299,101 +283,69 @@ class PaperRow:
     fitness: float
 
 
-def _read_data(name: str, path: str | Path | None) -> tuple[str, dict[str, Any]]:
-    where = str(path) if path is not None else f"tuner/data/{name}"
-    try:
-        text = (
-            Path(path).read_text()
-            if path is not None
-            else (files("tuner") / "data" / name).read_text()
-        )
-    except OSError as err:
-        raise ScoringFileError(f"{where}: cannot read ({err.strerror or err})") from err
-    try:
-        data = parse_yaml(text, where=where)
-    except YamlFileError as err:
-        raise ScoringFileError(str(err)) from err
-    if not isinstance(data, dict) or not isinstance(data.get("source"), str):
-        raise ScoringFileError(f"{where}: expected a mapping with a 'source:' string")
-    return where, data
-
-
-def _metrics_from(values: Any, where: str, key: str, *, units: bool) -> Metrics:
-    """Build :class:`Metrics` from ``{name: number}`` or ``{name: {value, unit}}``."""
-    if not isinstance(values, dict):
-        raise ScoringFileError(f"{where}: '{key}' must be a mapping of the eight metrics")
-    names = Metrics.names()
-    missing = [n for n in names if n not in values]
-    unknown = sorted(set(values) - set(names))
-    if missing or unknown:
-        raise ScoringFileError(
-            f"{where}: '{key}' is missing {missing} / has unknown {unknown}; expected {list(names)}"
-        )
-    out = {}
-    for name in names:
-        entry = values[name]
-        if units:
-            if not isinstance(entry, dict) or "value" not in entry:
-                raise ScoringFileError(f"{where}: '{key}.{name}' must be {{value: .., unit: ..}}")
-            if entry.get("unit") != METRIC_UNITS[name]:
-                raise ScoringFileError(
-                    f"{where}: '{key}.{name}' has unit {entry.get('unit')!r},"
-                    f" expected {METRIC_UNITS[name]!r}"
-                )
-            entry = entry["value"]
-        out[name] = entry
-    try:
-        return Metrics(**out)
-    except MetricsError as err:
-        raise ScoringFileError(f"{where}: '{key}': {err}") from err
-
-
-def load_targets(path: str | Path | None = None) -> Metrics:
-    """The Eq. 12 target values x0 (paper Table A2), all > 0.
+def load_targets(path: str | Path | None = None, *, metric_set: MetricSet | None = None) -> Metrics:
+    """The fitness targets x0 of the metric set, all > 0.
 
     Args:
-        path: A targets YAML file; default the packaged ``tuner/data/table_a2_targets.yaml``.
+        path: A Table A2 file for the paper metrics' targets; default the one the metric set
+            names (packaged: ``tuner/data/table_a2_targets.yaml``). Other metrics' targets come
+            from the metric file.
+        metric_set: Default: the packaged set.
 
     Raises:
         ScoringFileError: naming the file and key.
     """
-    where, data = _read_data(TARGETS_FILE, path)
-    targets = _metrics_from(data.get("targets"), where, "targets", units=True)
-    zero = [n for n, v in zip(Metrics.names(), astuple(targets), strict=True) if v <= 0.0]
-    if zero:
-        raise ScoringFileError(f"{where}: 'targets.{zero[0]}' must be > 0")
-    return targets
+    ms = metric_set if metric_set is not None else load_metric_set()
+    return (ms if path is None else ms.with_paper_targets(path)).targets()
 
 
-def load_paper_table4(path: str | Path | None = None) -> dict[str, PaperRow]:
+def load_paper_table4(
+    path: str | Path | None = None, *, metric_set: MetricSet | None = None
+) -> dict[str, PaperRow]:
     """The paper's Table 4 rows by controller name, for checks against the reported fitness.
+
+    A row holds exactly the paper metrics of the set; metrics the paper does not have are absent.
 
     Args:
         path: A table YAML file; default the packaged ``tuner/data/table4_paper.yaml``.
+        metric_set: Default: the packaged set.
 
     Raises:
         ScoringFileError: naming the file and key.
     """
-    where, data = _read_data(TABLE4_FILE, path)
+    ms = metric_set if metric_set is not None else load_metric_set()
+    where, data = read_data(TABLE4_FILE, path)
     rows = data.get("controllers")
     if not isinstance(rows, dict) or not rows:
         raise ScoringFileError(f"{where}: expected a non-empty 'controllers:' mapping")
     out = {}
     for name, row in rows.items():
+        key = f"controllers.{name}"
         if not isinstance(row, dict):
-            raise ScoringFileError(f"{where}: 'controllers.{name}' must be a mapping")
+            raise ScoringFileError(f"{where}: '{key}' must be a mapping")
         value = row.get("fitness")
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ScoringFileError(f"{where}: 'controllers.{name}.fitness' must be a number")
-        metrics = _metrics_from(
-            row.get("metrics"), where, f"controllers.{name}.metrics", units=False
-        )
+            raise ScoringFileError(f"{where}: '{key}.fitness' must be a number")
+        values = row.get("metrics")
+        if not isinstance(values, dict):
+            raise ScoringFileError(f"{where}: '{key}.metrics' must be a mapping of metrics")
+        paper = ms.paper_names
+        missing = [n for n in paper if n not in values]
+        unknown = sorted(set(values) - set(paper))
+        if missing or unknown:
+            raise ScoringFileError(
+                f"{where}: '{key}.metrics' is missing {missing} / has unknown {unknown}; "
+                f"expected the paper metrics {list(paper)}"
+            )
+        try:
+            metrics = Metrics(values, ms, partial=True)
+        except MetricsError as err:
+            raise ScoringFileError(f"{where}: '{key}.metrics': {err}") from err
         out[str(name)] = PaperRow(metrics=metrics, fitness=float(value))
     return out
 
 
-def fitness_terms(metrics: Metrics, targets: Metrics) -> dict[str, float]:
-    """The eight ``ln(1 + x_i / x0_i)`` terms of :func:`fitness` by metric name (for logging)."""
+def fitness_terms(metrics: Metrics, targets: Mapping[str, float]) -> dict[str, float]:
+    """The ``ln(1 + x_i / x0_i)`` terms of :func:`fitness` by metric name (for logging)."""
     fitness(metrics, targets)  # validates the targets
-    terms = np.log1p(metrics.as_array() / targets.as_array()).tolist()
-    return dict(zip(Metrics.names(), terms, strict=True))
+    return {n: float(np.log1p(metrics[n] / targets[n])) for n in metrics}

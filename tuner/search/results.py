@@ -2,14 +2,16 @@
 
 Line kinds (``"kind"``):
 
-* ``header`` - the first line: format, tuner version, the run ``config`` (tuner version, seed,
-  search space with the controller type and structure, HPSO options, evaluation options but the
-  wall-clock timeout) and its SHA-256. A resume refuses a file whose config differs from the new
-  run's (another version included) and names the differing keys.
+* ``header`` - the first line: format, tuner version, the ``metric_set`` version the fitnesses
+  were scored with (:attr:`tuner.scoring.MetricSet.version`), the run ``config`` (tuner version,
+  seed, search space with the controller type and structure, HPSO options, evaluation options but
+  the wall-clock timeout) and its SHA-256. A resume (or a replay) refuses a file of another
+  metric set, naming both versions, and a file whose config differs from the new run's (another
+  version included), naming the differing keys.
 * ``evaluation`` - one evaluation attempt: generation, particle, attempt (1, 2 after a retry),
   ``final`` (the attempt whose fitness the optimizer got), parameters (override key -> value),
-  the exact position, all eight Eq. 12 metrics (``null`` if the run failed), fitness, status,
-  message, bag path, wall time [s], headline summary figures and a UTC time stamp.
+  the exact position, every metric of the metric set (``null`` if the run failed), fitness,
+  status, message, bag path, wall time [s], headline summary figures and a UTC time stamp.
 * ``generation`` - written after the optimizer has been told a whole generation: best fitness so
   far and its position, generation mean; a resume checks its replay against these.
 
@@ -30,6 +32,8 @@ from pathlib import Path
 from typing import Any, TextIO
 
 FORMAT = "remus-tuner-results/1"
+NO_METRIC_SET = "none (a header without a metric-set version)"
+"""What :attr:`ResultsLog.metric_set` says for a file written before metric-set versions."""
 
 
 class ResultsError(ValueError):
@@ -134,6 +138,11 @@ class ResultsLog:
         """The run config of the header."""
         return self.header.get("config", {})
 
+    @property
+    def metric_set(self) -> str:
+        """The metric-set version the file's fitnesses were scored with."""
+        return str(self.header.get("metric_set") or NO_METRIC_SET)
+
     def finals(self) -> dict[tuple[int, int], EvaluationRecord]:
         """``{(generation, particle): final record}`` (a later final record wins)."""
         return {(r.generation, r.particle): r for r in self.evaluations if r.final}
@@ -171,6 +180,19 @@ def read_results(path: str | Path) -> ResultsLog:
     return ResultsLog(path, header, evaluations, generations, truncated)
 
 
+def check_metric_set(log: ResultsLog, metric_set: str) -> None:
+    """Refuse a results file scored with another metric set than ``metric_set`` (a version).
+
+    Raises:
+        ResultsError: one line naming the file and both versions.
+    """
+    if log.metric_set != metric_set:
+        raise ResultsError(
+            f"{log.path}: scored with metric set {log.metric_set}, this run scores with "
+            f"{metric_set}; refusing to resume or replay it (use another results file)"
+        )
+
+
 def config_differences(a: Mapping[str, Any], b: Mapping[str, Any], prefix: str = "") -> list[str]:
     """Dotted keys whose values differ between two configs (plain data)."""
     out = []
@@ -191,8 +213,8 @@ class ResultsFile:
         self.path, self._stream = path, stream
 
     @classmethod
-    def create(cls, path: str | Path, config: Mapping[str, Any]) -> ResultsFile:
-        """Start a new file with the header line.
+    def create(cls, path: str | Path, config: Mapping[str, Any], *, metric_set: str) -> ResultsFile:
+        """Start a new file with the header line (``metric_set``: the metric-set version).
 
         Raises:
             ResultsError: the file exists and is not empty (resume it or pick another path).
@@ -207,6 +229,7 @@ class ResultsFile:
             "kind": "header",
             "format": FORMAT,
             "version": tuner_version(),
+            "metric_set": metric_set,
             "config": plain,
             "config_hash": config_hash(plain),
             "created": _now(),
@@ -215,13 +238,17 @@ class ResultsFile:
         return out
 
     @classmethod
-    def open(cls, path: str | Path, config: Mapping[str, Any]) -> tuple[ResultsFile, ResultsLog]:
-        """Reopen a file to resume: check its config, cut a torn last line, append from there.
+    def open(
+        cls, path: str | Path, config: Mapping[str, Any], *, metric_set: str
+    ) -> tuple[ResultsFile, ResultsLog]:
+        """Reopen a file to resume: check its metric set and config, cut a torn last line, append.
 
         Raises:
-            ResultsError: unreadable file or a config different from ``config``.
+            ResultsError: unreadable file, another metric-set version than ``metric_set``, or a
+                config different from ``config``.
         """
         log = read_results(path)
+        check_metric_set(log, metric_set)
         plain = _plain(config)
         if log.config != plain:
             diff = config_differences(log.config, plain)

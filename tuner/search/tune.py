@@ -4,8 +4,9 @@ Loop: the optimizer proposes a generation (:class:`~tuner.search.hpso.Hpso`, see
 evaluates its particles in parallel (:mod:`tuner.search.backends`, :func:`~tuner.search.evaluate.
 evaluate`), each attempt is appended to the results file as it completes, the optimizer is told
 the generation's fitness in particle order. With ``resume=True`` the file's header must match the
-run's config; the stored fitnesses are replayed (positions are checked bit for bit) and only the
-missing evaluations are run, so a resumed run ends exactly where an uninterrupted one would.
+run's metric-set version (``evaluation.scoring.metric_set()``) and config; the stored fitnesses
+are replayed (positions are checked bit for bit) and only the missing evaluations are run, so a
+resumed run ends exactly where an uninterrupted one would.
 
 Outputs next to ``results_path`` (``<stem>`` = its name without suffix): ``<stem>_best.yaml``
 (controller parameter file, loads with :func:`auv_control_node.paramfile.load_param_file`),
@@ -26,7 +27,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from tuner.scoring import Metrics, fitness_terms, load_targets
+from tuner.scoring import Metrics, MetricSet, fitness_terms
 from tuner.search.backends import Backend, make_backend
 from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate, make_task
 from tuner.search.hpso import GenerationRecord, Hpso, HpsoOptions
@@ -121,7 +122,7 @@ def tune(
     """Tune ``controller_type`` with the HPSO (defaults: the paper's 10 particles, 20 generations).
 
     Args:
-        controller_type: ``sifoflc`` | ``fopid`` | ``ts_flc`` (both axes).
+        controller_type: A registered type (:data:`auv_control_node.registry.REGISTRY`), both axes.
         structure: Depth loop structure, ``direct`` (paper) or ``cascade``.
         seed: Seed of the optimizer (the same seed gives the same run, bit for bit).
         workers: Parallel evaluations (``local``: processes; ``dask`` local cluster: workers).
@@ -130,7 +131,7 @@ def tune(
         backend: ``local`` | ``dask`` | ``inline``.
         address: Dask scheduler address (``None``: a local cluster on 127.0.0.1).
         results_path: The JSON-lines results file (see :mod:`tuner.search.results`).
-        resume: Continue an existing results file (its config must match).
+        resume: Continue an existing results file (its metric set and config must match).
         prune_bags: Delete the bags of every evaluation but the best so far.
         end_time: Mission length [s] (replaces ``evaluation.end_time``).
         progress: Called after each completed evaluation with a :class:`Progress`.
@@ -138,8 +139,8 @@ def tune(
         evaluation: Evaluation settings (engine, mode, penalty, timeouts, scoring).
 
     Raises:
-        ResultsError: the results file exists (without ``resume``), belongs to another config,
-            or does not replay.
+        ResultsError: the results file exists (without ``resume``), was scored with another
+            metric set, belongs to another config, or does not replay.
         TuneInterrupted: a graph run was interrupted by a signal.
         BackendError: the backend cannot start or its workers keep dying.
 
@@ -152,11 +153,12 @@ def tune(
     path = Path(results_path)
     stem = path.parent / path.stem
     config = run_config(space, opts, seed, ev)
+    metric_set = ev.scoring.metric_set()
     log = None
     if resume:
-        out, log = ResultsFile.open(path, config)
+        out, log = ResultsFile.open(path, config, metric_set=metric_set.version)
     else:
-        out = ResultsFile.create(path, config)
+        out = ResultsFile.create(path, config, metric_set=metric_set.version)
     session = _Session(space, opts, ev, out, log, Path(f"{stem}_runs"), progress)
     opt = Hpso(space.lower, space.upper, opts, seed=seed)
     with out, make_backend(backend, workers=workers, address=address) as pool:
@@ -181,7 +183,8 @@ def tune(
                      fitness=result.best_fitness, results=path)  # fmt: skip
     title = f"{controller_type} ({structure}), seed {seed}"
     plot_convergence(result.plot_path, result, title=title)
-    result.summary_path.write_text(format_summary(result, seed=seed) + "\n", encoding="utf-8")
+    text = format_summary(result, seed=seed, metric_set=metric_set)
+    result.summary_path.write_text(text + "\n", encoding="utf-8")
     return result
 
 
@@ -343,8 +346,11 @@ def plot_convergence(path: Path, result: TuneResult, *, title: str = "") -> None
     fig.savefig(path)
 
 
-def format_summary(result: TuneResult, *, seed: int) -> str:
-    """The text summary: best parameters, metrics of the best, per-generation table."""
+def format_summary(result: TuneResult, *, seed: int, metric_set: MetricSet | None = None) -> str:
+    """The text summary: best parameters, metrics of the best, per-generation table.
+
+    ``metric_set``: the set the results were scored with (default: the packaged set).
+    """
     r, sp = result, result.space
     finals = [x for x in r.records if x.final]
     bad = [x.status for x in finals if not x.ok]
@@ -370,13 +376,12 @@ def format_summary(result: TuneResult, *, seed: int) -> str:
     for d, v in zip(sp.dimensions, r.best_position, strict=True):
         lines.append(f"{d.name:48s} {v:12.6g}  [{d.lo:g}, {d.hi:g}] {d.unit}".rstrip())
     if r.best_record is not None and r.best_record.metrics:
-        m = Metrics(**r.best_record.metrics)
-        terms, x0 = fitness_terms(m, load_targets()), load_targets()
+        m = Metrics(r.best_record.metrics, metric_set)
+        x0 = m.metric_set.targets()
+        terms = fitness_terms(m, x0)
         lines += ["", f"{'metric':14s} {'value':>12s} {'target':>8s} {'ln(1+x/x0)':>11s}"]
-        for name in Metrics.names():
-            lines.append(
-                f"{name:14s} {getattr(m, name):12.6g} {getattr(x0, name):8g} {terms[name]:11.4f}"
-            )
+        for name, value in m.items():
+            lines.append(f"{name:14s} {value:12.6g} {x0[name]:8g} {terms[name]:11.4f}")
     gens, best, mean = _curves(r)
     lines += ["", f"{'generation':>10s} {'best so far':>12s} {'mean (scored)':>14s} {'failed':>7s}"]
     for g, b, m_ in zip(gens, best, mean, strict=True):

@@ -2,19 +2,18 @@
 
 Every run is :func:`tuner.mission.run_mission` (the graph's tick loop over the pure cores) with
 ``tick_period = control_period`` and the physics step ``dt`` = 0.01 s (or the largest divisor of
-the tick not above it). Metrics (:class:`MissionMetrics`) are computed on the mission record:
+the tick not above it). A run is judged by :class:`MissionSummary`: the one run-summary record
+:class:`~tuner.report.summary.RunSummary` (same definitions as the main job and ``auv-tuner
+score``: tracking errors, cruise speed, attitude, fin saturation, metric set and fitness) plus
+the study's extras (:class:`StudyExtras`), over the last ``window`` seconds:
 
-* depth error e_z = z_ref - z [m]: final value, RMS over the last ``window`` seconds, max |e_z|
-  over the whole run;
-* yaw error wrap(psi_ref - psi) [deg]: RMS over the window, max over the run;
-* mean speed through the water over the window [m/s]; peak |pitch| over the run [deg];
-* fin saturation: share of control intervals with |fin| >= 13.8 deg - 1e-6 rad (whole run, and
-  over the window);
-* fin chatter over the window: sign changes of the fin angle per second, and the mean fin rate
+* fin chatter: sign changes of the fin angle per second, and the mean fin rate
   sum |delta[k+1] - delta[k]| / window [deg/s];
-* pitch oscillation over the window: half the peak-to-peak of theta [deg] and the period of the
-  strongest spectral line of theta [s];
-* ``diverged``: the run stopped on a non-finite state or a depth beyond 1 km.
+* fin saturation within the window [% of its intervals];
+* pitch oscillation: half the peak-to-peak of theta [deg] and the period of the strongest
+  spectral line of theta [s];
+* ``diverged``: the run stopped on a non-finite state or a depth beyond 1 km (then not scored:
+  no metrics, NaN fitness).
 
 Parameter sets: the paper's Table 3 (packaged ``auv_control_node/params/<type>.yaml``, direct
 structure) and the working cascade sets (``params/<type>_cascade.yaml``).
@@ -25,7 +24,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -38,14 +37,12 @@ from auv_control_node.paramfile import load_param_file
 from auv_sim_node.simulator import PhysicsConfig
 from guidance_node.profiles import GuidanceConfig
 from tuner.mission import AxisSetup, MissionRecord, MissionSpec, axis_setup_from_files, run_mission
+from tuner.report.summary import RMS_WINDOW, RunSummary, saturation, summarize
 
-CONTROLLER_TYPES = ("sifoflc", "fopid", "ts_flc")
 RATES_HZ = (10, 20, 50, 100)
 """Control rates of the rate study [Hz]."""
-WINDOW = 200.0
-"""Length of the steady window at the end of the run [s]."""
-SAT_TOL = 1e-6
-"""A fin counts as saturated at |fin| >= fin_limit - SAT_TOL [rad]."""
+WINDOW = RMS_WINDOW
+"""Default length of the extras' window at the end of the run [s] (the summary's RMS window)."""
 PHYSICS_DT = 0.01
 """Default RK4 step [s]."""
 
@@ -56,31 +53,15 @@ def param_file(name: str) -> Path:
 
 
 @dataclass(frozen=True)
-class MissionMetrics:
-    """Figures of one spiral mission (definitions in the module docstring)."""
+class StudyExtras:
+    """The study's figures beyond :class:`RunSummary` (definitions in the module docstring)."""
 
-    final_depth_error: float
-    """e_z at the end [m]."""
-    rms_depth_error: float
-    """RMS e_z over the window [m]."""
-    max_depth_error: float
-    """max |e_z| over the run [m]."""
-    rms_yaw_error: float
-    """RMS wrapped yaw error over the window [deg]."""
-    max_yaw_error: float
-    """max |wrapped yaw error| over the run [deg]."""
-    mean_speed: float
-    """Mean speed through the water over the window [m/s]."""
-    peak_pitch: float
-    """max |theta| over the run [deg]."""
-    stern_saturation: float
-    """Share of intervals with the stern plane at the limit [-]."""
-    rudder_saturation: float
-    """Share of intervals with the rudder at the limit [-]."""
-    stern_saturation_window: float
-    """Share of the window's intervals with the stern plane at the limit [-]."""
-    rudder_saturation_window: float
-    """Share of the window's intervals with the rudder at the limit [-]."""
+    window_s: float
+    """Length of the window at the end of the run [s]."""
+    stern_saturated_window_pct: float
+    """Share of the window's intervals with the stern plane at the limit [%]."""
+    rudder_saturated_window_pct: float
+    """Share of the window's intervals with the rudder at the limit [%]."""
     stern_flips: float
     """Stern-plane sign changes per second over the window [1/s]."""
     rudder_flips: float
@@ -94,12 +75,20 @@ class MissionMetrics:
     pitch_period: float
     """Period of the strongest spectral line of theta over the window [s] (nan if < 0.5 deg)."""
     diverged: bool
-    end_time: float
-    """Last simulated time [s]."""
+    """The run stopped on a non-finite state or an absurd depth."""
+
+
+@dataclass(frozen=True)
+class MissionSummary:
+    """One spiral mission: the run summary and the study's extras."""
+
+    summary: RunSummary
+    extras: StudyExtras
 
     def as_dict(self) -> dict[str, Any]:
-        """Field name -> value."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        """Field name -> value, summary fields then extras (metrics left out)."""
+        out = {k: v for k, v in asdict(self.summary).items() if k not in ("metrics", "unsettled")}
+        return {**out, **asdict(self.extras)}
 
 
 def _flips(x: np.ndarray) -> int:
@@ -108,19 +97,16 @@ def _flips(x: np.ndarray) -> int:
     return int(np.count_nonzero(s[1:] != s[:-1]))
 
 
-def mission_metrics(
+def study_extras(
     rec: MissionRecord, *, window: float = WINDOW, fin_limit: float = FIN_LIMIT_DEFAULT
-) -> MissionMetrics:
-    """Metrics of a mission record (module docstring)."""
+) -> StudyExtras:
+    """The extras of a mission record over its last ``window`` seconds (module docstring)."""
     t = rec.t
-    ez = rec.depth_ref - rec.state[:, 2]
-    eyaw = np.degrees(np.angle(np.exp(1j * (rec.yaw_ref - rec.state[:, 5]))))
     win = t >= t[-1] - window
-    span = max(float(t[win][-1] - t[win][0]), 1e-9)
-    sat = fin_limit - SAT_TOL
-    fins = slice(0, len(t) - 1)  # the last sample is padding
-    stern, rudder = rec.stern[fins], rec.rudder[fins]
-    wfin = win[fins]
+    start = float(t[win][0])
+    span = max(float(t[win][-1] - start), 1e-9)
+    wfin = win[:-1]  # fins over the intervals; the last sample is padding
+    stern, rudder = rec.stern[:-1][wfin], rec.rudder[:-1][wfin]
     theta = np.degrees(rec.state[win, 4])
     osc = 0.5 * float(np.ptp(theta)) if theta.size else math.nan
     period = math.nan
@@ -130,28 +116,27 @@ def mission_metrics(
         freq = np.fft.rfftfreq(theta.size, dt)
         k = int(np.argmax(spec[1:])) + 1
         period = 1.0 / freq[k]
-    finite = np.isfinite(rec.state).all(axis=1)
-    return MissionMetrics(
-        final_depth_error=float(ez[-1]),
-        rms_depth_error=float(np.sqrt(np.mean(ez[win] ** 2))),
-        max_depth_error=float(np.nanmax(np.abs(ez[finite]))),
-        rms_yaw_error=float(np.sqrt(np.mean(eyaw[win] ** 2))),
-        max_yaw_error=float(np.nanmax(np.abs(eyaw[finite]))),
-        mean_speed=float(np.mean(rec.speed[win])),
-        peak_pitch=float(np.degrees(np.nanmax(np.abs(rec.state[finite, 4])))),
-        stern_saturation=float(np.mean(np.abs(stern) >= sat)),
-        rudder_saturation=float(np.mean(np.abs(rudder) >= sat)),
-        stern_saturation_window=float(np.mean(np.abs(stern[wfin]) >= sat)),
-        rudder_saturation_window=float(np.mean(np.abs(rudder[wfin]) >= sat)),
-        stern_flips=_flips(stern[wfin]) / span,
-        rudder_flips=_flips(rudder[wfin]) / span,
-        stern_rate=float(np.degrees(np.sum(np.abs(np.diff(stern[wfin]))))) / span,
-        rudder_rate=float(np.degrees(np.sum(np.abs(np.diff(rudder[wfin]))))) / span,
+    return StudyExtras(
+        window_s=float(window),
+        stern_saturated_window_pct=saturation(t, rec.stern, fin_limit, since=start)[1],
+        rudder_saturated_window_pct=saturation(t, rec.rudder, fin_limit, since=start)[1],
+        stern_flips=_flips(stern) / span,
+        rudder_flips=_flips(rudder) / span,
+        stern_rate=float(np.degrees(np.sum(np.abs(np.diff(stern))))) / span,
+        rudder_rate=float(np.degrees(np.sum(np.abs(np.diff(rudder))))) / span,
         pitch_oscillation=osc,
         pitch_period=period,
         diverged=bool(rec.diverged),
-        end_time=float(t[-1]),
     )
+
+
+def mission_summary(
+    rec: MissionRecord, *, window: float = WINDOW, fin_limit: float = FIN_LIMIT_DEFAULT
+) -> MissionSummary:
+    """:class:`MissionSummary` of a mission record (a diverged record is not scored)."""
+    run = rec.to_run()
+    summary = summarize(run, fin_limit=fin_limit, scored=not rec.diverged)
+    return MissionSummary(summary, study_extras(rec, window=window, fin_limit=fin_limit))
 
 
 # -- setups ----------------------------------------------------------------------------------------
@@ -276,7 +261,7 @@ class RunResult:
 
     name: str
     rate_hz: float
-    metrics: MissionMetrics
+    metrics: MissionSummary
     wall: float
     """Wall time of the run [s]."""
 
@@ -293,7 +278,7 @@ def run_set(
 ) -> RunResult:
     """Run the spiral with one controller set at one control rate [Hz].
 
-    ``window``: length of the steady window [s] (default min(200 s, ``end_time``)).
+    ``window``: length of the extras' window [s] (default min(:data:`WINDOW`, ``end_time``)).
     """
     heading, depth = cset.setups(1.0 / rate_hz)
     spec = mission_spec(
@@ -304,7 +289,7 @@ def run_set(
     wall = time.perf_counter() - t0
     window = min(WINDOW, end_time) if window is None else window
     name = label if label is not None else cset.name
-    return RunResult(name, rate_hz, mission_metrics(rec, window=window), wall)
+    return RunResult(name, rate_hz, mission_summary(rec, window=window), wall)
 
 
 def run_params(
@@ -315,13 +300,13 @@ def run_params(
     structure: str = "cascade",
     end_time: float = 300.0,
     pitch_limit: float | None = None,
-) -> tuple[MissionMetrics, MissionRecord]:
+) -> tuple[MissionSummary, MissionRecord]:
     """Run the spiral with an in-memory parameter set (searches)."""
     heading, depth = setup_from_params(
         type_name, params, 1.0 / rate_hz, structure=structure, pitch_limit=pitch_limit
     )
     rec = run_mission(mission_spec(heading, depth, end_time=end_time))
-    return mission_metrics(rec, window=min(WINDOW, end_time)), rec
+    return mission_summary(rec, window=min(WINDOW, end_time)), rec
 
 
 def run_table(
@@ -336,21 +321,22 @@ TABLE_COLUMNS = (
     ("set", "{:<17}", "name"),
     ("Hz", "{:>4.0f}", "rate_hz"),
     ("div", "{:>3}", "diverged"),
-    ("ez_end", "{:>7.3f}", "final_depth_error"),
-    ("ez_rms", "{:>7.3f}", "rms_depth_error"),
-    ("ez_max", "{:>7.3f}", "max_depth_error"),
-    ("yaw_rms", "{:>7.3f}", "rms_yaw_error"),
-    ("yaw_max", "{:>7.2f}", "max_yaw_error"),
-    ("U", "{:>6.3f}", "mean_speed"),
-    ("th_pk", "{:>6.1f}", "peak_pitch"),
+    ("ez_end", "{:>7.3f}", "final_depth_error_m"),
+    ("ez_rms", "{:>7.3f}", "rms_depth_error_last200_m"),
+    ("ez_max", "{:>7.3f}", "max_abs_depth_error_m"),
+    ("yaw_rms", "{:>7.3f}", "rms_yaw_error_last200_deg"),
+    ("yaw_max", "{:>7.2f}", "max_abs_yaw_error_deg"),
+    ("U", "{:>6.3f}", "cruise_speed_mps"),
+    ("th_pk", "{:>6.1f}", "peak_abs_pitch_deg"),
     ("th_osc", "{:>6.2f}", "pitch_oscillation"),
     ("T_osc", "{:>6.1f}", "pitch_period"),
-    ("satS", "{:>5.3f}", "stern_saturation"),
-    ("satR", "{:>5.3f}", "rudder_saturation"),
+    ("satS", "{:>5.1f}", "stern_saturated_pct"),
+    ("satR", "{:>5.1f}", "rudder_saturated_pct"),
     ("flipS", "{:>6.2f}", "stern_flips"),
     ("flipR", "{:>6.2f}", "rudder_flips"),
     ("rateS", "{:>7.2f}", "stern_rate"),
     ("rateR", "{:>7.2f}", "rudder_rate"),
+    ("F", "{:>6.2f}", "fitness"),
     ("wall", "{:>5.1f}", "wall"),
 )
 """(title, format, field) of each column of :func:`format_table`."""
@@ -359,11 +345,12 @@ _NAME_WIDTH = 17
 
 TABLE_LEGEND = (
     "ez_* depth error z_ref - z [m] (end; RMS over the last 200 s; max over the run); "
-    "yaw_* wrapped yaw error [deg] (RMS last 200 s; max over the run); U mean speed last 200 s "
-    "[m/s]; th_pk peak |pitch| [deg]; th_osc half peak-to-peak of pitch and T_osc its dominant "
-    "period, last 200 s [deg, s]; satS/satR share of intervals with the stern/rudder at "
-    "13.8 deg; flipS/flipR fin sign changes per s and rateS/rateR mean |fin rate| [deg/s], "
-    "last 200 s; wall: run time [s]"
+    "yaw_* yaw error [deg] (RMS last 200 s; max over the run); U cruise speed over ground, "
+    "mean from t = 30 s [m/s]; th_pk peak |pitch| [deg]; th_osc half peak-to-peak of pitch and "
+    "T_osc its dominant period, last 200 s [deg, s]; satS/satR time with the stern/rudder at "
+    "13.8 deg [% of the run]; flipS/flipR fin sign changes per s and rateS/rateR mean |fin rate| "
+    "[deg/s], last 200 s; F fitness of the metric set; wall: run time [s] "
+    "(definitions: tuner.report.summary, tuner.study.closed_loop)"
 )
 
 

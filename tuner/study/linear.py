@@ -44,10 +44,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from auv_contract.interface import FIN_LIMIT_DEFAULT
-from auv_control_node.fopid import FopidConfig
 from auv_control_node.fuzzy import Partition, siflc
 from auv_control_node.oustaloup import operator_modal
-from auv_control_node.registry import make_config
+from auv_control_node.registry import LinearTerm, linear_terms, make_config
 from auv_control_node.sifoflc import SifoflcConfig
 from auv_control_node.tracking import (
     PITCH_CMD_SIGN,
@@ -55,7 +54,6 @@ from auv_control_node.tracking import (
     STERN_SIGN_CASCADE,
     STERN_SIGN_DIRECT,
 )
-from auv_control_node.ts_flc import TsFlcConfig
 from auv_sim_node.dynamics import STATE_INDEX
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.trim import TrimPoint, linearize, subsystem, trim_level
@@ -387,52 +385,52 @@ def siflc_slope(breakpoints: Sequence[float], singletons: Sequence[float], end_s
 def controller_ss(type_name: str, params: Any, h: float | None) -> StateSpace:
     """Small-signal model of one controller core (output u before the node's fin sign).
 
+    The core's registry entry gives the model as parallel branches
+    (:func:`auv_control_node.registry.linear_terms`); each becomes a state-space block here.
+
     Args:
-        type_name: ``sifoflc``, ``fopid`` or ``ts_flc``.
+        type_name: A registered controller type.
         params: A parameter mapping or config of that type.
-        h: Control period [s]; ``None`` for the continuous-time controller (T-S: ideal derivative
-            is not realisable, so T-S requires ``h``).
+        h: Control period [s]; ``None`` for the continuous-time controller (a backward
+            difference, as in the T-S FLC, is not realisable then, so such types require ``h``).
+
+    Raises:
+        ValueError: no continuous-time model (``h`` None with a difference branch), or a
+            configuration the registry cannot linearize.
     """
-    cfg = make_config(type_name, params, source=type_name) if isinstance(params, dict) else params
-    if isinstance(cfg, SifoflcConfig):
-        _check_direct(cfg)
-        slope = siflc_slope(cfg.breakpoints, cfg.singletons, cfg.end_sets)
-        k = cfg.r * slope * cfg.input_gain / math.sqrt(1.0 + cfg.lam**2)
-        return _oust(cfg, cfg.alpha, h).scaled(k, add_d=k * cfg.lam)
-    if isinstance(cfg, FopidConfig):
-        _check_direct(cfg)
-        m = -1 if cfg.integrator == "exact" else 0
-        integ = _oust(cfg, -cfg.lam, h, int_order=m).scaled(cfg.ki)
-        deriv = _oust(cfg, cfg.mu, h).scaled(cfg.kd)
-        return integ.plus(deriv).scaled(1.0, add_d=cfg.kp)
-    if isinstance(cfg, TsFlcConfig):
+    dynamic, gain = None, 0.0
+    for term in linear_terms(type_name, params):
+        if term.kind == "gain":
+            gain += term.gain
+            continue
+        block = _term_ss(type_name, term, h).scaled(term.gain)
+        dynamic = block if dynamic is None else dynamic.plus(block)
+    if dynamic is None:
+        return static_gain(gain, h)
+    return dynamic.scaled(1.0, add_d=gain)
+
+
+def has_continuous_model(type_name: str, params: Any) -> bool:
+    """Whether :func:`controller_ss` has a continuous-time model (``h = None``) of the core."""
+    return all(t.kind != "difference" for t in linear_terms(type_name, params))
+
+
+def _term_ss(type_name: str, term: LinearTerm, h: float | None) -> StateSpace:
+    if term.kind == "fractional":
+        n, wb, wh = term.band
+        return oustaloup_ss(term.order, h, n=n, wb=wb, wh=wh, int_order=term.int_order)
+    if term.kind == "difference":
         if h is None:
-            raise ValueError("the T-S FLC uses a backward difference: give the period h")
-        slope = siflc_slope(cfg.breakpoints, cfg.singletons, cfg.end_sets)
-        k = cfg.r * slope
-        return backward_difference(h).scaled(k * cfg.k_edot, add_d=k * cfg.k_e)
-    raise TypeError(f"unknown controller config {cfg!r}")
+            raise ValueError(
+                f"{type_name} uses a backward difference: give the period h (no continuous model)"
+            )
+        return backward_difference(h)
+    raise ValueError(f"{type_name}: unknown linear branch kind {term.kind!r}")
 
 
 def pd_ss(kp: float, kd: float, h: float) -> StateSpace:
     """u = kp e + kd (e[n] - e[n-1]) / h."""
     return backward_difference(h).scaled(kd, add_d=kp)
-
-
-def _oust(cfg: Any, alpha: float, h: float | None, int_order: int = 0) -> StateSpace:
-    return oustaloup_ss(
-        alpha,
-        h,
-        n=cfg.oustaloup_n,
-        wb=cfg.oustaloup_wb,
-        wh=cfg.oustaloup_wh,
-        int_order=int_order,
-    )
-
-
-def _check_direct(cfg: Any) -> None:
-    if cfg.oustaloup_form != "direct":
-        raise ValueError("only the direct Oustaloup form is modelled")
 
 
 # -- closed loops ----------------------------------------------------------------------------------

@@ -4,9 +4,11 @@ Runs the spiral dive in the plain loop (:func:`tuner.mission.run_mission`, ident
 under conditions the paper ignores:
 
 * a constant ocean current (NED, m/s) from several directions and at several speeds, and
-  vertical currents. The model is written in water-relative velocity, so a uniform horizontal
+  vertical currents. The hydrodynamics see the water-relative velocity, so a uniform horizontal
   current only carries the vehicle along: depth, attitude, rates and hence every Eq. 12 metric
-  are exactly those of the still-water run (Galilean invariance; the bench shows it). A vertical
+  are exactly those of the still-water run (Galilean invariance; the bench shows it). The state's
+  body velocity is ground-relative: the cruise speed figure is over ground
+  (``MissionRecord.water_speed`` is the speed through the water). A vertical
   current changes the depth loop's task and is the case that tests it;
 * Monte Carlo uncertainty of the hydrodynamic coefficients: every drag, added-mass, lift and
   control coefficient of :data:`HYDRODYNAMIC` is multiplied by its own factor drawn uniformly from
@@ -23,15 +25,13 @@ import dataclasses
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from auv_sim_node.vehicle import VehicleParams
-from tuner.mission import MissionRecord, MissionSpec, run_mission
+from tuner.mission import MissionSpec, run_mission
 from tuner.report.summary import RunSummary, summarize
 from tuner.scoring import ScoringOptions
-from tuner.scoring.bagdata import RunData
 
 HYDRODYNAMIC = (
     "Xuu", "Xud", "Xwq", "Xqq", "Xvr", "Xrr",
@@ -65,23 +65,6 @@ def current_ned(speed: float, from_deg: float) -> tuple[float, float, float]:
     return (speed * math.cos(to), speed * math.sin(to), 0.0)
 
 
-def record_to_run(rec: MissionRecord, *, label: str = "mission") -> RunData:
-    """A :class:`MissionRecord` in the shape the bag scorer uses (yaw unwrapped as in bags)."""
-    state = rec.state.copy()
-    state[:, 5] = np.unwrap(state[:, 5])
-    return RunData(
-        Path(label),
-        rec.t,
-        state,
-        rec.depth_ref,
-        rec.yaw_ref,
-        rec.rudder,
-        rec.stern,
-        False,
-        "mission",
-    )
-
-
 @dataclass(frozen=True)
 class CaseResult:
     """One robustness case."""
@@ -96,7 +79,7 @@ def run_case(spec: MissionSpec, case: str, options: ScoringOptions | None = None
     rec = run_mission(spec)
     if rec.diverged:
         return CaseResult(case, True, None)
-    return CaseResult(case, False, summarize(record_to_run(rec, label=case), options=options))
+    return CaseResult(case, False, summarize(rec.to_run(case), options=options))
 
 
 def current_cases(

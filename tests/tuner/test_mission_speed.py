@@ -1,0 +1,25 @@
+"""Speed over ground and through the water of a mission record (tuner.mission)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from tuner.mission import MissionSpec, run_mission
+from tuner.study.robustness import current_ned
+
+
+def _run(current: tuple[float, float, float]):
+    base = MissionSpec(end_time=20.0)
+    physics = dataclasses.replace(base.physics, current_ned=current)
+    return run_mission(dataclasses.replace(base, physics=physics))
+
+
+def test_the_state_velocity_is_over_ground_and_water_speed_removes_the_current():
+    still, drift = _run((0.0, 0.0, 0.0)), _run(current_ned(0.3, 90.0))
+    assert drift.current_ned == current_ned(0.3, 90.0)
+    np.testing.assert_array_equal(still.water_speed, still.speed)  # no current: the same
+    # a uniform current only carries the vehicle: through the water it flies as in still water
+    np.testing.assert_allclose(drift.water_speed, still.speed, rtol=0, atol=1e-7)  # rounding
+    assert np.max(np.abs(drift.speed - still.speed)) > 0.05  # over ground it does not
