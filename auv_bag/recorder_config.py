@@ -11,6 +11,7 @@ are *wall* time (how long the recorder keeps spinning after the run has ended).
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -18,14 +19,16 @@ from auv_contract.errors import ConfigError
 from auv_contract.interface import TOPICS, Topic
 from auv_contract.paramspec import check_ranges, param
 
-__all__ = ["ALL_TOPICS", "RecorderConfig", "parse_topics", "select_topics"]
+__all__ = ["ALL_TOPICS", "ForeignTopic", "RecorderConfig", "parse_topics", "select_topics"]
 
 ALL_TOPICS: tuple[str, ...] = tuple(t.name for t in TOPICS)
 """Default ``topics``: every topic of :data:`auv_contract.interface.TOPICS`, in README order."""
 
 TOPICS_DOC = (
-    "Topics to record: names from the interface table (e.g. [odom, odom_ned, /clock]); "
-    "default: all of them"
+    "Topics to record: names from the interface table (e.g. [odom, odom_ned, /clock]) and any "
+    "other topic, of any installed type (e.g. /tf, /sonar/range:sensor_msgs/msg/Range; without "
+    "a type it is taken from the publishers, and recording starts when one appears); default: "
+    "every topic of the interface table"
 )
 """Description of the ``topics`` parameter (declared by the node, see the module docstring)."""
 
@@ -85,6 +88,17 @@ class RecorderConfig:
         lo=0.0,
         hi=60.0,
     )
+    stamp_tolerance: float = param(
+        1.0,
+        "A message's stamp is its log time when within this much of the simulator's clock (the "
+        "latest /clock, odometry or status time; without a simulator, the node's clock); "
+        "otherwise (wall-clock stamps in a sim-time bag, a far-future stamp) it is logged at "
+        "the clock and counted",
+        unit="s",
+        lo=0.0,
+        hi=1e9,
+        read_only=True,
+    )
     skip_repeats: bool = param(
         True,
         "Do not record a message equal (topic, stamp and bytes) to one of the last few recorded "
@@ -92,7 +106,7 @@ class RecorderConfig:
         read_only=True,
     )
     topics: tuple[str, ...] = field(default=ALL_TOPICS)
-    """Interface topic names to record (see :func:`parse_topics`); not a paramspec field."""
+    """Topics to record (see :func:`parse_topics`); not a paramspec field."""
 
     def __post_init__(self) -> None:
         check_ranges(self)
@@ -110,15 +124,31 @@ def _key(name: str) -> str:
     return name.lstrip("/")
 
 
+_TOPIC_NAME = re.compile(r"/?[A-Za-z_~][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*\Z")
+_TYPE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(/msg)?/[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+@dataclass(frozen=True)
+class ForeignTopic:
+    """A recorded topic outside the graph's contract (any type installed on this machine)."""
+
+    name: str
+    """As given: relative (pushed into the recorder's namespace) or absolute."""
+    msg_type: str | None
+    """``pkg/msg/Type`` when given as ``name:pkg/msg/Type``; ``None``: the publishers' type."""
+
+
 def parse_topics(value: str | Sequence[str]) -> tuple[str, ...]:
-    """Normalise a topic list to interface names (``"/odom"`` -> ``"odom"``), order kept.
+    """Normalise a topic list, order kept: contract topics to their interface names
+    (``"/odom"`` -> ``"odom"``), any other ROS topic name as given, optionally with its type
+    (``"/sonar/range:sensor_msgs/msg/Range"``).
 
     Args:
         value: A sequence of names, or one string of names separated by commas or blanks (what
             ``-p topics:=odom,odom_ned`` gives).
 
     Raises:
-        ConfigError: Not strings, empty, a duplicate, or a name that is not in the interface table.
+        ConfigError: Not strings, empty, a duplicate, or not a ROS topic name / interface type.
     """
     if isinstance(value, str):
         value = value.replace(",", " ").split()
@@ -126,21 +156,33 @@ def parse_topics(value: str | Sequence[str]) -> tuple[str, ...]:
         raise ConfigError(f"topics = {value!r}: expected a list of topic names")
     known = {_key(t.name): t.name for t in TOPICS}
     names: list[str] = []
+    seen: set[str] = set()
     for raw in value:
-        name = known.get(_key(raw.strip()))
-        if name is None:
+        text = raw.strip()
+        topic, _, msg_type = text.partition(":")
+        if not _TOPIC_NAME.match(topic) or (msg_type and not _TYPE_NAME.match(msg_type)):
             raise ConfigError(
-                f"topics: {raw!r} is not a topic of the graph; known: {', '.join(ALL_TOPICS)}"
+                f"topics: {raw!r} is not a ROS topic name (optionally ':pkg/msg/Type')"
             )
-        if name in names:
+        name = known.get(_key(topic), text) if not msg_type else text
+        if _key(topic) in seen:
             raise ConfigError(f"topics: {raw!r} is listed twice")
+        seen.add(_key(topic))
         names.append(name)
     if not names:
         raise ConfigError("topics = []: expected at least one topic name")
     return tuple(names)
 
 
-def select_topics(names: Sequence[str]) -> tuple[Topic, ...]:
-    """The interface :class:`~auv_contract.interface.Topic` records of ``names`` (parsed first)."""
+def select_topics(names: Sequence[str]) -> tuple[tuple[Topic, ...], tuple[ForeignTopic, ...]]:
+    """The contract :class:`~auv_contract.interface.Topic` records among ``names`` (parsed
+    first), and the other topics as :class:`ForeignTopic`."""
     by_name = {t.name: t for t in TOPICS}
-    return tuple(by_name[n] for n in parse_topics(names))
+    known, foreign = [], []
+    for name in parse_topics(names):
+        if name in by_name:
+            known.append(by_name[name])
+        else:
+            topic, _, msg_type = name.partition(":")
+            foreign.append(ForeignTopic(topic, msg_type or None))
+    return tuple(known), tuple(foreign)

@@ -8,9 +8,15 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   least ``READER_DEPTH`` deep (a recorder in its own process that falls behind the lockstep graph
   must not drop samples from a depth-1 queue); the bag stores the publishers' QoS from the
   interface, unchanged. Bag topic names are the resolved names (``/odom``, ``/remus/odom``).
-* **Log time = sim time** [ns]: the stamp read from the raw CDR bytes for types that start with a
-  ``std_msgs/Header`` or a ``builtin_interfaces/Time`` (``rosgraph_msgs/Clock``); ``t`` of
-  ``sim/status``; else the latest sim stamp seen. ``publish_time = log_time`` (deterministic bags).
+* **Any topic**: contract topics are subscribed at once with their QoS; any other topic (any
+  installed type) once a publisher appears, with the type and a QoS compatible with its
+  publishers (best effort if any publisher is, transient local if all are).
+* **Log time = sim time** [ns]: the simulator's clock is the latest stamp of ``/clock``,
+  ``odom``, ``odom_ned`` or ``sim/status`` (without a simulator: the node's own clock). Another
+  message is logged at its stamp (types that start with a ``std_msgs/Header`` or a
+  ``builtin_interfaces/Time``) when that is within ``stamp_tolerance`` of the clock, else at the
+  clock (counted: wall-clock or far-future stamps can neither stretch the bag nor stop its
+  flushing). ``publish_time = log_time`` (deterministic bags).
 * **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
   by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
   what it has.
@@ -37,6 +43,7 @@ import rclpy.logging
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from auv_bag.errors import BagError
@@ -49,7 +56,7 @@ from auv_bag.recorder_config import (
 )
 from auv_bag.writer import BagWriter
 from auv_contract.errors import ConfigError
-from auv_contract.interface import ODOM, ODOM_NED, SIM_STATUS, Topic, stamp_to_ns
+from auv_contract.interface import CLOCK, ODOM, ODOM_NED, SIM_STATUS, Qos, Topic, stamp_to_ns
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
@@ -74,6 +81,9 @@ READY_TIMEOUT = (
     5.0  # wall [s]: longest wait for the other topics' publishers (see _subscribe_odometry)
 )
 _ODOMETRY = (ODOM.name, ODOM_NED.name)
+_CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
+"""Topics whose stamps are the simulator's clock."""
+_DISCOVERY_POLL = 0.05  # wall [s]: how often topics without a publisher yet are looked up
 _STAMP_FIRST = ("std_msgs/Header", "builtin_interfaces/Time")
 
 
@@ -99,6 +109,18 @@ def starts_with_stamp(msg_type: str) -> bool:
     return next(iter(fields.values()), "") in _STAMP_FIRST
 
 
+def _offered_qos(infos: Sequence[Any]) -> Qos:
+    """A subscription QoS that matches every publisher in ``infos`` (as ``ros2 bag record``)."""
+    profiles = [i.qos_profile for i in infos]
+    best_effort = any(p.reliability == ReliabilityPolicy.BEST_EFFORT for p in profiles)
+    latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
+    return Qos(
+        reliability="best_effort" if best_effort else "reliable",
+        durability="transient_local" if latched else "volatile",
+        depth=max(max(p.depth for p in profiles), 1),
+    )
+
+
 def _status_report(data: bytes) -> tuple[str, int | None]:
     """``(state, t [ns] or None)`` of a raw ``sim/status`` ``DiagnosticStatus``."""
     try:
@@ -121,6 +143,8 @@ class _Channel:
     name: str  # resolved topic name, as stored in the bag
     stamped: bool
     record: bool = True
+    clock: bool = False  # its stamps are the simulator's clock
+    retimed: int = 0  # messages logged at the clock instead of their stamp
     last_ns: int = -1  # latest sim stamp seen [ns]
     recent: deque[tuple[int, bytes]] = field(default_factory=lambda: deque(maxlen=_RECENT))
     sub: Any = None
@@ -144,11 +168,13 @@ class RecorderNode(Node):
         self.repeats = 0
         self.final_time_ns: int | None = None
         self._final_state, self._final_wall = "", 0.0
-        self._latest_ns, self._last_msg_wall = 0, time.monotonic()
+        self._last_msg_wall = time.monotonic()
         self._drain_timer: Any = None
+        self._sim_clock_ns: int | None = None
         self._writer = self._open_bag()
         try:
-            selected = select_topics(self._cfg.topics)
+            selected, foreign = select_topics(self._cfg.topics)
+            self._foreign = list(foreign)
             self._channels = [self._subscribe(t) for t in selected if t.name not in _ODOMETRY]
             self._deferred = [t for t in selected if t.name in _ODOMETRY]
             if self._cfg.stop_on_finish and SIM_STATUS.name not in self._cfg.topics:
@@ -162,6 +188,12 @@ class RecorderNode(Node):
         self._ready_since = time.monotonic()
         self._ready_timer = self.create_timer(
             _DRAIN_POLL, self._subscribe_odometry, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._foreign_timer = (
+            self.create_timer(_DISCOVERY_POLL, self._subscribe_foreign, clock=steady)
+            if self._foreign
+            else None
         )
         cfg = self._cfg
         self.get_logger().info(
@@ -195,7 +227,8 @@ class RecorderNode(Node):
     def _subscribe(self, topic: Topic, *, record: bool = True) -> _Channel:
         profile = qos_profile(topic)
         profile.depth = max(profile.depth, READER_DEPTH)
-        ch = _Channel(topic, "", starts_with_stamp(topic.msg_type), record)
+        clock = topic in _CLOCK_TOPICS
+        ch = _Channel(topic, "", starts_with_stamp(topic.msg_type), record, clock)
         sub = self.create_subscription(
             msg_class(topic), topic.name, lambda data: self._on_message(ch, data), profile, raw=True
         )
@@ -215,16 +248,50 @@ class RecorderNode(Node):
         self._channels += [self._subscribe(t) for t in self._deferred]
         self._deferred = []
 
+    def _subscribe_foreign(self) -> None:
+        for request in list(self._foreign):
+            infos = self.get_publishers_info_by_topic(self.resolve_topic_name(request.name))
+            if not infos:
+                continue
+            self._foreign.remove(request)
+            types = sorted({i.topic_type for i in infos})
+            msg_type = request.msg_type or (types[0] if len(types) == 1 else None)
+            if msg_type is None:
+                self.get_logger().error(
+                    f"not recording {request.name}: its publishers disagree on the type ({types})"
+                )
+                continue
+            topic = Topic(request.name, msg_type, _offered_qos(infos), "", "foreign topic")
+            try:
+                self._channels.append(self._subscribe(topic))
+            except (BagError, ImportError, AttributeError, ValueError) as err:
+                self.get_logger().error(f"not recording {request.name} ({msg_type}): {err}")
+                continue
+            self.get_logger().info(f"recording {request.name} ({msg_type}) from now on")
+        if not self._foreign and self._foreign_timer is not None:
+            self._foreign_timer.cancel()
+
     # -- recording ------------------------------------------------------------------------------
+    def _log_time(self, ch: _Channel, stamp: int | None) -> int:
+        if ch.clock and stamp is not None:
+            self._sim_clock_ns = max(self._sim_clock_ns or 0, stamp)
+            return stamp
+        clock = self._sim_clock_ns
+        if clock is None:
+            clock = max(0, self.get_clock().now().nanoseconds)
+        if stamp is not None and abs(stamp - clock) <= self._cfg.stamp_tolerance * 1e9:
+            return stamp
+        ch.retimed += 1
+        return clock
+
     def _on_message(self, ch: _Channel, data: bytes) -> None:
         if self._writer.closed:
             return
         self._last_msg_wall = time.monotonic()
         report = _status_report(data) if ch.topic is SIM_STATUS else None
         stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
-        if stamp is None:
-            stamp = self._latest_ns
-        self._latest_ns, ch.last_ns = max(self._latest_ns, stamp), max(ch.last_ns, stamp)
+        stamp = self._log_time(ch, stamp)
+        ch.last_ns = max(ch.last_ns, stamp)
         if ch.record:
             self._record(ch, stamp, data)
         if report is not None and report[0] in _END_STATES and self.final_time_ns is None:
@@ -323,6 +390,15 @@ class RecorderNode(Node):
             self._close_logger().error(f"cannot finish {writer.path}: {err}")
             return
         counts = ", ".join(f"{name} {n}" for name, n in writer.topic_counts.items())
+        retimed = ", ".join(f"{ch.name} {ch.retimed}" for ch in self._channels if ch.retimed)
+        if retimed:
+            self._close_logger().warning(
+                f"logged at the sim clock (stamps more than stamp_tolerance = "
+                f"{self._cfg.stamp_tolerance} s off it): {retimed}"
+            )
+        if self._foreign:
+            names = ", ".join(r.name for r in self._foreign)
+            self._close_logger().warning(f"never recorded (no publisher appeared): {names}")
         self._close_logger().info(
             f"wrote {writer.message_count} messages (t = {start:.3f} .. {end:.3f} s) to "
             f"{writer.path}: {counts}; {self.repeats} repeat(s) skipped"

@@ -4,7 +4,7 @@ real time.
 Thin by design: the physics is :class:`auv_sim_node.simulator.VehicleSimulator`, the handshake is
 :class:`auv_sim_node.lockstep.Lockstep`, messages are built in :mod:`auv_contract.convert`. This
 module translates messages, parameters and time, and owns the run state
-(``discovering`` -> ``running`` -> ``finished`` | ``fault``).
+(``discovering`` -> [real time: ``starting``] -> ``running`` -> ``finished`` | ``fault``).
 
 Run it with ``auv-sim --ros-args --params-file my_sim.yaml`` (or ``python -m auv_sim_node``).
 """
@@ -57,6 +57,7 @@ class SimNode(Node):
         self._lock = Lockstep(run)
         self._cmd = {"rudder": 0.0, "stern": 0.0}
         self._latest = dict(self._cmd)  # paced mode: last command received per input
+        self._seen: set[str] = set()  # realtime: inputs heard from (the start handshake)
         self._frames = {"frame_prefix": run.frame_prefix, "variance": run.odom_variance}
         self.state, self.exit_code, self.done = "discovering", 0, False
         self.timeouts = 0
@@ -100,6 +101,7 @@ class SimNode(Node):
         if mode == "realtime":
             self._cmd[name] = angle
             self._last_cmd_wall = time.monotonic()
+            self._seen.add(name)
             return
         if self.state != "running":
             return
@@ -213,9 +215,22 @@ class SimNode(Node):
                         f"{run.discovery_timeout} s (discovery)"
                     )
                 return
-            self.state, self._last_cmd_wall = "running", time.monotonic()
-            self._publish_status("ok", "running (real time)")
+            # Tick 0 is a handshake, as in lockstep: re-sent until every waited input has
+            # answered (so each reader has matched), then the clock runs free.
+            self.state, self._last_cmd_wall = "starting", time.monotonic()
             self._publish_tick()
+            return
+        if self.state == "starting":
+            now = time.monotonic()
+            if (
+                set(self._lock.every) <= self._seen
+                or now - self._waiting_since > run.command_timeout
+            ):
+                self.state = "running"
+                self._publish_status("ok", "running (real time)")
+            elif now - self._sent_at > run.resend_after:
+                self._publish_odometry()
+                self._sent_at = now
             return
         if self.state != "running":
             return

@@ -12,10 +12,15 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
+from builtin_interfaces.msg import Time
 from graph_helpers import Responder, odom_state, spin_until, wait_for_line
 from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
 from rosbags.highlevel import AnyReader
+from sensor_msgs.msg import Range
 
 from auv_bag import BagError, TruncatedBagWarning, open_bag
 from auv_bag.recorder_config import ALL_TOPICS, RecorderConfig, parse_topics
@@ -293,6 +298,59 @@ def test_sigkill_leaves_a_truncated_bag_up_to_the_last_flush(ros_context, tmp_pa
     assert [s for _, s in odom] == [odom_state(m) for m in g.resp.odom_ned[: len(odom)]]
 
 
+# -- topics outside the contract ---------------------------------------------------------------
+class ForeignPublisher(Node):
+    """A sensor the project never uses (sensor_msgs/Range, best effort), appearing late, and a
+    node stamping in wall-clock epoch time (std_msgs/Header-first messages)."""
+
+    def __init__(self, **kw: Any) -> None:
+        super().__init__("foreign_sensor", **kw)
+        self.sent = 0
+        self._range = self.create_publisher(Range, "sonar/range", qos_profile_sensor_data)
+        self._wall = self.create_publisher(Range, "wall_stamped", 10)
+        self.create_timer(0.02, self._send)
+
+    def _send(self) -> None:
+        msg = Range()
+        msg.header.stamp = Time(sec=1_797_000_000, nanosec=0)  # epoch time: no sim clock
+        msg.range = float(self.sent)
+        self._wall.publish(msg)
+        msg.header.stamp = Time(sec=0, nanosec=0)
+        self._range.publish(msg)
+        self.sent += 1
+
+
+def test_any_topic_of_any_type_recorded_from_when_its_publisher_appears(ros_context, tmp_path):
+    out = tmp_path / "run.mcap"
+    topics = ["odom_ned", "/clock", "sonar/range", "wall_stamped", "never/published"]
+    g = Graph(  # real time at 2x: the foreign node publishes during a second of wall time
+        ros_context,
+        subscribers=4,  # guidance, responder (odom, odom_ned), recorder (odom_ned)
+        end_time=END,
+        time_mode="realtime",
+        real_time_factor=2.0,
+        recorder={"output": str(out), "topics": topics},
+    )
+    late = ForeignPublisher(context=ros_context)
+    g.ex.add_node(late)
+    try:
+        assert g.spin_until(lambda: g.rec.done)
+    finally:
+        late.destroy_node()
+        g.shutdown()
+    types, msgs = _rosbags(out)
+    assert types["/sonar/range"] == "sensor_msgs/msg/Range"
+    assert types["/wall_stamped"] == "sensor_msgs/msg/Range"
+    assert "/never/published" not in types
+    assert len(msgs["/sonar/range"]) > 10 and len(msgs["/wall_stamped"]) > 10
+    assert len(msgs["/odom_ned"]) == 41  # nothing of the graph's own topics lost
+    with open_bag(out) as bag:
+        # the epoch-stamped messages were logged at the sim clock: the bag spans the run only
+        assert bag.end_time_ns - bag.start_time_ns <= END * 1e9
+        offered = yaml.safe_load(bag.topic("/sonar/range").offered_qos_profiles)
+        assert offered[0]["reliability"] == "best_effort"  # like its publisher
+
+
 # -- bad parameters -----------------------------------------------------------------------------
 @pytest.mark.parametrize(
     ("params", "match"),
@@ -302,7 +360,8 @@ def test_sigkill_leaves_a_truncated_bag_up_to_the_last_flush(ros_context, tmp_pa
         ({"compression": "bzip2"}, "compression = 'bzip2' is not one of: zstd, lz4, none"),
         ({"layout": "folder"}, "layout"),
         ({"flush_period": -1.0}, "flush_period"),
-        ({"topics": ["odom", "sonar"]}, "'sonar' is not a topic of the graph"),
+        ({"topics": ["odom", "so nar!"]}, "'so nar!' is not a ROS topic name"),
+        ({"topics": ["odom", "/sonar:not a type"]}, "is not a ROS topic name"),
         ({"topics": ["odom", "/odom"]}, "listed twice"),
     ],
 )
