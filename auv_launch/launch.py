@@ -32,6 +32,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, TextIO
 
+from auv_contract.nodecli import ArgumentParser
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, load_description
 from auv_launch.domains import allocate_domain
@@ -195,9 +196,7 @@ def _without_logs(result: GraphResult) -> GraphResult:
 # -- command line ------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     """The ``python -m auv_launch`` argument parser."""
-    p = argparse.ArgumentParser(
-        prog="python -m auv_launch", description="Run a ROS 2 graph description once."
-    )
+    p = ArgumentParser(prog="auv-launch", description="Run a ROS 2 graph description once.")
     p.add_argument("description", type=Path, help="graph description YAML file")
     p.add_argument(
         "--mode",

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from auv_contract.errors import ConfigError
+from auv_contract.nodecli import ArgumentParser
 from auv_control_node.registry import CONTROLLER_TYPES
-from tuner.scoring.fitness import BAND_BASES, OSCILLATION_MODES
+from tuner.scoring.fitness import BAND_BASES, OSCILLATION_MODES, ScoringOptions
+
+MIN_END_TIME = ScoringOptions().steady_window
+"""Shortest mission that can be scored [s]: the Eq. 12 steady value needs a window of T_w."""
 
 
 def _positive(text: str) -> float:
@@ -21,8 +25,32 @@ def _positive(text: str) -> float:
     return value
 
 
+def _end_time(text: str) -> float:
+    value = _positive(text)
+    if value < MIN_END_TIME:
+        raise argparse.ArgumentTypeError(
+            f"{text} s is shorter than the {MIN_END_TIME:g} s steady window the Eq. 12 metrics "
+            f"need at the end of the record (ScoringOptions.steady_window); use at least "
+            f"{MIN_END_TIME:g}"
+        )
+    return value
+
+
+def _count(minimum: int) -> Callable[[str], int]:
+    def check(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{text!r} must be >= {minimum}")
+        return value
+
+    return check
+
+
 def _parser() -> argparse.ArgumentParser:
-    top = argparse.ArgumentParser(prog="auv-tuner", description=__doc__.split(":")[0])
+    top = ArgumentParser(prog="auv-tuner", description=__doc__.split(":")[0])
     sub = top.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run the spiral dive as a ROS graph, record, summarize, plot")
@@ -46,7 +74,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument(
         "--end-time",
-        type=_positive,
+        type=_end_time,
         default=300.0,
         metavar="S",
         help="sim time to run [s] (default 300)",
@@ -99,23 +127,25 @@ def _parser() -> argparse.ArgumentParser:
         help="depth loop: direct (paper, Table A1 space) or cascade",
     )
     tune.add_argument("--seed", type=int, default=1)
-    tune.add_argument("--workers", type=int, default=2)
-    tune.add_argument("--generations", type=int, default=20)
-    tune.add_argument("--particles", type=int, default=10)
+    tune.add_argument("--workers", type=_count(1), default=2)
+    tune.add_argument("--generations", type=_count(0), default=20)
+    tune.add_argument("--particles", type=_count(1), default=10)
     tune.add_argument("--backend", choices=("local", "dask", "inline"), default="local")
     tune.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
     tune.add_argument("--out", default="bags/tuning")
     tune.add_argument("--name", help="results file stem (default <controller>_<structure>_seed<n>)")
     tune.add_argument("--resume", action="store_true", help="continue an interrupted run")
     tune.add_argument("--keep-bags", action="store_true", help="keep the bags of every run")
-    tune.add_argument("--end-time", type=_positive, default=300.0)
+    tune.add_argument("--end-time", type=_end_time, default=300.0)
     tune.add_argument("--mode", choices=("composed", "process"), default="composed")
     tune.add_argument("--no-progress", action="store_true")
 
     rep = sub.add_parser("reproduce", help="regenerate docs/results.md and its figures")
     rep.add_argument("--seed", type=int, default=1)
-    rep.add_argument("--workers", type=int, default=2)
-    rep.add_argument("--samples", type=int, default=10, help="Monte Carlo vehicles per spread")
+    rep.add_argument("--workers", type=_count(1), default=2)
+    rep.add_argument(
+        "--samples", type=_count(1), default=10, help="Monte Carlo vehicles per spread"
+    )
     rep.add_argument("--out", default="docs/results", help="figure folder (page: its parent)")
     rep.add_argument("--work", default="bags/reproduce", help="results files and bags")
     rep.add_argument(

@@ -27,6 +27,8 @@ from guidance_node.profiles import GuidanceConfig
 from tuner.report.summary import RunSummary, format_summary, summarize
 from tuner.scoring import ScoringOptions
 from tuner.scoring.bagdata import load_run
+from tuner.scoring.fitness import MetricsError
+from tuner.scoring.metrics import SignalError
 from tuner.spiral_graph import spiral_dive_graph
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
@@ -110,7 +112,13 @@ def run(
             print(f"error: {result.summary}", file=sys.stderr)
             return result.exit_code or 1
         data = load_run(bag)
-        summary = summarize(data)
+        try:
+            summary = summarize(data)
+        except (SignalError, MetricsError) as err:  # e.g. a run that faulted within T_w
+            print(
+                f"error: {bag}: cannot summarize the run ({result.summary}): {err}", file=sys.stderr
+            )
+            return result.exit_code or 2
         pngs = []
         if plots:
             from tuner.report.plots import write_plots

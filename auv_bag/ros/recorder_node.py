@@ -50,6 +50,8 @@ from auv_bag.recorder_config import (
 from auv_bag.writer import BagWriter
 from auv_contract.errors import ConfigError
 from auv_contract.interface import ODOM, ODOM_NED, SIM_STATUS, Topic, stamp_to_ns
+from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
+from auv_contract.paramspec import ParamInfo
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
@@ -336,9 +338,38 @@ class RecorderNode(Node):
         return rclpy.logging.get_logger(f"{self.get_logger().name}.close")
 
 
+def usage(_: str | None = None) -> str:
+    """The ``auv-recorder --help`` text (parameters rendered from :class:`RecorderConfig`)."""
+    topics = ParamInfo(
+        name="topics", default=ALL_TOPICS, description=TOPICS_DOC, kind=tuple, read_only=True
+    )
+    config = param_group("bag (RecorderConfig)", RecorderConfig)
+    return render_usage(
+        NodeUsage(
+            prog="auv-recorder",
+            node_name="recorder",
+            summary="Records the graph's topics (raw CDR, never deserialized) into one "
+            "rosbag2-compatible MCAP bag with sim-time log times; finishes the bag after the "
+            "simulator reports the end of the run and the final tick is in, or on SIGINT/SIGTERM. "
+            "The output parameter is required.",
+            subscribes=tuple(select_topics(ALL_TOPICS)),
+            groups=(dataclasses.replace(config, params=(*config.params, topics)),),
+            notes=("Exit codes: 0 bag finished, 1 write error, 2 invalid parameters.",),
+            examples=(
+                "auv-recorder --ros-args -p output:=run.mcap",
+                "ros2 run auv_bag auv-recorder --ros-args -p output:=run -p layout:=directory",
+            ),
+        )
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point: ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap``."""
-    return run_nodes([RecorderNode], argv)
+    """Entry point of ``auv-recorder`` (``python -m auv_bag``): ``--help`` without ROS, else
+    ``auv-recorder --ros-args -p output:=run.mcap``."""
+    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog="auv-recorder")
+    if isinstance(cmd, int):
+        return cmd
+    return run_nodes([RecorderNode], cmd.argv)
 
 
 if __name__ == "__main__":

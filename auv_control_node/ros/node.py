@@ -36,6 +36,7 @@ from auv_contract.interface import (
     RUDDER_CMD,
     STERN_CMD,
 )
+from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
@@ -161,17 +162,77 @@ class DepthControllerNode(ControllerNode):
 NODES = {"heading": HeadingControllerNode, "depth": DepthControllerNode}
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point: ``python -m auv_control_node heading|depth [--ros-args ...]``."""
-    args = list(sys.argv if argv is None else argv)
-    if len(args) < 2 or args[1] not in NODES:
-        print(
-            f"usage: {args[0] if args else 'auv_control_node'} heading|depth [--ros-args ...]",
-            file=sys.stderr,
+_AXIS_SUMMARY: dict[str | None, str] = {
+    None: "The heading and depth controllers (SIFOFLC, FOPID or T-S FLC, swappable at runtime), "
+    "one node per axis: heading steers yaw with the rudder, depth steers depth with the stern "
+    "plane (directly, or in cascade through a pitch command). Each answers every control tick of "
+    "the simulator's odometry, once the references of that stamp are in, with one fin command "
+    "stamped like the tick. Give the axis first: auv-controller heading --help (or depth) shows "
+    "that node alone.",
+    "heading": "Yaw error -> rudder: answers each odometry tick that is a control tick (a "
+    "multiple of control_period) once the references of that stamp are in, with a rudder "
+    "command stamped like the tick (event-driven in every time mode of the simulator).",
+    "depth": "Depth error -> stern plane (structure direct, the paper's) or depth error -> pitch "
+    "command -> stern plane (structure cascade): answers each control tick once the references "
+    "of that stamp are in, with a stern-plane command stamped like the tick.",
+}
+_NODE_NAMES = {"heading": "heading_controller", "depth": "depth_controller"}
+
+
+def usage(axis: str | None = None) -> str:
+    """The ``auv-controller [heading|depth] --help`` text (parameters from the config classes)."""
+    axes = (axis,) if axis else tuple(NODES)
+    layouts = [(ax, structure, st) for (ax, structure), st in STAGES.items() if ax in axes]
+    stages = [s for s in ALL_STAGES if any(s in st for _, _, st in layouts)]
+    pattern = f"{stages[0]}." if len(stages) == 1 else "<stage>."
+    groups = [
+        param_group("axis (AxisConfig)", AxisConfig),
+    ]
+    for t in CONTROLLER_TYPES:
+        cls = config_class(t)
+        groups.append(param_group(f"{t} ({cls.__name__})", cls, prefix=f"{pattern}{t}."))
+    notes = [
+        "Every controller type's parameters are declared for every stage of the axis, so one "
+        "file holds them all and a runtime swap of controller_type (ros2 param set /<node> "
+        "controller_type fopid) finds them in place; changes are validated when set and applied "
+        "at the next control tick.",
+    ]
+    if len(stages) > 1:
+        where = "; ".join(f"{', '.join(st)} ({ax} axis, structure {s})" for ax, s, st in layouts)
+        notes.append(f"<stage> is {where}.")
+    return render_usage(
+        NodeUsage(
+            prog="auv-controller" + (f" {axis}" if axis else ""),
+            synopsis="" if axis else "heading|depth",
+            node_name=_NODE_NAMES[axis] if axis else " | ".join(_NODE_NAMES.values()),
+            summary=_AXIS_SUMMARY[axis],
+            publishes=tuple(RUDDER_CMD if a == "heading" else STERN_CMD for a in axes),
+            subscribes=(ODOM_NED, REFERENCE),
+            groups=tuple(groups),
+            notes=tuple(notes),
+            examples=(
+                "auv-controller depth --ros-args --params-file "
+                "auv_control_node/params/sifoflc_cascade.yaml",
+                "ros2 run auv_control_node auv-controller heading --ros-args "
+                "-p controller_type:=fopid",
+            ),
         )
-        return 2
-    axis = args.pop(1)
-    return run_nodes([NODES[axis]], args)
+    )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point: ``auv-controller heading|depth [--ros-args ...]`` (``python -m
+    auv_control_node``); ``--help`` without ROS."""
+    cmd = command_line(
+        list(sys.argv if argv is None else argv),
+        usage,
+        prog="auv-controller",
+        choices=tuple(NODES),
+        choice_name="axis",
+    )
+    if isinstance(cmd, int):
+        return cmd
+    return run_nodes([NODES[str(cmd.choice)]], cmd.argv)
 
 
 if __name__ == "__main__":

@@ -32,6 +32,7 @@ from auv_contract.interface import (
     SIM_STATUS,
     STERN_CMD,
 )
+from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
@@ -264,9 +265,42 @@ class SimNode(Node):
             )
 
 
+def usage(_: str | None = None) -> str:
+    """The ``auv-sim --help`` text (parameters rendered from the config dataclasses)."""
+    return render_usage(
+        NodeUsage(
+            prog="auv-sim",
+            node_name="auv_sim",
+            summary="The REMUS-100 simulator (Prestero 2001, 6 DOF): publishes odometry (ENU and "
+            "NED), the applied fin angles, /clock and its run status every tick, and integrates "
+            "the vehicle with the rudder and stern-plane commands it receives. Lockstep (default): "
+            "tick k+1 is computed once every required command stamped t_k is in; paced: any "
+            "command received after tick k answers it (stacks that do not echo stamps), held "
+            "after pace_timeout; realtime: free-running, last command held.",
+            publishes=(ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK),
+            subscribes=(RUDDER_CMD, STERN_CMD),
+            groups=(
+                param_group("run settings (SimRunConfig)", SimRunConfig),
+                param_group("physics (PhysicsConfig)", PhysicsConfig),
+            ),
+            notes=(
+                "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters, "
+                f"{EXIT_FAULT} fault (command timeout) with exit_on_finish.",
+            ),
+            examples=(
+                "auv-sim --ros-args --params-file my_sim.yaml -p end_time:=60.0",
+                "ros2 run auv_sim_node auv-sim --ros-args -r __ns:=/remus",
+            ),
+        )
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``auv-sim``."""
-    return run_nodes([SimNode], argv)
+    """Entry point of ``auv-sim``: ``--help`` without ROS, else run the node."""
+    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog="auv-sim")
+    if isinstance(cmd, int):
+        return cmd
+    return run_nodes([SimNode], cmd.argv)
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from rclpy.node import Node
 
 from auv_contract import convert
 from auv_contract.interface import ODOM_NED, REFERENCE
+from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
@@ -70,9 +71,34 @@ class GuidanceNode(Node):
             self._ref = SpiralReference(cfg)
 
 
+def usage(_: str | None = None) -> str:
+    """The ``auv-guidance --help`` text (parameters rendered from the config dataclasses)."""
+    return render_usage(
+        NodeUsage(
+            prog="auv-guidance",
+            node_name="guidance",
+            summary="The spiral-dive references: depth and yaw with their rates as a known "
+            "function of time (the paper's mission: depth 0 -> 30 m, yaw 0 -> 720 deg over "
+            "300 s by default). Event-driven in every time mode of the simulator: answers each "
+            "odometry tick with the references for its stamp and, ahead of time, for the next "
+            "tick (the tick period is measured from the stamps).",
+            publishes=(REFERENCE,),
+            subscribes=(ODOM_NED,),
+            groups=(param_group("reference profile (GuidanceConfig)", GuidanceConfig),),
+            examples=(
+                "auv-guidance --ros-args --params-file guidance_node/params/guidance.yaml",
+                "ros2 run guidance_node auv-guidance --ros-args -p depth_end:=50.0",
+            ),
+        )
+    )
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``auv-guidance``."""
-    return run_nodes([GuidanceNode], argv)
+    """Entry point of ``auv-guidance``: ``--help`` without ROS, else run the node."""
+    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog="auv-guidance")
+    if isinstance(cmd, int):
+        return cmd
+    return run_nodes([GuidanceNode], cmd.argv)
 
 
 if __name__ == "__main__":
