@@ -23,7 +23,7 @@ import argparse
 import sys
 import textwrap
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, NoReturn
 
 from auv_contract.interface import Topic
@@ -92,17 +92,14 @@ class NodeUsage:
     subscribes: tuple[Topic, ...] = ()
     groups: tuple[ParamGroup, ...] = ()
     notes: tuple[str, ...] = ()
-    examples: tuple[str, ...] = field(default_factory=tuple)
+    examples: tuple[str, ...] = ()
 
 
-def _wrap(text: str, indent: int, first: str = "") -> list[str]:
+def _wrap(text: str, indent: int) -> list[str]:
+    pad = " " * indent
     return textwrap.wrap(
-        text,
-        width=_WIDTH,
-        initial_indent=first or " " * indent,
-        subsequent_indent=" " * indent,
-        break_on_hyphens=False,
-    ) or [first.rstrip()]
+        text, width=_WIDTH, initial_indent=pad, subsequent_indent=pad, break_on_hyphens=False
+    )
 
 
 def _value(value: Any) -> str:
