@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import importlib
 import subprocess
 import sys
 import tomllib
@@ -174,3 +175,27 @@ def test_help_names_the_choice_when_given(capsys):
     )
     assert code == 0
     assert capsys.readouterr().out == "usage for depth\n"
+
+
+NODE_MAINS = {
+    "auv-sim": ("auv_sim_node.ros.node", ["auv-sim", "--help"]),
+    "auv-guidance": ("guidance_node.ros.node", ["auv-guidance", "-h"]),
+    "auv-controller": ("auv_control_node.ros.node", ["auv-controller", "depth", "--help"]),
+    "auv-recorder": ("auv_bag.ros.recorder_node", ["auv-recorder", "--help"]),
+}
+
+
+@pytest.mark.parametrize("script", NODE_MAINS)
+def test_help_and_errors_never_initialise_rclpy(script: str, monkeypatch, capsys):
+    import rclpy
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("rclpy.init called")
+
+    monkeypatch.setattr(rclpy, "init", refuse)
+    module, argv = NODE_MAINS[script]
+    main = importlib.import_module(module).main
+    assert main(argv) == 0
+    assert capsys.readouterr().out.startswith(f"usage: {' '.join(argv[:-1])}")
+    assert main([argv[0], "--no-such-option"]) == 2
+    assert capsys.readouterr().err.startswith("error: unknown option '--no-such-option'")
