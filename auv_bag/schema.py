@@ -30,6 +30,7 @@ __all__ = [
     "SCHEMA_ENCODING",
     "clear_cache",
     "find_interface_file",
+    "flat_fields",
     "message_definition",
     "normalize_type",
     "type_hash",
@@ -162,6 +163,66 @@ def message_definition(msg_type: str) -> str:
         return "".join(append(msg_type, _MAX_DEPTH))
     except BagError as err:
         raise BagError(f"cannot build the definition of {msg_type!r}: {err}") from err
+
+
+_ARRAY = re.compile(r"^([^\[]+)(\[[^\]]*\])?$")
+_SECTION = re.compile(r"\n?={80}\nMSG: *(\S+) *\n")
+
+
+def _fields(text: str) -> list[tuple[str, str]]:
+    """``(type, array suffix)`` of each field of one ``.msg`` text (comments, constants dropped)."""
+    out = []
+    for line in text.splitlines():
+        tokens = line.split("#", 1)[0].split()
+        if len(tokens) < 2 or "=" in tokens[1] or (len(tokens) > 2 and tokens[2][0] == "="):
+            continue  # blank, comment or constant (TYPE NAME=VALUE)
+        match = _ARRAY.match(tokens[0])
+        if match is None:
+            raise ValueError(f"bad field type {tokens[0]!r}")
+        out.append((match.group(1), match.group(2) or ""))
+    return out
+
+
+def flat_fields(definition: str, msg_type: str) -> tuple[str, ...] | None:
+    """The leaf field types of a ``ros2msg`` schema in CDR order, e.g. ``("int32", "uint32",
+    "string", "float64[36]", ...)``; nested messages are expanded (arrays of them as
+    ``"(<leaf types>)[]"``), so two schemas with equal results have the same CDR layout.
+
+    Args:
+        definition: Schema text as a bag stores it (root ``.msg`` text, then ``MSG:`` sections).
+        msg_type: The root type, e.g. ``"nav_msgs/msg/Odometry"`` (resolves bare type names).
+
+    Returns:
+        The flattened types, or ``None`` if the text does not parse or lacks a dependency.
+    """
+    parts = _SECTION.split(definition)
+    sections = {"/".join(_split(msg_type)[::2]): parts[0]}
+    try:
+        for name, text in zip(parts[1::2], parts[2::2], strict=True):
+            sections["/".join(_split(name)[::2])] = text
+        return tuple(_flatten(sections, "/".join(_split(msg_type)[::2]), 0))
+    except (BagError, ValueError, KeyError):
+        return None
+
+
+def _flatten(sections: dict[str, str], key: str, depth: int) -> list[str]:
+    if depth > _MAX_DEPTH:
+        raise ValueError(f"recursion deeper than {_MAX_DEPTH} resolving {key}")
+    package = key.split("/", 1)[0]
+    out: list[str] = []
+    for field_type, array in _fields(sections[key]):
+        base = field_type.split("<=", 1)[0] if field_type.startswith("string<=") else field_type
+        if base in _PRIMITIVES or field_type.startswith(("string<=", "wstring")):
+            out.append(field_type + array)
+            continue
+        name = "std_msgs/Header" if field_type == "Header" else field_type
+        pkg, _, typ = _split(name if "/" in name else f"{package}/{name}")
+        inner = _flatten(sections, f"{pkg}/{typ}", depth + 1)
+        if array:
+            out.append(f"({','.join(inner)}){array}")
+        else:
+            out += inner
+    return out
 
 
 @functools.cache

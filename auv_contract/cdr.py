@@ -1,9 +1,14 @@
-"""Fast CDR encoding and decoding of ``nav_msgs/Odometry`` (the per-tick hot path, no rclpy).
+"""Fast CDR coding of ``nav_msgs/Odometry`` and ``sensor_msgs/JointState`` (no rclpy).
 
 rclpy's generic conversion costs about 50 us to build and serialize an Odometry and 50 us to
 deserialize one; the lockstep graph moves one Odometry per tick to four subscribers, so this module
-packs and unpacks the fixed layout directly (XCDR1, little endian, as rmw_fastrtps writes it).
-Tests check it against ``rclpy.serialization`` both ways.
+packs and unpacks the fixed layout directly (XCDR1, little endian, as rmw_fastrtps writes it; the
+decoders also read big endian). The scorer reads bags with the same decoders. Tests check them
+against ``rclpy.serialization`` both ways.
+
+:data:`ODOMETRY_FIELDS` and :data:`JOINT_STATE_FIELDS` are the flattened field types the decoders
+assume (what :func:`auv_bag.schema.flat_fields` makes of a schema), so a reader can check a bag's
+schema once per channel before trusting the fixed layout.
 """
 
 from __future__ import annotations
@@ -13,6 +18,20 @@ from collections.abc import Sequence
 
 _HEAD = b"\x00\x01\x00\x00"  # CDR little endian encapsulation
 _ZEROS36 = (0.0,) * 36
+_F64 = ("float64",)
+
+ODOMETRY_FIELDS: tuple[str, ...] = (
+    ("int32", "uint32", "string", "string")  # header.stamp, header.frame_id, child_frame_id
+    + _F64 * 7  # pose.pose: position x, y, z; orientation x, y, z, w
+    + ("float64[36]",)  # pose.covariance
+    + _F64 * 6  # twist.twist: linear, angular
+    + ("float64[36]",)  # twist.covariance
+)
+"""``nav_msgs/msg/Odometry`` flattened (leaf field types in CDR order)."""
+JOINT_STATE_FIELDS: tuple[str, ...] = (
+    "int32", "uint32", "string", "string[]", "float64[]", "float64[]", "float64[]"
+)  # fmt: skip
+"""``sensor_msgs/msg/JointState`` flattened: stamp, frame_id, name, position, velocity, effort."""
 
 
 def _string(text: str, offset: int) -> tuple[bytes, int]:
@@ -56,20 +75,95 @@ class OdometryCodec:
         )
 
 
-def decode_odometry(data: bytes) -> tuple[int, tuple[float, ...], tuple[float, ...]]:
-    """``(stamp [ns], (x, y, z, qx, qy, qz, qw), (vx, vy, vz, wx, wy, wz))`` of serialized
-    Odometry (any frame ids; little- or big-endian CDR)."""
-    little = data[1] == 1
-    e = "<" if little else ">"
-    body = memoryview(data)[4:]
-    sec, nanosec = struct.unpack_from(e + "iI", body, 0)
-    off = 8
-    for _ in range(2):  # frame_id, child_frame_id
+def _endian(data: bytes | memoryview) -> str:
+    """``"<"`` or ``">"`` from the encapsulation header (plain CDR only; XCDR2 aligns differently).
+
+    Raises:
+        ValueError: Another encapsulation (parameter lists, XCDR2) or too few bytes.
+    """
+    if len(data) < 4 or data[0] != 0 or data[1] > 1:
+        raise ValueError(f"not plain CDR (encapsulation {bytes(data[:2]).hex() or 'missing'})")
+    return "<" if data[1] == 1 else ">"
+
+
+def _skip_string(e: str, data: bytes | memoryview, off: int) -> int:
+    """Offset after the CDR string at the 4-aligned position from ``off`` (offsets incl. the
+    4-byte encapsulation header, which keeps payload alignment)."""
+    off += (-off) % 4
+    (n,) = struct.unpack_from(e + "I", data, off)
+    return off + 4 + n
+
+
+def _align8(off: int) -> int:
+    """``off`` (from the start of the bytes) moved to the next 8-byte boundary of the payload,
+    which starts after the 4-byte encapsulation header."""
+    return off + (4 - off) % 8
+
+
+Layout = tuple[str, int, tuple[str, ...], int]
+"""Byte order, offset of the first value read, joint names, length of ``position``."""
+
+
+def odometry_layout(data: bytes | memoryview) -> Layout:
+    """Layout of a serialized Odometry: byte order, offset of ``pose.pose.position.x`` (after
+    frame_id and child_frame_id), no names, 0.
+
+    Raises:
+        ValueError: Not plain CDR. struct.error: The bytes are too short.
+    """
+    e = _endian(data)
+    off = _skip_string(e, data, _skip_string(e, data, 12))
+    return e, _align8(off), (), 0
+
+
+def joint_state_layout(data: bytes | memoryview) -> Layout:
+    """Layout of a serialized JointState: byte order, offset of the first ``position`` value
+    (after its length field), the names, the length of ``position``.
+
+    Raises:
+        ValueError: Not plain CDR or a name not UTF-8. struct.error: The bytes are too short.
+    """
+    e = _endian(data)
+    off = _skip_string(e, data, 12)  # header.frame_id
+    off += (-off) % 4
+    (count,) = struct.unpack_from(e + "I", data, off)
+    off += 4
+    names = []
+    for _ in range(count):
+        end = _skip_string(e, data, off)
         off += (-off) % 4
-        (n,) = struct.unpack_from(e + "I", body, off)
-        off += 4 + n
-    off += (-off) % 8
-    pose = struct.unpack_from(e + "7d", body, off)
-    off += 8 * (7 + 36)
-    twist = struct.unpack_from(e + "6d", body, off)
-    return sec * 1_000_000_000 + nanosec, pose, twist
+        names.append(str(data[off + 4 : end - 1], "utf-8") if end - off > 4 else "")
+        off = end
+    off += (-off) % 4
+    (count,) = struct.unpack_from(e + "I", data, off)
+    off += 4
+    return e, _align8(off) if count else off, tuple(names), count
+
+
+def decode_odometry(
+    data: bytes | memoryview,
+) -> tuple[int, tuple[float, ...], tuple[float, ...]]:
+    """``(stamp [ns], (x, y, z, qx, qy, qz, qw), (vx, vy, vz, wx, wy, wz))`` of serialized
+    Odometry (any frame ids; little- or big-endian CDR).
+
+    Raises:
+        ValueError: Not plain CDR. struct.error: The bytes are too short.
+    """
+    e, at, _, _ = odometry_layout(data)
+    sec, nanosec = struct.unpack_from(e + "iI", data, 4)
+    pose = struct.unpack_from(e + "7d", data, at)
+    return sec * 1_000_000_000 + nanosec, pose, struct.unpack_from(e + "6d", data, at + 344)
+
+
+def decode_joint_state(
+    data: bytes | memoryview,
+) -> tuple[int, tuple[str, ...], tuple[float, ...]]:
+    """``(stamp [ns], names, positions)`` of a serialized ``sensor_msgs/JointState`` (little- or
+    big-endian CDR; velocity and effort are not read).
+
+    Raises:
+        ValueError: Not plain CDR, or a name is not UTF-8. struct.error: The bytes are too short.
+    """
+    e, at, names, count = joint_state_layout(data)
+    sec, nanosec = struct.unpack_from(e + "iI", data, 4)
+    return sec * 1_000_000_000 + nanosec, names, struct.unpack_from(f"{e}{count}d", data, at)
