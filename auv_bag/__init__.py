@@ -5,12 +5,15 @@
 * :class:`BagWriter`: CDR bytes in, a bag that ``ros2 bag``, rosbags, mcap-ros2 and Foxglove read
   (profile ``ros2``, QoS and hash per channel, v9 ``rosbag2`` metadata, optional directory layout),
   flushed every simulated second so a killed writer loses at most that.
-* :func:`open_bag` / :class:`BagReader`: bare files and bag directories, raw or decoded messages,
-  truncated files recovered by a forward scan (``truncated=True``).
+* :func:`open_bag` / :class:`BagReader`: bare files and bag directories (MCAP, or rosbag2's
+  sqlite3 storage), raw or decoded messages, per-topic :class:`MessageTable` s for columnar reads,
+  chunk CRCs checked (a damaged chunk is a :class:`BagError` naming its log-time span), truncated
+  files recovered by a forward scan (``truncated=True``).
 """
 
 from __future__ import annotations
 
+from auv_bag.columns import MessageTable
 from auv_bag.errors import BagError, TruncatedBagWarning
 from auv_bag.reader import BagMessage, BagReader, TopicInfo, open_bag
 from auv_bag.schema import message_definition, type_hash
@@ -21,6 +24,7 @@ __all__ = [
     "BagMessage",
     "BagReader",
     "BagWriter",
+    "MessageTable",
     "TopicInfo",
     "TruncatedBagWarning",
     "message_definition",

@@ -7,7 +7,14 @@
   (for chunked files: the last flushed chunk) is recovered, in file order, and the bag reports
   ``truncated=True`` (plus a :class:`~auv_bag.errors.TruncatedBagWarning`).
 * A rosbag2 directory is resolved through ``metadata.yaml`` (``relative_file_paths``); without it
-  (killed writer) every ``*.mcap`` in the directory is read.
+  (killed writer) every ``*.mcap`` (or ``*.db3``) in the directory is read.
+* rosbag2's sqlite3 storage (``.db3`` files, bare or in a directory) is read too
+  (:mod:`auv_bag.db3`, standard library ``sqlite3``).
+* Messages of finished files come from :mod:`auv_bag.chunks` (chunks read whole, CRC-32 checked,
+  records walked raw); a damaged chunk is a :class:`~auv_bag.errors.BagError` naming its log-time
+  span. :meth:`BagReader.payloads` gives ``(topic, log time, publish time, sequence, bytes)``
+  tuples without building a record per message (the scorer's path); :meth:`BagReader.messages`
+  wraps them in :class:`BagMessage`.
 * Decoding uses mcap-ros2-support's dynamic CDR decoder built from the schema text (``ros2msg``).
 * Topics come from the channels as in rosbag2 (type = schema name, QoS = ``offered_qos_profiles``,
   hash = ``topic_type_hash``); counts and times from the data, never from stored metadata.
@@ -25,11 +32,14 @@ from typing import TYPE_CHECKING, Any
 
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Footer, Header, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Chunk, ChunkIndex, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader
 from mcap_ros2.decoder import DecoderFactory
 from zstandard import ZstdError  # a dependency of mcap
 
+from auv_bag.chunks import Payload, chunk_span, indexed_payloads, indexed_tables
+from auv_bag.columns import MessageTable, merge_tables, table_of
+from auv_bag.db3 import SQLITE_MAGIC, Db3File
 from auv_bag.errors import BagError, TruncatedBagWarning
 from auv_contract.yamlfile import YamlFileError, parse_yaml
 
@@ -84,7 +94,7 @@ class _File:
     start: int | None = None
     end: int | None = None
     rosbag2: str | None = None
-    indexed: bool = False  # summary with chunk indexes: seek and read in log-time order
+    chunk_indexes: list[ChunkIndex] = field(default_factory=list)  # from the summary
     truncated: bool = False
 
     def add(self, record: object) -> None:
@@ -101,8 +111,24 @@ class _File:
         elif isinstance(record, Metadata) and record.name == "rosbag2":
             self.rosbag2 = record.metadata.get("serialized_metadata")
 
+    @property
+    def indexed(self) -> bool:
+        """Summary with chunk indexes: read chunk by chunk in log-time order."""
+        return bool(self.chunk_indexes)
 
-def _index(path: Path) -> _File:
+
+def _crc_error(path: Path, err: CRCValidationError) -> BagError:
+    """A chunk CRC mismatch found by a forward scan, as a BagError naming the chunk."""
+    record = err.record
+    span = (
+        f" ({chunk_span(record.message_start_time, record.message_end_time)})"
+        if isinstance(record, Chunk)
+        else ""
+    )
+    return BagError(f"{path}: {type(record).__name__.lower()}{span} is corrupt: {err}")
+
+
+def _index(path: Path) -> _File | Db3File:
     """Read the summary of a finished file, or scan what there is of an unfinished one."""
     try:
         size = path.stat().st_size
@@ -112,21 +138,28 @@ def _index(path: Path) -> _File:
     with stream:
         if size == 0:
             raise BagError(f"{path}: empty file (0 bytes), not an MCAP bag")
-        head = stream.read(len(MCAP_MAGIC))
-        if head != MCAP_MAGIC:
-            raise BagError(f"{path}: not an MCAP file (bad magic {head[:8]!r})")
+        head = stream.read(len(SQLITE_MAGIC))
+        if head == SQLITE_MAGIC:
+            return Db3File(path)
+        if head[: len(MCAP_MAGIC)] != MCAP_MAGIC:
+            raise BagError(
+                f"{path}: not an MCAP file nor an SQLite database (bad magic {head[:8]!r})"
+            )
         stream.seek(-len(MCAP_MAGIC), 2)
         if size > 2 * len(MCAP_MAGIC) and stream.read() == MCAP_MAGIC:
+            stream.seek(0)  # SeekingReader starts by reading the leading magic
             info = _from_summary(path, stream)
             if info is not None:
                 return info
         info = _File(path, truncated=True)
         stream.seek(0)
         try:
-            for record in StreamReader(stream).records:
+            for record in StreamReader(stream, validate_crcs=True).records:
                 info.add(record)
                 if isinstance(record, Footer):
                     info.truncated = False
+        except CRCValidationError as err:
+            raise _crc_error(path, err) from err
         except _SCAN_ERRORS:
             info.truncated = True
         return info
@@ -139,7 +172,7 @@ def _from_summary(path: Path, stream: Any) -> _File | None:
         summary = reader.get_summary()
         if summary is None or summary.statistics is None or not summary.channels:
             return None
-        info = _File(path, header=reader.get_header(), indexed=bool(summary.chunk_indexes))
+        info = _File(path, header=reader.get_header(), chunk_indexes=list(summary.chunk_indexes))
         for record in reader.iter_metadata():
             info.add(record)
     except _SCAN_ERRORS:
@@ -160,9 +193,11 @@ def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
         raise BagError(f"{path}: no such bag file or directory")
     meta_path = path / "metadata.yaml"
     if not meta_path.is_file():
-        files = sorted(path.glob("*.mcap"))
+        files = sorted(path.glob("*.mcap")) or sorted(path.glob("*.db3"))
         if not files:
-            raise BagError(f"{path}: bag directory has neither metadata.yaml nor a .mcap file")
+            raise BagError(
+                f"{path}: bag directory has neither metadata.yaml nor a .mcap or .db3 file"
+            )
         return files, None
     try:
         metadata = parse_yaml(meta_path.read_text(encoding="utf-8"), where=str(meta_path))[
@@ -172,9 +207,11 @@ def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
         files = [path / Path(p).name for p in metadata["relative_file_paths"]]
     except (OSError, YamlFileError, KeyError, TypeError) as err:
         raise BagError(f"{meta_path}: not a rosbag2 metadata file ({err!r})") from err
-    if storage != "mcap" or metadata.get("compression_mode"):
+    if storage not in ("mcap", "sqlite3") or metadata.get("compression_mode"):
         mode = metadata.get("compression_mode") or "uncompressed"
-        raise BagError(f"{meta_path}: only uncompressed MCAP bags, not {mode} {storage!r}")
+        raise BagError(
+            f"{meta_path}: only uncompressed MCAP or sqlite3 bags, not {mode} {storage!r}"
+        )
     if missing := [str(f) for f in files if not f.is_file()]:
         raise BagError(f"{meta_path}: data files are missing: {missing}")
     return files, metadata
@@ -187,34 +224,49 @@ class BagReader:
         path: The bag as given (file or directory).
         files: The ``.mcap`` data files, in bag order.
         truncated: ``True`` if any file lacks its footer (recovered by a forward scan).
-        metadata: ``metadata.yaml``'s ``rosbag2_bagfile_information``, else the last ``rosbag2``
-            record of the first file, else ``None`` (informational; counts come from the data).
     """
 
     def __init__(self, path: str | Path, *, allow_empty: bool = False) -> None:
         self.path = Path(path)
-        self.files, self.metadata = _bag_files(self.path)
-        self._files = [_index(f) for f in self.files]
+        self.files, self._metadata = _bag_files(self.path)
+        self._metadata_read = self._metadata is not None
+        self._files: list[_File | Db3File] = [_index(f) for f in self.files]
         self.truncated = any(f.truncated for f in self._files)
         for f in (f for f in self._files if f.truncated):
             message = f"{f.path}: no footer (writer killed?); read up to the last flush"
             warnings.warn(TruncatedBagWarning(message), stacklevel=3)
-        if self.metadata is None and self._files[0].rosbag2:
-            with contextlib.suppress(YamlFileError):
-                loaded = parse_yaml(self._files[0].rosbag2, where=str(self.path))
-                self.metadata = loaded if isinstance(loaded, dict) else None
         self._topics = self._collect_topics()
         self._decoders: dict[str, Callable[[bytes], Any]] = {}
         if self.message_count == 0 and not allow_empty:
             hint = " (truncated: killed before the writer's first flush)" if self.truncated else ""
             raise BagError(f"{self.path}: bag contains no messages{hint}")
 
-    def _collect_topics(self) -> dict[str, tuple[TopicInfo, Schema]]:
-        hashes = {
+    @property
+    def metadata(self) -> dict[str, Any] | None:
+        """``metadata.yaml``'s ``rosbag2_bagfile_information``, else the last ``rosbag2`` record
+        of the first file, else ``None`` (informational; counts come from the data). The record
+        is parsed on first use."""
+        if not self._metadata_read:
+            self._metadata_read = True
+            if self._files[0].rosbag2:
+                with contextlib.suppress(YamlFileError):
+                    loaded = parse_yaml(self._files[0].rosbag2, where=str(self.path))
+                    self._metadata = loaded if isinstance(loaded, dict) else None
+        return self._metadata
+
+    def _hashes(self) -> dict[str, str]:
+        """Type hashes by topic from the metadata (for channels that carry none)."""
+        return {
             t["topic_metadata"]["name"]: t["topic_metadata"].get("type_description_hash", "")
             for t in (self.metadata or {}).get("topics_with_message_count", [])
             if isinstance(t, dict) and isinstance(t.get("topic_metadata"), dict)
         }
+
+    def _collect_topics(self) -> dict[str, tuple[TopicInfo, Schema]]:
+        unhashed = any(
+            not c.metadata.get("topic_type_hash") for f in self._files for c in f.channels.values()
+        )
+        hashes = self._hashes() if unhashed else {}  # parses the metadata only if needed
         topics: dict[str, tuple[TopicInfo, Schema]] = {}
         for f in self._files:
             for cid, channel in f.channels.items():
@@ -258,6 +310,13 @@ class BagReader:
         self._check_topics([name])
         return self._topics[name][0]
 
+    def definition(self, name: str) -> str:
+        """The ``ros2msg`` schema text of a topic (``""`` if the bag stores another encoding or
+        none). Raises :class:`BagError` if the bag has no such topic."""
+        self._check_topics([name])
+        schema = self._topics[name][1]
+        return schema.data.decode("utf-8", "replace") if schema.encoding == "ros2msg" else ""
+
     @property
     def message_count(self) -> int:
         """Messages in the bag (recovered ones, if truncated)."""
@@ -297,13 +356,24 @@ class BagReader:
         files in file order.
 
         Raises:
-            BagError: A requested topic is not in the bag.
+            BagError: A requested topic is not in the bag, or its data is damaged (a chunk whose
+                CRC does not match, naming the chunk's log-time span).
         """
+        types = {name: info.msg_type for name, (info, _) in self._topics.items()}
+        for topic, log_time, publish_time, sequence, data in self.payloads(topics):
+            yield BagMessage(topic, types[topic], log_time, publish_time, sequence, bytes(data))
+
+    def payloads(self, topics: Iterable[str] | str | None = None) -> Iterator[Payload]:
+        """Like :meth:`messages`, as ``(topic, log_time_ns, publish_time_ns, sequence, data)``
+        tuples; ``data`` is a ``memoryview`` of the CDR bytes (valid while referenced)."""
         wanted = None if topics is None else ([topics] if isinstance(topics, str) else list(topics))
         if wanted is not None:
             self._check_topics(wanted)
-        streams = [self._file_messages(f, wanted) for f in self._files]
-        yield from heapq.merge(*streams, key=lambda m: m.log_time_ns)
+        streams = [self._file_payloads(f, wanted) for f in self._files]
+        if len(streams) == 1:
+            yield from streams[0]
+        else:
+            yield from heapq.merge(*streams, key=lambda m: m[1])
 
     def decoded(
         self, topics: Iterable[str] | str | None = None
@@ -319,7 +389,7 @@ class BagReader:
             BagError: The topic is not CDR/``ros2msg``, the schema does not parse, or the bytes do
                 not match it.
         """
-        decoder = self._decoders.get(message.topic) or self._make_decoder(message.topic)
+        decoder = self.decoder(message.topic)
         try:
             return decoder(message.data)
         except Exception as err:  # the dynamic decoder raises struct/index/unicode errors alike
@@ -328,7 +398,14 @@ class BagReader:
                 f"{message.msg_type}: {err}"
             ) from err
 
-    def _make_decoder(self, topic: str) -> Callable[[bytes], Any]:
+    def decoder(self, topic: str) -> Callable[[bytes], Any]:
+        """The dynamic CDR decoder of a topic (built once from its schema; no rclpy).
+
+        Raises:
+            BagError: Unknown topic, not CDR/``ros2msg``, or the schema does not parse.
+        """
+        if (decoder := self._decoders.get(topic)) is not None:
+            return decoder
         self._check_topics([topic])
         info, schema = self._topics[topic]
         if info.serialization_format != "cdr" or schema.encoding != "ros2msg":
@@ -343,28 +420,55 @@ class BagReader:
         self._decoders[topic] = decoder  # not None: cdr with a ros2msg schema always gets one
         return decoder
 
-    def _file_messages(self, f: _File, wanted: list[str] | None) -> Iterator[BagMessage]:
-        channels = {c.id: c for c in f.channels.values() if wanted is None or c.topic in wanted}
+    def tables(self, topics: Iterable[str]) -> dict[str, MessageTable]:
+        """The messages of some topics as one :class:`~auv_bag.columns.MessageTable` each, in the
+        order of :meth:`payloads` (finished MCAP files without a Python object per message).
+
+        Raises:
+            BagError: As :meth:`payloads`.
+        """
+        wanted = list(topics)
+        self._check_topics(wanted)
+        parts: dict[str, list[MessageTable]] = {t: [] for t in wanted}
+        for f in self._files:
+            channels = {c.id: c.topic for c in f.channels.values() if c.topic in wanted}
+            if f.indexed:
+                with f.path.open("rb") as stream:
+                    found = indexed_tables(stream, f.path, f.chunk_indexes, channels)
+            else:
+                rows: dict[str, list[tuple[int, memoryview]]] = {t: [] for t in channels.values()}
+                for topic, log_time, _, _, data in self._file_payloads(f, wanted):
+                    rows[topic].append((log_time, data))
+                found = {t: table_of(t, r) for t, r in rows.items()}
+            for topic, table in found.items():
+                parts[topic].append(table)
+        return {t: merge_tables(p) if p else table_of(t, []) for t, p in parts.items()}
+
+    def _file_payloads(self, f: _File | Db3File, wanted: list[str] | None) -> Iterator[Payload]:
+        channels = {
+            c.id: c.topic for c in f.channels.values() if wanted is None or c.topic in wanted
+        }
         if not channels:
             return
+        if isinstance(f, Db3File):
+            yield from f.payloads(channels)
+            return
         with f.path.open("rb") as stream:
-            if f.indexed:  # chunk indexes: log-time order
-                found = SeekingReader(stream).iter_messages({c.topic for c in channels.values()})
-                records: Iterator[object] = (message for _, _, message in found)
-            else:
-                records = StreamReader(stream).records
+            if f.indexed:  # chunk indexes: log-time order, CRCs checked
+                yield from indexed_payloads(stream, f.path, f.chunk_indexes, channels)
+                return
             try:
-                for record in records:
+                for record in StreamReader(stream, validate_crcs=True).records:
                     if isinstance(record, Message) and record.channel_id in channels:
-                        topic = channels[record.channel_id].topic
-                        yield BagMessage(
-                            topic=topic,
-                            msg_type=self._topics[topic][0].msg_type,
-                            log_time_ns=record.log_time,
-                            publish_time_ns=record.publish_time,
-                            sequence=record.sequence,
-                            data=bytes(record.data),
+                        yield (
+                            channels[record.channel_id],
+                            record.log_time,
+                            record.publish_time,
+                            record.sequence,
+                            memoryview(record.data),
                         )
+            except CRCValidationError as err:
+                raise _crc_error(f.path, err) from err
             except _SCAN_ERRORS as err:
                 if not f.truncated:
                     raise BagError(f"{f.path}: corrupt MCAP data: {err}") from err

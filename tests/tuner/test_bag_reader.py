@@ -345,7 +345,7 @@ def test_bad_cdr_bytes(tmp_path: Path) -> None:
 
 def test_directory_errors(tmp_path: Path, bag_dir: Path) -> None:
     (tmp_path / "void").mkdir()
-    with pytest.raises(BagError, match=r"neither metadata\.yaml nor a \.mcap file"):
+    with pytest.raises(BagError, match=r"neither metadata\.yaml nor a \.mcap or \.db3 file"):
         open_bag(tmp_path / "void")
     (tmp_path / "void" / "metadata.yaml").write_text("just: text\n")
     with pytest.raises(BagError, match="not a rosbag2 metadata file"):
