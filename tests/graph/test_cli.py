@@ -170,3 +170,39 @@ def test_score_with_a_reference_profile_file(short_run, tmp_path: Path):
     bad.write_text("/**:\n  ros__parameters:\n    depth_end: -50.0\n")
     res = _tuner("score", bag, "--profile", str(bad))
     assert res.returncode == 2 and "depth_end" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_fixed_layout_decoding_is_bit_identical_on_a_recorded_bag(short_run):
+    """The fast path (fields straight from the CDR bytes) against the bag's own schema."""
+    import numpy as np
+
+    from tuner.report.summary import summarize
+    from tuner.scoring.bagdata import load_run
+
+    folder, record = short_run
+    bag = folder / "spiral_dive.mcap"
+    for topic, frame in (("/odom_ned", "ned"), ("/odom", "enu")):
+        fast = load_run(bag, odom_topic=topic, frame=frame)
+        slow = load_run(bag, odom_topic=topic, frame=frame, generic=True)
+        assert fast.t.shape == (201,) and fast.reference_source == "/guidance/reference"
+        for name in ("t", "state", "depth_ref", "yaw_ref", "rudder", "stern"):
+            assert np.array_equal(getattr(fast, name), getattr(slow, name), equal_nan=True), name
+        assert summarize(fast).fitness == summarize(slow).fitness
+    assert summarize(load_run(bag)).fitness == record["summary"]["fitness"]
+
+
+def test_score_reports_a_corrupt_chunk_with_its_time_span(short_run, tmp_path: Path):
+    from mcap.reader import make_reader
+
+    folder, _ = short_run
+    bag = folder / "spiral_dive.mcap"
+    with bag.open("rb") as stream:
+        chunk = make_reader(stream).get_summary().chunk_indexes[4]
+    data = bytearray(bag.read_bytes())
+    data[chunk.chunk_start_offset + chunk.chunk_length // 2] ^= 0x04  # one bit inside the chunk
+    broken = tmp_path / "broken.mcap"
+    broken.write_bytes(bytes(data))
+    res = _tuner("score", str(broken))
+    assert res.returncode == 2 and "Traceback" not in res.stdout + res.stderr
+    start, end = chunk.message_start_time / 1e9, chunk.message_end_time / 1e9
+    assert f"(log time {start:.3f} .. {end:.3f} s) is corrupt" in res.stdout

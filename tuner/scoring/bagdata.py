@@ -1,27 +1,57 @@
-"""A recorded spiral-dive run as arrays: state, references and fins from any rosbag2 MCAP bag.
+"""A recorded spiral-dive run as arrays: state, references and fins from any rosbag2 bag.
 
 Odometry may be the marine twin (``odom_ned``: NED world, FSD body) or REP-105 (``odom``: ENU/FLU);
-ENU is converted to NED here. References come from our guidance (``guidance/reference``) or, for a
-bag recorded elsewhere without them, from a :class:`~guidance_node.profiles.GuidanceConfig`
-profile evaluated at the odometry stamps.
+ENU is converted to NED here. References come from a reference topic (``guidance/reference``: our
+guidance, or any ``JointState`` with names ``depth`` and ``yaw``, at any rate: linearly
+interpolated onto the odometry stamps when its stamps differ) or, for a bag without them, from a
+:class:`~guidance_node.profiles.GuidanceConfig` profile evaluated at the odometry times.
+
+Time: ``RunData.t`` is relative to the first odometry stamp (``t_origin_ns``), so bags stamped
+from any epoch (sim time from 0, wall-clock time from 1.7e9 s) score alike and keep nanosecond
+resolution (differences of integer nanoseconds are divided by 1e9 once, so a stamp 0.05 s after
+the first is exactly the float 0.05). A profile is evaluated on that time too, or on the bag's own
+clock with ``absolute_time=True``; :func:`window_options` moves a scoring window given in the
+bag's clock onto ``t``.
+
+Speed: only the fields scoring needs are decoded, straight from the CDR bytes and for all
+messages of a topic at once (:meth:`auv_bag.BagReader.tables`, :func:`auv_bag.columns.
+odometry_columns` / :func:`~auv_bag.columns.joint_columns`, layouts from :mod:`auv_contract.cdr`),
+after checking once per channel that the schema flattens to the layout those decoders read
+(:func:`auv_bag.schema.flat_fields`). A channel whose schema differs is decoded with the bag's
+own schema (mcap-ros2-support's dynamic decoder), as is every channel with ``generic=True``; both
+paths give bit-identical arrays.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import struct
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from auv_bag import BagError, open_bag
-from auv_contract.frames import euler_from_quat, quat_mul
+from auv_bag.columns import MessageTable, joint_columns, odometry_columns
+from auv_bag.schema import flat_fields
+from auv_contract.cdr import JOINT_STATE_FIELDS, ODOMETRY_FIELDS
 from auv_contract.interface import REF_DEPTH, REF_YAW
 from guidance_node.profiles import GuidanceConfig, SpiralReference
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from auv_bag import BagReader
+    from tuner.scoring import ScoringOptions
+
+ODOMETRY = "nav_msgs/msg/Odometry"
+JOINT_STATE = "sensor_msgs/msg/JointState"
 
 _S = math.sqrt(0.5)
 _Q_NED_ENU = (-_S, -_S, 0.0, 0.0)  # inverse of the ENU<-NED rotation (its own inverse up to sign)
 _Q_FLU_FSD = (1.0, 0.0, 0.0, 0.0)
+_LAYOUTS = {ODOMETRY: ODOMETRY_FIELDS, JOINT_STATE: JOINT_STATE_FIELDS}
 
 
 @dataclass
@@ -30,7 +60,8 @@ class RunData:
 
     path: Path
     t: np.ndarray
-    """Sim time of each odometry message [s], from its header stamp."""
+    """Time of each odometry message [s] from its header stamp, from the first one
+    (``t_origin_ns``)."""
     state: np.ndarray
     """(N, 12): x, y, z, phi, theta, psi (psi unwrapped), u, v, w, p, q, r [m, rad, m/s, rad/s]."""
     depth_ref: np.ndarray
@@ -40,6 +71,11 @@ class RunData:
     stern: np.ndarray
     truncated: bool
     reference_source: str
+    """``"profile"``, the reference topic, or ``"<topic> (resampled)"``."""
+    reference_note: str = ""
+    """How the references were obtained, in a sentence (rates, interpolation, profile)."""
+    t_origin_ns: int = 0
+    """Header stamp of the first odometry message [ns]: the bag time of ``t = 0``."""
 
     @property
     def speed(self) -> np.ndarray:
@@ -47,24 +83,132 @@ class RunData:
         return np.linalg.norm(self.state[:, 6:9], axis=1)
 
 
-def _stamp(obj: object) -> int:
-    st = obj.header.stamp  # type: ignore[attr-defined]
+def _quat_mul(a: Sequence[Any], b: Sequence[Any]) -> tuple[Any, Any, Any, Any]:
+    """Hamilton product of quaternions ``(x, y, z, w)`` (arrays or floats; as frames.quat_mul)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
+
+
+def _state(pose: np.ndarray, twist: np.ndarray, frame: str) -> np.ndarray:
+    """(N, 12) NED/FSD state from odometry pose (x, y, z, qx, qy, qz, qw) and twist columns."""
+    x, y, z = pose[:, 0], pose[:, 1], pose[:, 2]
+    q = (pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6])
+    vel = [twist[:, k] for k in range(6)]
+    if frame == "enu":  # ENU/FLU -> NED/FSD
+        x, y, z = y, x, -z
+        q = _quat_mul(_quat_mul(_Q_NED_ENU, q), _Q_FLU_FSD)
+        vel = [vel[0], -vel[1], -vel[2], vel[3], -vel[4], -vel[5]]
+    qx, qy, qz, qw = q  # ZYX Euler angles, as auv_contract.frames.euler_from_quat
+    phi = np.arctan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
+    theta = np.arcsin(np.clip(2.0 * (qw * qy - qz * qx), -1.0, 1.0))
+    psi = np.unwrap(np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))
+    return np.column_stack([x, y, z, phi, theta, psi, *vel])
+
+
+def _stamp(obj: Any) -> int:
+    st = obj.header.stamp
     return int(st.sec) * 1_000_000_000 + int(st.nanosec)
 
 
-def _odometry_row(obj: object, frame: str) -> list[float]:
-    pose, twist = obj.pose.pose, obj.twist.twist  # type: ignore[attr-defined]
-    p, o = pose.position, pose.orientation
-    q = (o.x, o.y, o.z, o.w)
-    lin, ang = twist.linear, twist.angular
-    if frame == "ned":
-        pos = (p.x, p.y, p.z)
-        vel = (lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
-    else:  # ENU/FLU -> NED/FSD
-        pos = (p.y, p.x, -p.z)
-        q = quat_mul(quat_mul(_Q_NED_ENU, q), _Q_FLU_FSD)
-        vel = (lin.x, -lin.y, -lin.z, ang.x, -ang.y, -ang.z)
-    return [*pos, *euler_from_quat(q), *vel]
+def _generic_odometry(bag: BagReader, table: MessageTable) -> tuple[np.ndarray, ...]:
+    decode = bag.decoder(table.topic)
+    stamps, pose, twist = [], [], []
+    for k in range(len(table)):
+        obj = decode(bytes(table.data(k)))
+        p, o = obj.pose.pose.position, obj.pose.pose.orientation
+        lin, ang = obj.twist.twist.linear, obj.twist.twist.angular
+        stamps.append(_stamp(obj))
+        pose.append((p.x, p.y, p.z, o.x, o.y, o.z, o.w))
+        twist.append((lin.x, lin.y, lin.z, ang.x, ang.y, ang.z))
+    return (
+        np.array(stamps, np.int64),
+        np.array(pose, float).reshape(-1, 7),
+        np.array(twist, float).reshape(-1, 6),
+    )
+
+
+def _generic_joints(
+    bag: BagReader, table: MessageTable, keys: Sequence[str]
+) -> tuple[np.ndarray, np.ndarray]:
+    decode = bag.decoder(table.topic)
+    stamps, rows = [], []
+    for k in range(len(table)):
+        obj = decode(bytes(table.data(k)))
+        found = dict(zip(obj.name, obj.position, strict=False))
+        stamps.append(_stamp(obj))
+        rows.append([found.get(key, math.nan) for key in keys])
+    return np.array(stamps, np.int64), np.array(rows, float).reshape(-1, len(keys))
+
+
+def uses_fixed_layout(bag: BagReader, topic: str) -> bool:
+    """Whether a topic's messages can be read with the fixed-layout decoders: its schema
+    flattens to the layout they read (a bag without schema text: its type name decides).
+
+    Raises:
+        BagError: The topic is neither Odometry nor JointState, or is not CDR.
+    """
+    info = bag.topic(topic)
+    if info.msg_type not in _LAYOUTS:
+        raise BagError(
+            f"{bag.path}: {topic} is {info.msg_type}, expected {ODOMETRY} or {JOINT_STATE}"
+        )
+    if info.serialization_format != "cdr":
+        raise BagError(f"{bag.path}: {topic} is {info.serialization_format!r}, expected 'cdr'")
+    text = bag.definition(topic)
+    return not text or flat_fields(text, info.msg_type) == _LAYOUTS[info.msg_type]
+
+
+def _columns(
+    bag: BagReader, table: MessageTable, keys: Sequence[str] | None, *, generic: bool
+) -> tuple[np.ndarray, ...]:
+    """Odometry ``(stamps, pose, twist)`` or, with ``keys``, JointState ``(stamps, values)``, one
+    row per distinct stamp (the first message in reading order), sorted by stamp."""
+    fixed = not generic and uses_fixed_layout(bag, table.topic)
+    try:
+        if keys is None:
+            cols = odometry_columns(table) if fixed else _generic_odometry(bag, table)
+        else:
+            cols = joint_columns(table, keys) if fixed else _generic_joints(bag, table, keys)
+    except (ValueError, struct.error) as err:
+        raise BagError(f"{bag.path}: cannot decode {table.topic!r}: {err}") from err
+    _, first = np.unique(cols[0], return_index=True)  # sorted stamps, first occurrence of each
+    return tuple(c[first] for c in cols)
+
+
+def _seconds(stamps_ns: np.ndarray, origin_ns: int) -> np.ndarray:
+    return (stamps_ns - np.int64(origin_ns)) / 1e9
+
+
+def _topic_references(
+    ref_stamps: np.ndarray, values: np.ndarray, stamps: np.ndarray, origin: int, topic: str
+) -> tuple[np.ndarray, str, str]:
+    """References on the odometry stamps: picked where every stamp has one, else interpolated."""
+    pos = np.searchsorted(ref_stamps, stamps)
+    exact = pos < len(ref_stamps)
+    exact[exact] = ref_stamps[pos[exact]] == stamps[exact]
+    if exact.all():
+        note = f"{topic}: one message per odometry stamp ({len(ref_stamps)} messages)"
+        return values[pos], topic, note
+    t, tr = _seconds(stamps, origin), _seconds(ref_stamps, origin)
+    yaw = values[:, 1].copy()
+    finite = np.isfinite(yaw)
+    yaw[finite] = np.unwrap(yaw[finite])  # a wrapped heading reference must not jump by 2 pi
+    ref = np.column_stack([np.interp(t, tr, values[:, 0]), np.interp(t, tr, yaw)])
+    held = int(np.count_nonzero((t < tr[0]) | (t > tr[-1])))
+    rate = f"{(len(tr) - 1) / (tr[-1] - tr[0]):.4g} Hz" if len(tr) > 1 else "a single message"
+    odom_rate = (len(t) - 1) / (t[-1] - t[0]) if len(t) > 1 and t[-1] > t[0] else math.nan
+    note = (
+        f"{topic}: {len(tr)} messages ({rate}) linearly interpolated onto {len(t)} odometry "
+        f"stamps ({odom_rate:.4g} Hz)"
+        + (f"; held at the first/last value for {held} stamps outside them" if held else "")
+    )
+    return ref, f"{topic} (resampled)", note
 
 
 def load_run(
@@ -75,20 +219,26 @@ def load_run(
     reference_topic: str | None = "/guidance/reference",
     profile: GuidanceConfig | None = None,
     fins_topic: str | None = "/fins/state",
+    absolute_time: bool = False,
+    generic: bool = False,
 ) -> RunData:
     """Read a run from a bag.
 
     Args:
-        path: Bag file or rosbag2 directory.
+        path: Bag file or rosbag2 directory (MCAP or sqlite3).
         odom_topic: Odometry topic (``nav_msgs/msg/Odometry``).
         frame: ``ned`` (NED/FSD, e.g. ``/odom_ned``) or ``enu`` (REP-105 ENU/FLU).
-        reference_topic: Reference topic (``sensor_msgs/msg/JointState`` with names depth, yaw);
-            ``None`` or absent from the bag: use ``profile``.
-        profile: Reference profile used when the bag has no references (default: the paper's).
+        reference_topic: Reference topic (``sensor_msgs/msg/JointState`` with names depth, yaw) at
+            any rate; ``None``, absent from the bag or without messages: use ``profile``.
+        profile: Reference profile used when the bag has no references (default: the paper's),
+            evaluated at ``t`` (from the first odometry stamp), or with ``absolute_time`` at the
+            stamps themselves.
         fins_topic: Applied fins (``sensor_msgs/msg/JointState``), optional.
+        absolute_time: Evaluate the profile on the bag's clock (stamps [s]).
+        generic: Decode every message with the bag's schema (the slow path; for checks).
 
     Raises:
-        BagError: missing topic, wrong type, no odometry, bad frame name.
+        BagError: missing topic, wrong type, no odometry, undecodable message, bad frame name.
     """
     if frame not in ("ned", "enu"):
         raise BagError(f"frame = {frame!r}: expected 'ned' or 'enu'")
@@ -97,42 +247,69 @@ def load_run(
     info = names.get(odom_topic)
     if info is None:
         raise BagError(f"{path}: no topic {odom_topic!r}; topics: {', '.join(sorted(names))}")
-    if info.msg_type != "nav_msgs/msg/Odometry":
-        raise BagError(f"{path}: {odom_topic} is {info.msg_type}, expected nav_msgs/msg/Odometry")
-    rows: dict[int, list[float]] = {}
-    refs: dict[int, tuple[float, float]] = {}
-    fins: dict[int, tuple[float, float]] = {}
-    use_ref = reference_topic is not None and reference_topic in names
-    use_fins = fins_topic is not None and fins_topic in names
-    topics = (
-        [odom_topic] + ([reference_topic] if use_ref else []) + ([fins_topic] if use_fins else [])
-    )
-    for msg, obj in bag.decoded(topics):
-        stamp = _stamp(obj)
-        if msg.topic == odom_topic:
-            rows.setdefault(stamp, _odometry_row(obj, frame))
-        elif msg.topic == reference_topic:
-            values = dict(zip(obj.name, obj.position, strict=False))
-            refs.setdefault(stamp, (values.get(REF_DEPTH, math.nan), values.get(REF_YAW, math.nan)))
-        else:
-            values = dict(zip(obj.name, obj.position, strict=False))
-            fins.setdefault(
-                stamp, (values.get("rudder", math.nan), values.get("stern_plane", math.nan))
-            )
-    if not rows:
+    if info.msg_type != ODOMETRY:
+        raise BagError(f"{path}: {odom_topic} is {info.msg_type}, expected {ODOMETRY}")
+    wanted = [odom_topic]
+    for topic in (reference_topic, fins_topic):
+        if topic is not None and topic in names and names[topic].message_count:
+            if names[topic].msg_type != JOINT_STATE:
+                raise BagError(
+                    f"{path}: {topic} is {names[topic].msg_type}, expected {JOINT_STATE}"
+                )
+            wanted.append(topic)
+    tables = bag.tables(wanted)
+    stamps, pose, twist = _columns(bag, tables[odom_topic], None, generic=generic)
+    if not len(stamps):
         raise BagError(f"{path}: {odom_topic} has no messages")
-    stamps = sorted(rows)
-    t = np.array(stamps, dtype=float) * 1e-9
-    state = np.array([rows[s] for s in stamps])
-    state[:, 5] = np.unwrap(state[:, 5])
-    if use_ref and all(s in refs for s in stamps):
-        ref = np.array([refs[s] for s in stamps])
-        source = reference_topic or ""
+    origin = int(stamps[0])
+    t = _seconds(stamps, origin)
+    state = _state(pose, twist, frame)
+    if reference_topic in tables:
+        ref_stamps, values = _columns(
+            bag, tables[reference_topic], (REF_DEPTH, REF_YAW), generic=generic
+        )
+        ref, source, note = _topic_references(ref_stamps, values, stamps, origin, reference_topic)
     else:
         guide = SpiralReference(profile or GuidanceConfig())
-        ref = np.array([(r.depth, r.yaw) for r in (guide.at(x) for x in t)])
-        source = "profile"
-    fin = np.array([fins.get(s, (math.nan, math.nan)) for s in stamps])
+        clock = stamps / 1e9 if absolute_time else t
+        ref = np.array([(r.depth, r.yaw) for r in (guide.at(x) for x in clock)])
+        why = "not requested" if reference_topic is None else f"no {reference_topic} messages"
+        clock = "bag time" if absolute_time else "time from the first odometry stamp"
+        source, note = "profile", f"profile ({why}), evaluated at the {clock}"
+    fin = np.full((len(stamps), 2), math.nan)
+    if fins_topic in tables:
+        fin_stamps, values = _columns(
+            bag, tables[fins_topic], ("rudder", "stern_plane"), generic=generic
+        )
+        pos = np.searchsorted(fin_stamps, stamps)
+        hit = pos < len(fin_stamps)
+        hit[hit] = fin_stamps[pos[hit]] == stamps[hit]
+        fin[hit] = values[pos[hit]]
     return RunData(
-        Path(path), t, state, ref[:, 0], ref[:, 1], fin[:, 0], fin[:, 1], bag.truncated, source
-    )
+        Path(path), t, state, ref[:, 0], ref[:, 1], fin[:, 0], fin[:, 1], bag.truncated, source,
+        note, origin,
+    )  # fmt: skip
+
+
+def window_options(
+    run: RunData, options: ScoringOptions, *, absolute: bool = False
+) -> ScoringOptions:
+    """``options`` with its window on ``run.t``.
+
+    With ``absolute``, ``t0``/``t_end`` are on the bag's clock (stamps [s]) and are shifted by
+    ``run.t_origin_ns`` (0 still means the first stamp / the end of the record). An edge within
+    half a sample interval of the first or last sample is set to it, so ``t0`` equal to the first
+    stamp is inside the window whatever the float rounding of a 1.7e9 s stamp.
+    """
+    t = run.t
+    shift = run.t_origin_ns / 1e9 if absolute else 0.0
+    t0 = options.t0 - shift if options.t0 else 0.0
+    t_end = options.t_end - shift if options.t_end else 0.0
+    if len(t) > 1:
+        if abs(t0 - t[0]) <= 0.5 * (t[1] - t[0]):
+            t0 = float(t[0])
+        if t_end and abs(t_end - t[-1]) <= 0.5 * (t[-1] - t[-2]):
+            t_end = float(t[-1])
+    if (t0, t_end) == (options.t0, options.t_end):
+        return options
+    return replace(options, t0=t0, t_end=t_end)
