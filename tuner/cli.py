@@ -67,7 +67,8 @@ def _parser() -> argparse.ArgumentParser:
     score.add_argument(
         "--reference-topic",
         default="/guidance/reference",
-        help="references (JointState depth, yaw); absent: the paper's profile",
+        help="references (JointState depth, yaw) at any rate, interpolated onto the odometry "
+        "stamps; absent: the profile",
     )
     score.add_argument(
         "--no-reference-topic",
@@ -80,8 +81,20 @@ def _parser() -> argparse.ArgumentParser:
         help="reference profile for bags without references: a guidance parameter file "
         "(default: the paper's mission, as guidance_node/params/guidance.yaml)",
     )
-    score.add_argument("--t0", type=float)
-    score.add_argument("--t-end", type=float)
+    score.add_argument(
+        "--t0",
+        type=float,
+        help="manoeuvre start [s] from the first odometry stamp (default 0: that stamp, inclusive)",
+    )
+    score.add_argument(
+        "--t-end", type=float, help="end of the scoring window [s] (default: end of the record)"
+    )
+    score.add_argument(
+        "--absolute-time",
+        action="store_true",
+        help="--t0, --t-end and the profile in the bag's own clock instead of from its first "
+        "odometry stamp",
+    )
     score.add_argument("--steady-window", type=float)
     score.add_argument("--band-fraction", type=float)
     score.add_argument("--band-basis", choices=BAND_BASES)
@@ -166,7 +179,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     return commands.score(
         bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
         reference_topic=None if args.no_reference_topic else args.reference_topic,
-        profile=args.profile, options=options, as_json=args.json,
+        profile=args.profile, options=options, absolute_time=args.absolute_time, as_json=args.json,
     )  # fmt: skip
 
 

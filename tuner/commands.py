@@ -26,7 +26,7 @@ from auv_launch.launch import launch
 from guidance_node.profiles import GuidanceConfig
 from tuner.report.summary import RunSummary, format_summary, summarize
 from tuner.scoring import ScoringOptions
-from tuner.scoring.bagdata import load_run
+from tuner.scoring.bagdata import load_run, window_options
 from tuner.spiral_graph import spiral_dive_graph
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
@@ -131,9 +131,9 @@ def run(
         "plots": [str(p) for p in pngs],
         "summary": summary.as_dict(),
     }
-    (run_dir / "summary.json").write_text(json.dumps(record, indent=2))
+    (run_dir / "summary.json").write_text(strict_json(record, indent=2))
     if as_json:
-        print(json.dumps(record, indent=2))
+        print(strict_json(record, indent=2))
     else:
         print(
             format_summary(
@@ -166,6 +166,45 @@ def load_profile(path: str) -> GuidanceConfig:
     )
 
 
+def strict_json(value: Any, **kwargs: Any) -> str:
+    """JSON text without ``NaN``/``Infinity`` (not JSON; many parsers refuse them): non-finite
+    floats become ``null``."""
+
+    def clean(v: Any) -> Any:
+        if isinstance(v, float):
+            return v if math.isfinite(v) else None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [clean(x) for x in v]
+        return v
+
+    return json.dumps(clean(value), allow_nan=False, **kwargs)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Scored:
+    """One bag of ``score``: its summary and where its references came from, or the error."""
+
+    bag: str
+    summary: RunSummary | None = None
+    references: str = ""
+    reference_note: str = ""
+    t_origin_ns: int = 0
+    error: str = ""
+
+    def as_dict(self) -> dict[str, Any]:
+        if self.summary is None:
+            return {"bag": self.bag, "summary": None, "error": self.error}
+        return {
+            "bag": self.bag,
+            "summary": self.summary.as_dict(),
+            "references": self.references,
+            "reference_note": self.reference_note,
+            "t_origin_ns": self.t_origin_ns,
+        }
+
+
 def score(
     *,
     bags: list[str],
@@ -174,45 +213,47 @@ def score(
     reference_topic: str | None = "/guidance/reference",
     profile: str | None = None,
     options: ScoringOptions | None = None,
+    absolute_time: bool = False,
     as_json: bool = False,
 ) -> int:
-    """Score recorded bags with the paper's Eq. 12 (several bags side by side)."""
+    """Score recorded bags with the paper's Eq. 12 (several bags side by side).
+
+    Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
+    unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
+    """
     try:
         guidance = load_profile(profile) if profile else None
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    rows: list[tuple[str, RunSummary | None, str]] = []
+    rows: list[_Scored] = []
     for path in bags:
         try:
             data = load_run(
                 path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic,
-                profile=guidance,
+                profile=guidance, absolute_time=absolute_time,
             )  # fmt: skip
-            rows.append((path, summarize(data, options=options), data.reference_source))
-        except (BagError, ValueError) as err:
-            rows.append((path, None, str(err)))
-    if as_json:
-        print(
-            json.dumps(
-                [
-                    {
-                        "bag": p,
-                        "summary": s.as_dict() if s else None,
-                        "references" if s else "error": note,
-                    }
-                    for p, s, note in rows
-                ],
-                indent=2,
+            window = window_options(data, options or ScoringOptions(), absolute=absolute_time)
+            summary = summarize(data, options=window)
+            rows.append(
+                _Scored(path, summary, data.reference_source, data.reference_note, data.t_origin_ns)
             )
-        )
+        except (BagError, ValueError) as err:
+            rows.append(_Scored(path, error=str(err)))
+    if as_json:
+        print(strict_json([r.as_dict() for r in rows], indent=2))
     else:
         print(_score_table(rows))
-    return 0 if all(s is not None for _, s, _ in rows) else 2
+    return 0 if all(r.summary is not None for r in rows) else 2
 
 
-def _score_table(rows: list[tuple[str, RunSummary | None, str]]) -> str:
-    ok = [(_label(p), s) for p, s, _ in rows if s is not None]
+def _reference_kind(source: str) -> str:
+    return "profile" if source == "profile" else "resampled" if "resampled" in source else "topic"
+
+
+def _score_table(rows: list[_Scored]) -> str:
+    scored = [r for r in rows if r.summary is not None]
+    ok = [(_label(r.bag), r.summary) for r in scored]
     lines = []
     if ok:
         keys = list(ok[0][1].metrics)
@@ -231,10 +272,21 @@ def _score_table(rows: list[tuple[str, RunSummary | None, str]]) -> str:
             lines.append(
                 f"{label:22}" + "".join(f"{getattr(s, attr):>{width + 2}.4g}" for _, s in ok)
             )
+        lines.append(
+            f"{'references':22}"
+            + "".join(f"{_reference_kind(r.references):>{width + 2}}" for r in scored)
+        )
         trunc = [p for p, s in ok if s.truncated]
         if trunc:
             lines.append(f"truncated (scored on what they hold): {', '.join(trunc)}")
-    lines += [f"error: {note if p in note else f'{p}: {note}'}" for p, s, note in rows if s is None]
+        lines += [
+            f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
+        ]
+    lines += [
+        f"error: {r.error if r.bag in r.error else f'{r.bag}: {r.error}'}"
+        for r in rows
+        if r.summary is None
+    ]
     return "\n".join(lines)
 
 

@@ -1,0 +1,214 @@
+"""Scoring other stacks' bags: any epoch, references at any rate, sqlite3 storage, strict JSON,
+and the fixed-layout decoding bit-identical to decoding with the bag's schema."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.writer import Writer
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Rosbag2Writer
+from rosbags.typesys import Stores, get_typestore
+from test_bag_chunks import joint_bytes
+
+from auv_bag import BagError, BagWriter, message_definition, open_bag
+from auv_contract.convert import odometry_enu_bytes, odometry_ned_bytes
+from auv_contract.interface import FIN_STATE, ODOM, ODOM_NED, REFERENCE
+from auv_control_node.paramfile import packaged_param_file
+from tuner import cli
+from tuner.mission import MissionRecord, MissionSpec, axis_setup_from_files, run_mission
+from tuner.report.summary import summarize
+from tuner.scoring import ScoringOptions
+from tuner.scoring.bagdata import load_run, uses_fixed_layout, window_options
+from tuner.scoring.fitness import wrap_angle
+
+EPOCH_NS = 1_700_000_000_123_456_789  # a wall-clock stamp (2023) with every digit used
+TICK_NS = 50_000_000
+
+
+@pytest.fixture(scope="module")
+def mission() -> MissionRecord:
+    f = packaged_param_file("sifoflc").with_name("sifoflc_cascade.yaml")
+    spec = MissionSpec(
+        heading=axis_setup_from_files(f), depth=axis_setup_from_files(f), end_time=20
+    )
+    return run_mission(spec)
+
+
+def write_run(
+    path: Path,
+    rec: MissionRecord,
+    *,
+    origin_ns: int = 0,
+    ref_every: int = 1,
+    wrap_yaw: bool = False,
+    fins: bool = True,
+) -> Path:
+    """The mission as a bag of another stack: stamps from ``origin_ns``, references every
+    ``ref_every`` ticks (optionally with a wrapped heading)."""
+    with BagWriter(path) as writer:
+        for name, topic in (("/odom_ned", ODOM_NED), ("/odom", ODOM), ("/fins/state", FIN_STATE),
+                            ("/guidance/reference", REFERENCE)):  # fmt: skip
+            writer.add_topic(name, topic.msg_type, topic.qos)
+        for k, state in enumerate(rec.state):
+            t = origin_ns + k * TICK_NS
+            writer.write("/odom_ned", t, odometry_ned_bytes(state, t))
+            writer.write("/odom", t, odometry_enu_bytes(state, t))
+            if k % ref_every == 0:
+                yaw = float(wrap_angle(rec.yaw_ref[k])) if wrap_yaw else rec.yaw_ref[k]
+                writer.write("/guidance/reference", t,
+                             joint_bytes(["depth", "yaw"], [rec.depth_ref[k], yaw], t))  # fmt: skip
+            if fins:
+                fin = joint_bytes(["rudder", "stern_plane"], [rec.rudder[k], rec.stern[k]], t)
+                writer.write("/fins/state", t, fin)
+    return path
+
+
+def score_json(capsys: pytest.CaptureFixture[str], *args: str) -> list[dict]:
+    code = cli.main(["score", *args, "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.out + out.err
+    return json.loads(out.out, parse_constant=_refuse)
+
+
+def _refuse(name: str) -> float:
+    raise AssertionError(f"{name} is not JSON")
+
+
+def test_a_bag_stamped_from_the_epoch_scores_like_one_from_zero(tmp_path, mission, capsys):
+    zero = write_run(tmp_path / "zero.mcap", mission)
+    epoch = write_run(tmp_path / "epoch.mcap", mission, origin_ns=EPOCH_NS)
+    a, b = load_run(zero), load_run(epoch)
+    assert b.t_origin_ns == EPOCH_NS and a.t_origin_ns == 0
+    assert np.array_equal(a.t, b.t) and b.t[0] == 0.0 and b.t[1] == 0.05  # exact seconds
+    assert np.array_equal(a.state, b.state)
+    rows = score_json(capsys, str(zero), str(epoch))
+    assert rows[0]["summary"] == rows[1]["summary"]
+    assert rows[1]["t_origin_ns"] == EPOCH_NS
+    profile = score_json(capsys, str(zero), str(epoch), "--no-reference-topic")
+    assert [r["references"] for r in profile] == ["profile", "profile"]
+    assert profile[0]["summary"] == profile[1]["summary"]  # the profile starts at the first stamp
+    assert profile[1]["summary"]["fitness"] == pytest.approx(rows[1]["summary"]["fitness"])
+
+
+def test_t0_equal_to_the_first_stamp_is_inside_the_window(tmp_path, mission, capsys):
+    epoch = write_run(tmp_path / "epoch.mcap", mission, origin_ns=EPOCH_NS)
+    first = EPOCH_NS / 1e9  # 1700000000.1234567: not the stamp to the nanosecond
+    default = score_json(capsys, str(epoch), "--t0", "0")
+    absolute = score_json(capsys, str(epoch), "--absolute-time", "--t0", repr(first))
+    assert absolute[0]["summary"] == default[0]["summary"]
+    later = score_json(capsys, str(epoch), "--t0", "5", "--t-end", "19.999999999")
+    run = load_run(epoch)
+    opts = window_options(run, ScoringOptions(t0=5.0, t_end=19.999999999))
+    assert opts.t_end == run.t[-1] == 20.0  # within half a sample of the last stamp
+    assert later[0]["summary"]["fitness"] == summarize(run, options=opts).fitness
+
+
+def test_t0_outside_the_record_is_still_an_error(tmp_path, mission, capsys):
+    epoch = write_run(tmp_path / "epoch.mcap", mission, origin_ns=EPOCH_NS)
+    assert cli.main(["score", str(epoch), "--t0", "-0.5", "--json"]) == 2
+    assert "t0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("wrap_yaw", [False, True])
+def test_references_at_another_rate_are_resampled_onto_the_odometry(
+    tmp_path, mission, capsys, wrap_yaw
+):
+    full = load_run(write_run(tmp_path / "full.mcap", mission))
+    path = write_run(tmp_path / "half.mcap", mission, ref_every=2, wrap_yaw=wrap_yaw)
+    half = load_run(path)
+    assert full.reference_source == "/guidance/reference"
+    assert half.reference_source == "/guidance/reference (resampled)"
+    assert "201 messages (10 Hz) linearly interpolated onto 401 odometry stamps (20 Hz)" in (
+        half.reference_note
+    )
+    assert np.array_equal(half.depth_ref[::2], mission.depth_ref[::2])
+    # the paper's references are ramps: interpolating every other sample loses nothing
+    assert np.allclose(half.depth_ref, full.depth_ref, rtol=0, atol=1e-12)
+    assert np.allclose(half.yaw_ref, full.yaw_ref, rtol=0, atol=1e-12)
+    assert summarize(half).fitness == pytest.approx(summarize(full).fitness, rel=1e-9)
+    assert cli.main(["score", str(path), str(tmp_path / "full.mcap")]) == 0
+    table = capsys.readouterr().out
+    refs = next(line for line in table.splitlines() if line.startswith("references "))
+    assert refs.split()[1:] == ["resampled", "topic"]
+    assert "/half.mcap: /guidance/reference: 201 messages (10 Hz) linearly interpolated" in table
+
+
+def test_a_reference_topic_ending_early_is_held_and_said(tmp_path, mission):
+    path = write_run(tmp_path / "r.mcap", mission, ref_every=7)  # last reference at tick 399
+    run = load_run(path)
+    assert run.depth_ref[-1] == mission.depth_ref[399]
+    assert "held at the first/last value for 1 stamps" in run.reference_note
+
+
+def test_json_is_strict_without_fins(tmp_path, mission, capsys):
+    path = write_run(tmp_path / "nofins.mcap", mission, fins=False)
+    rows = score_json(capsys, str(path))  # parse_constant refuses NaN / Infinity
+    assert rows[0]["summary"]["stern_saturated_pct"] is None
+    assert math.isfinite(rows[0]["summary"]["fitness"])
+
+
+def rosbags_sqlite3(source: Path, out: Path) -> Path:
+    store = get_typestore(Stores.ROS2_JAZZY)
+    reader = open_bag(source)
+    with Rosbag2Writer(out, version=9, storage_plugin=StoragePlugin.SQLITE3) as writer:
+        conns = {t.name: writer.add_connection(t.name, t.msg_type, typestore=store)
+                 for t in reader.topics}  # fmt: skip
+        for msg in reader.messages():
+            writer.write(conns[msg.topic], msg.log_time_ns, msg.data)
+    return out
+
+
+def test_sqlite3_bags_score_like_mcap(tmp_path, mission, capsys):
+    mcap = write_run(tmp_path / "run.mcap", mission, origin_ns=EPOCH_NS)
+    db = rosbags_sqlite3(mcap, tmp_path / "run_db3")
+    rows = score_json(capsys, str(mcap), str(db), "--odom-topic", "/odom", "--frame", "enu")
+    assert rows[0]["summary"] == rows[1]["summary"]
+    for generic in (False, True):
+        a, b = load_run(mcap, generic=generic), load_run(db, generic=generic)
+        assert np.array_equal(a.state, b.state) and np.array_equal(a.t, b.t)
+
+
+@pytest.mark.parametrize(("topic", "frame"), [("/odom_ned", "ned"), ("/odom", "enu")])
+def test_fixed_layout_decoding_is_bit_identical_to_the_schema_decoder(
+    tmp_path, mission, topic, frame
+):
+    path = write_run(tmp_path / "run.mcap", mission, origin_ns=EPOCH_NS, ref_every=3)
+    fast = load_run(path, odom_topic=topic, frame=frame)
+    slow = load_run(path, odom_topic=topic, frame=frame, generic=True)
+    for name in ("t", "state", "depth_ref", "yaw_ref", "rudder", "stern"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name), equal_nan=True), name
+    assert (fast.reference_source, fast.t_origin_ns) == (slow.reference_source, slow.t_origin_ns)
+    assert summarize(fast).fitness == summarize(slow).fitness
+    cols = [0, 1, 2, 6, 7, 8, 9, 10, 11]
+    assert np.array_equal(fast.state[:, cols], mission.state[:, cols])  # sign flips are exact
+    assert np.allclose(fast.state, mission.state, rtol=0, atol=1e-9)
+
+
+def test_a_schema_with_another_layout_is_not_read_with_the_fixed_layout(tmp_path):
+    path = tmp_path / "other.mcap"
+    text = message_definition("nav_msgs/msg/Odometry")
+    with path.open("wb") as stream:
+        writer = Writer(stream)
+        writer.start(profile="ros2")
+        for name, body in (("/std", text), ("/ext", text.replace(
+                "string child_frame_id", "string child_frame_id\nuint8 quality"))):  # fmt: skip
+            sid = writer.register_schema("nav_msgs/msg/Odometry", "ros2msg", body.encode())
+            cid = writer.register_channel(name, "cdr", sid)
+            writer.add_message(cid, log_time=0, data=b"\x00\x01\x00\x00", publish_time=0)
+        writer.finish()
+    bag = open_bag(path)
+    assert uses_fixed_layout(bag, "/std") and not uses_fixed_layout(bag, "/ext")
+
+
+def test_undecodable_odometry_is_a_bag_error(tmp_path):
+    path = tmp_path / "bad.mcap"
+    with BagWriter(path) as writer:
+        writer.add_topic("/odom_ned", ODOM_NED.msg_type, ODOM_NED.qos)
+        writer.write("/odom_ned", 0, b"\x00\x01\x00\x00\x01")
+    with pytest.raises(BagError, match="cannot decode '/odom_ned'"):
+        load_run(path)
