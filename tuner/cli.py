@@ -76,6 +76,11 @@ def _parser() -> argparse.ArgumentParser:
         help="ignore references in the bag; use the profile",
     )
     score.add_argument(
+        "--fins-topic",
+        default="/fins/state",
+        help="applied fins (JointState rudder, stern_plane), optional (default /fins/state)",
+    )
+    score.add_argument(
         "--profile",
         metavar="FILE",
         help="reference profile for bags without references: a guidance parameter file "
@@ -179,7 +184,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     return commands.score(
         bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
         reference_topic=None if args.no_reference_topic else args.reference_topic,
-        profile=args.profile, options=options, absolute_time=args.absolute_time, as_json=args.json,
+        fins_topic=args.fins_topic, profile=args.profile, options=options,
+        absolute_time=args.absolute_time, as_json=args.json,
     )  # fmt: skip
 
 

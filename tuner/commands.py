@@ -211,6 +211,7 @@ def score(
     odom_topic: str = "/odom_ned",
     frame: str = "ned",
     reference_topic: str | None = "/guidance/reference",
+    fins_topic: str | None = "/fins/state",
     profile: str | None = None,
     options: ScoringOptions | None = None,
     absolute_time: bool = False,
@@ -231,7 +232,7 @@ def score(
         try:
             data = load_run(
                 path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic,
-                profile=guidance, absolute_time=absolute_time,
+                fins_topic=fins_topic, profile=guidance, absolute_time=absolute_time,
             )  # fmt: skip
             window = window_options(data, options or ScoringOptions(), absolute=absolute_time)
             summary = summarize(data, options=window)

@@ -273,6 +273,9 @@ def test_directory_with_two_files_is_merged_in_log_time_order(tmp_path: Path) ->
     reader = open_bag(bag)
     assert reader.topic("/clock").message_count == 10
     assert [m.log_time_ns for m in reader.messages()] == list(range(10))
+    table = reader.tables(["/clock"])["/clock"]
+    assert table.log_times.tolist() == list(range(10))
+    assert [bytes(table.data(k)) for k in range(10)] == [m.data for m in reader.messages()]
 
 
 # -- errors ----------------------------------------------------------------------------------

@@ -150,6 +150,10 @@ def test_json_is_strict_without_fins(tmp_path, mission, capsys):
     rows = score_json(capsys, str(path))  # parse_constant refuses NaN / Infinity
     assert rows[0]["summary"]["stern_saturated_pct"] is None
     assert math.isfinite(rows[0]["summary"]["fitness"])
+    with_fins = write_run(tmp_path / "fins.mcap", mission)
+    other = score_json(capsys, str(with_fins), "--fins-topic", "/no/such/topic")
+    assert other[0]["summary"]["stern_saturated_pct"] is None
+    assert score_json(capsys, str(with_fins))[0]["summary"]["stern_saturated_pct"] > 0
 
 
 def rosbags_sqlite3(source: Path, out: Path) -> Path:
@@ -187,6 +191,37 @@ def test_fixed_layout_decoding_is_bit_identical_to_the_schema_decoder(
     cols = [0, 1, 2, 6, 7, 8, 9, 10, 11]
     assert np.array_equal(fast.state[:, cols], mission.state[:, cols])  # sign flips are exact
     assert np.allclose(fast.state, mission.state, rtol=0, atol=1e-9)
+
+
+def test_messages_whose_layout_changes_are_read_one_by_one(tmp_path, mission):
+    """Frame ids and joint names that change mid-bag (and duplicate stamps: first wins)."""
+    from rclpy.serialization import serialize_message
+
+    from auv_contract import convert
+
+    path = tmp_path / "mixed.mcap"
+    with BagWriter(path) as writer:
+        for name, topic in (("/odom_ned", ODOM_NED), ("/guidance/reference", REFERENCE)):
+            writer.add_topic(name, topic.msg_type, topic.qos)
+        for k, state in enumerate(mission.state):
+            t = EPOCH_NS + k * TICK_NS
+            msg = convert.odometry_ned(state, convert.time_msg(t))
+            msg.header.frame_id = ("odom_ned", "map", "")[k % 3]
+            writer.write("/odom_ned", t, serialize_message(msg))
+            if k % 50 == 7:  # a second message with the same stamp, other values: ignored
+                msg.pose.pose.position.z += 100.0
+                writer.write("/odom_ned", t, serialize_message(msg))
+            pair = [("depth", mission.depth_ref[k]), ("yaw", mission.yaw_ref[k])]
+            if k % 2:
+                pair.reverse()
+            extra = [("trim", 0.5)] if k % 5 == 0 else []
+            names, values = zip(*(extra + pair), strict=True)
+            writer.write("/guidance/reference", t, joint_bytes(list(names), list(values), t))
+    fast, slow = load_run(path), load_run(path, generic=True)
+    for name in ("t", "state", "depth_ref", "yaw_ref"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name), equal_nan=True), name
+    assert np.array_equal(fast.depth_ref, mission.depth_ref)
+    assert np.array_equal(fast.state[:, 2], mission.state[:, 2])
 
 
 def test_a_schema_with_another_layout_is_not_read_with_the_fixed_layout(tmp_path):
