@@ -195,3 +195,40 @@ def test_an_sqlite_file_that_is_not_a_bag(tmp_path: Path):
         db.execute("CREATE TABLE things(id INTEGER)")
     with pytest.raises(BagError, match="without rosbag2's topics/messages tables"):
         open_bag(path)
+
+
+def _damaged(tmp_path: Path, damage: str) -> Path:
+    bag = write_bag(tmp_path / "a.mcap")
+    chunk = _chunks(bag)[1]
+    data = bytearray(bag.read_bytes())
+    start = chunk.chunk_start_offset
+    if damage == "compression":  # the chunk's compression name: zstd -> zstx
+        at = data.index(b"zstd", start)
+        data[at + 3] = ord("x")
+    elif damage == "size":  # the uncompressed size in the chunk header
+        data[start + 9 + 16] ^= 0x01
+    elif damage == "message index":  # opcode of the first message index after the chunk
+        data[start + chunk.chunk_length] = 0x55
+    else:  # the message index's first offset points elsewhere
+        at = start + chunk.chunk_length + 15 + 8
+        data[at] ^= 0x02
+    out = tmp_path / f"{damage.replace(' ', '_')}.mcap"
+    out.write_bytes(bytes(data))
+    return out
+
+
+@pytest.mark.parametrize(
+    ("damage", "match"),
+    [
+        ("compression", "unknown compression 'zstx'"),
+        ("size", "is corrupt: .*(decompress|bytes after decompression)"),
+        ("message index", "bad message index record for channel"),
+        ("index offset", "(no message of channel|no message record of channel)"),
+    ],
+)
+def test_damaged_chunk_records_and_message_indexes(tmp_path: Path, damage: str, match: str):
+    reader = open_bag(_damaged(tmp_path, damage))
+    topics = [t.name for t in reader.topics]
+    for read in (lambda: list(reader.payloads()), lambda: reader.tables(topics)):
+        with pytest.raises(BagError, match=match):
+            read()

@@ -247,3 +247,28 @@ def test_undecodable_odometry_is_a_bag_error(tmp_path):
         writer.write("/odom_ned", 0, b"\x00\x01\x00\x00\x01")
     with pytest.raises(BagError, match="cannot decode '/odom_ned'"):
         load_run(path)
+
+
+def test_wrong_types_and_encodings_are_bag_errors(tmp_path, mission):
+    from auv_contract.interface import CLOCK
+
+    path = tmp_path / "types.mcap"
+    with BagWriter(path) as writer:
+        writer.add_topic("/odom_ned", ODOM_NED.msg_type, ODOM_NED.qos)
+        writer.add_topic("/guidance/reference", CLOCK.msg_type, CLOCK.qos)
+        writer.write("/odom_ned", 0, odometry_ned_bytes(mission.state[0], 0))
+        writer.write("/guidance/reference", 0, b"\x00\x01\x00\x00" + bytes(8))
+    with pytest.raises(BagError, match="/guidance/reference is rosgraph_msgs/msg/Clock, expected"):
+        load_run(path)
+    with pytest.raises(BagError, match="is rosgraph_msgs/msg/Clock, expected nav_msgs"):
+        uses_fixed_layout(open_bag(path), "/guidance/reference")
+    json_bag = tmp_path / "json.mcap"
+    with json_bag.open("wb") as stream:
+        writer = Writer(stream)
+        writer.start(profile="ros2")
+        sid = writer.register_schema("nav_msgs/msg/Odometry", "jsonschema", b"{}")
+        cid = writer.register_channel("/odom_ned", "json", sid)
+        writer.add_message(cid, log_time=0, data=b"{}", publish_time=0)
+        writer.finish()
+    with pytest.raises(BagError, match="/odom_ned is 'json', expected 'cdr'"):
+        load_run(json_bag)
