@@ -1,5 +1,8 @@
 """Read MCAP bags (bare ``.mcap`` or rosbag2 directories) without rclpy, including truncated ones.
 
+One file's index and messages are in :mod:`auv_bag.mcapfile` (or :mod:`auv_bag.db3`); this module
+merges the files of a bag, lists topics and decodes.
+
 * A finished file is read through its summary (channels, schemas, statistics, chunk indexes);
   messages come in log-time order, merged across the files of a directory bag.
 * A file without footer (the writer was killed before ``close()``) or without summary is scanned
@@ -11,10 +14,12 @@
 * rosbag2's sqlite3 storage (``.db3`` files, bare or in a directory) is read too
   (:mod:`auv_bag.db3`, standard library ``sqlite3``).
 * Messages of finished files come from :mod:`auv_bag.chunks` (chunks read whole, CRC-32 checked,
-  records walked raw); a damaged chunk is a :class:`~auv_bag.errors.BagError` naming its log-time
-  span. :meth:`BagReader.payloads` gives ``(topic, log time, publish time, sequence, bytes)``
-  tuples without building a record per message (the scorer's path); :meth:`BagReader.messages`
-  wraps them in :class:`BagMessage`.
+  messages located by the message indexes); a damaged chunk is a
+  :class:`~auv_bag.errors.BagError` naming its log-time span. :meth:`BagReader.payloads` gives
+  ``(topic, log time, publish time, sequence, bytes)`` tuples, :meth:`BagReader.messages` wraps
+  them in :class:`BagMessage`, :meth:`BagReader.tables` gives one
+  :class:`~auv_bag.columns.MessageTable` per topic without a Python object per message (the
+  scorer's path).
 * Decoding uses mcap-ros2-support's dynamic CDR decoder built from the schema text (``ros2msg``).
 * Topics come from the channels as in rosbag2 (type = schema name, QoS = ``offered_qos_profiles``,
   hash = ``topic_type_hash``); counts and times from the data, never from stored metadata.
@@ -24,32 +29,27 @@ from __future__ import annotations
 
 import contextlib
 import heapq
-import struct
 import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from mcap.exceptions import McapError
-from mcap.reader import SeekingReader
-from mcap.records import Channel, Chunk, ChunkIndex, Footer, Header, Message, Metadata, Schema
-from mcap.stream_reader import CRCValidationError, StreamReader
 from mcap_ros2.decoder import DecoderFactory
-from zstandard import ZstdError  # a dependency of mcap
 
-from auv_bag.chunks import Payload, chunk_span, indexed_payloads, indexed_tables
 from auv_bag.columns import MessageTable, merge_tables, table_of
-from auv_bag.db3 import SQLITE_MAGIC, Db3File
+from auv_bag.db3 import Db3File
 from auv_bag.errors import BagError, TruncatedBagWarning
+from auv_bag.mcapfile import McapFile, index_file
 from auv_contract.yamlfile import YamlFileError, parse_yaml
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable, Iterator
 
-__all__ = ["BagMessage", "BagReader", "TopicInfo", "open_bag"]
+    from mcap.records import Schema
 
-MCAP_MAGIC = b"\x89MCAP0\r\n"
-_SCAN_ERRORS = (McapError, EOFError, struct.error, ValueError, RuntimeError, ZstdError)
+    from auv_bag.chunks import Payload
+
+__all__ = ["BagMessage", "BagReader", "TopicInfo", "open_bag"]
 
 
 @dataclass(frozen=True)
@@ -80,109 +80,6 @@ class BagMessage:
     """Send time [ns] (equal to ``log_time_ns`` in bags of :class:`~auv_bag.writer.BagWriter`)."""
     sequence: int
     data: bytes = field(repr=False)
-
-
-@dataclass
-class _File:
-    """What one ``.mcap`` file holds (from its summary or a forward scan)."""
-
-    path: Path
-    header: Header | None = None
-    schemas: dict[int, Schema] = field(default_factory=dict)
-    channels: dict[int, Channel] = field(default_factory=dict)
-    counts: dict[int, int] = field(default_factory=dict)
-    start: int | None = None
-    end: int | None = None
-    rosbag2: str | None = None
-    chunk_indexes: list[ChunkIndex] = field(default_factory=list)  # from the summary
-    truncated: bool = False
-
-    def add(self, record: object) -> None:
-        if isinstance(record, Header):
-            self.header = record
-        elif isinstance(record, Schema):
-            self.schemas[record.id] = record
-        elif isinstance(record, Channel):
-            self.channels[record.id] = record
-        elif isinstance(record, Message):
-            self.counts[record.channel_id] = self.counts.get(record.channel_id, 0) + 1
-            self.start = record.log_time if self.start is None else min(self.start, record.log_time)
-            self.end = record.log_time if self.end is None else max(self.end, record.log_time)
-        elif isinstance(record, Metadata) and record.name == "rosbag2":
-            self.rosbag2 = record.metadata.get("serialized_metadata")
-
-    @property
-    def indexed(self) -> bool:
-        """Summary with chunk indexes: read chunk by chunk in log-time order."""
-        return bool(self.chunk_indexes)
-
-
-def _crc_error(path: Path, err: CRCValidationError) -> BagError:
-    """A chunk CRC mismatch found by a forward scan, as a BagError naming the chunk."""
-    record = err.record
-    span = (
-        f" ({chunk_span(record.message_start_time, record.message_end_time)})"
-        if isinstance(record, Chunk)
-        else ""
-    )
-    return BagError(f"{path}: {type(record).__name__.lower()}{span} is corrupt: {err}")
-
-
-def _index(path: Path) -> _File | Db3File:
-    """Read the summary of a finished file, or scan what there is of an unfinished one."""
-    try:
-        size = path.stat().st_size
-        stream = path.open("rb")
-    except OSError as err:
-        raise BagError(f"{path}: cannot open bag file: {err}") from err
-    with stream:
-        if size == 0:
-            raise BagError(f"{path}: empty file (0 bytes), not an MCAP bag")
-        head = stream.read(len(SQLITE_MAGIC))
-        if head == SQLITE_MAGIC:
-            return Db3File(path)
-        if head[: len(MCAP_MAGIC)] != MCAP_MAGIC:
-            raise BagError(
-                f"{path}: not an MCAP file nor an SQLite database (bad magic {head[:8]!r})"
-            )
-        stream.seek(-len(MCAP_MAGIC), 2)
-        if size > 2 * len(MCAP_MAGIC) and stream.read() == MCAP_MAGIC:
-            stream.seek(0)  # SeekingReader starts by reading the leading magic
-            info = _from_summary(path, stream)
-            if info is not None:
-                return info
-        info = _File(path, truncated=True)
-        stream.seek(0)
-        try:
-            for record in StreamReader(stream, validate_crcs=True).records:
-                info.add(record)
-                if isinstance(record, Footer):
-                    info.truncated = False
-        except CRCValidationError as err:
-            raise _crc_error(path, err) from err
-        except _SCAN_ERRORS:
-            info.truncated = True
-        return info
-
-
-def _from_summary(path: Path, stream: Any) -> _File | None:
-    """The file's index from its summary, or ``None`` if the summary is absent or incomplete."""
-    try:
-        reader = SeekingReader(stream)
-        summary = reader.get_summary()
-        if summary is None or summary.statistics is None or not summary.channels:
-            return None
-        info = _File(path, header=reader.get_header(), chunk_indexes=list(summary.chunk_indexes))
-        for record in reader.iter_metadata():
-            info.add(record)
-    except _SCAN_ERRORS:
-        return None
-    stats = summary.statistics
-    info.schemas, info.channels = dict(summary.schemas), dict(summary.channels)
-    info.counts = {c: n for c, n in stats.channel_message_counts.items() if n}
-    if stats.message_count:
-        info.start, info.end = stats.message_start_time, stats.message_end_time
-    return info
 
 
 def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
@@ -230,7 +127,7 @@ class BagReader:
         self.path = Path(path)
         self.files, self._metadata = _bag_files(self.path)
         self._metadata_read = self._metadata is not None
-        self._files: list[_File | Db3File] = [_index(f) for f in self.files]
+        self._files: list[McapFile | Db3File] = [index_file(f) for f in self.files]
         self.truncated = any(f.truncated for f in self._files)
         for f in (f for f in self._files if f.truncated):
             message = f"{f.path}: no footer (writer killed?); read up to the last flush"
@@ -432,9 +329,8 @@ class BagReader:
         parts: dict[str, list[MessageTable]] = {t: [] for t in wanted}
         for f in self._files:
             channels = {c.id: c.topic for c in f.channels.values() if c.topic in wanted}
-            if f.indexed:
-                with f.path.open("rb") as stream:
-                    found = indexed_tables(stream, f.path, f.chunk_indexes, channels)
+            if isinstance(f, McapFile) and f.indexed:
+                found = f.tables(channels)
             else:
                 rows: dict[str, list[tuple[int, memoryview]]] = {t: [] for t in channels.values()}
                 for topic, log_time, _, _, data in self._file_payloads(f, wanted):
@@ -444,34 +340,12 @@ class BagReader:
                 parts[topic].append(table)
         return {t: merge_tables(p) if p else table_of(t, []) for t, p in parts.items()}
 
-    def _file_payloads(self, f: _File | Db3File, wanted: list[str] | None) -> Iterator[Payload]:
+    def _file_payloads(self, f: McapFile | Db3File, wanted: list[str] | None) -> Iterator[Payload]:
         channels = {
             c.id: c.topic for c in f.channels.values() if wanted is None or c.topic in wanted
         }
-        if not channels:
-            return
-        if isinstance(f, Db3File):
+        if channels:
             yield from f.payloads(channels)
-            return
-        with f.path.open("rb") as stream:
-            if f.indexed:  # chunk indexes: log-time order, CRCs checked
-                yield from indexed_payloads(stream, f.path, f.chunk_indexes, channels)
-                return
-            try:
-                for record in StreamReader(stream, validate_crcs=True).records:
-                    if isinstance(record, Message) and record.channel_id in channels:
-                        yield (
-                            channels[record.channel_id],
-                            record.log_time,
-                            record.publish_time,
-                            record.sequence,
-                            memoryview(record.data),
-                        )
-            except CRCValidationError as err:
-                raise _crc_error(f.path, err) from err
-            except _SCAN_ERRORS as err:
-                if not f.truncated:
-                    raise BagError(f"{f.path}: corrupt MCAP data: {err}") from err
 
     def _check_topics(self, names: Iterable[str]) -> None:
         if unknown := [n for n in names if n not in self._topics]:
