@@ -138,6 +138,39 @@ def test_references_at_another_rate_are_resampled_onto_the_odometry(
     assert "/half.mcap: /guidance/reference: 201 messages (10 Hz) linearly interpolated" in table
 
 
+@pytest.mark.parametrize(("period_ns", "kind"), [(30_000_000, "resampled"), (25_000_000, "topic")])
+def test_references_at_a_higher_or_unrelated_rate(tmp_path, mission, period_ns, kind):
+    """33.3 Hz references are interpolated, 40 Hz ones picked at the 20 Hz odometry stamps."""
+    from guidance_node.profiles import GuidanceConfig, SpiralReference
+
+    guide = SpiralReference(GuidanceConfig())
+    path = tmp_path / "refs.mcap"
+    with BagWriter(path) as writer:
+        writer.add_topic("/odom_ned", ODOM_NED.msg_type, ODOM_NED.qos)
+        writer.add_topic("/guidance/reference", REFERENCE.msg_type, REFERENCE.qos)
+        for k, state in enumerate(mission.state):
+            writer.write(
+                "/odom_ned",
+                EPOCH_NS + k * TICK_NS,
+                odometry_ned_bytes(state, EPOCH_NS + k * TICK_NS),
+            )
+        for t_ns in range(0, 20_030_000_001, period_ns):  # to a little past the last tick
+            ref = guide.at(t_ns / 1e9)
+            data = joint_bytes(["depth", "yaw"], [ref.depth, ref.yaw], EPOCH_NS + t_ns)
+            writer.write("/guidance/reference", EPOCH_NS + t_ns, data)
+    run = load_run(path)
+    assert (kind == "resampled") == run.reference_source.endswith("(resampled)")
+    assert np.allclose(run.depth_ref, mission.depth_ref, rtol=0, atol=1e-12)
+    assert np.allclose(run.yaw_ref, mission.yaw_ref, rtol=0, atol=1e-12)
+    if kind == "topic":
+        assert "a message at every odometry stamp (802 messages)" in run.reference_note
+    else:
+        assert (
+            "668 messages (33.33 Hz) linearly interpolated onto 401 odometry stamps (20 Hz)"
+            in run.reference_note
+        )
+
+
 def test_a_reference_topic_ending_early_is_held_and_said(tmp_path, mission):
     path = write_run(tmp_path / "r.mcap", mission, ref_every=7)  # last reference at tick 399
     run = load_run(path)

@@ -193,7 +193,7 @@ def _topic_references(
     exact = pos < len(ref_stamps)
     exact[exact] = ref_stamps[pos[exact]] == stamps[exact]
     if exact.all():
-        note = f"{topic}: one message per odometry stamp ({len(ref_stamps)} messages)"
+        note = f"{topic}: a message at every odometry stamp ({len(ref_stamps)} messages)"
         return values[pos], topic, note
     t, tr = _seconds(stamps, origin), _seconds(ref_stamps, origin)
     yaw = values[:, 1].copy()
