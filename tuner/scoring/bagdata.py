@@ -14,12 +14,12 @@ clock with ``absolute_time=True``; :func:`window_options` moves a scoring window
 bag's clock onto ``t``.
 
 Speed: only the fields scoring needs are decoded, straight from the CDR bytes and for all
-messages of a topic at once (:meth:`auv_bag.BagReader.tables`, :func:`auv_bag.columns.
-odometry_columns` / :func:`~auv_bag.columns.joint_columns`, layouts from :mod:`auv_contract.cdr`),
-after checking once per channel that the schema flattens to the layout those decoders read
-(:func:`auv_bag.schema.flat_fields`). A channel whose schema differs is decoded with the bag's
-own schema (mcap-ros2-support's dynamic decoder), as is every channel with ``generic=True``; both
-paths give bit-identical arrays.
+messages of a topic at once (:meth:`auv_bag.BagReader.tables`,
+:func:`~auv_bag.columns.odometry_columns`, :func:`~auv_bag.columns.joint_columns`; layouts from
+:mod:`auv_contract.cdr`), after checking once per channel that the schema flattens to the layout
+those decoders read (:func:`auv_bag.schema.flat_fields`). A channel whose schema differs is
+decoded with the bag's own schema (mcap-ros2-support's dynamic decoder), as is every channel with
+``generic=True``; both paths give bit-identical arrays.
 """
 
 from __future__ import annotations
