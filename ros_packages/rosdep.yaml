@@ -20,3 +20,6 @@ python3-mcap-ros2-support-pip:
 python3-zstandard:
   debian: [python3-zstandard]
   ubuntu: [python3-zstandard]
+python3-lz4:
+  debian: [python3-lz4]
+  ubuntu: [python3-lz4]

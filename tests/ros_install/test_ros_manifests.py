@@ -48,6 +48,7 @@ ROSDEP_KEYS = {
     "mcap": "python3-mcap-pip",
     "mcap_ros2": "python3-mcap-ros2-support-pip",
     "zstandard": "python3-zstandard",
+    "lz4": "python3-lz4",
 }
 """Imported top-level module -> rosdep key."""
 
@@ -100,7 +101,12 @@ def test_exec_depends_are_what_the_package_imports(pkg: str):
 def test_keys_missing_from_rosdistro_are_defined_here():
     defined = yaml.safe_load((ROS / "rosdep.yaml").read_text())
     used = {d.name for pkg in PACKAGES for d in _manifest(pkg).exec_depends}
-    local = {"python3-mcap-pip", "python3-mcap-ros2-support-pip", "python3-zstandard"}
+    local = {
+        "python3-mcap-pip",
+        "python3-mcap-ros2-support-pip",
+        "python3-zstandard",
+        "python3-lz4",
+    }
     assert local <= used
     assert set(defined) == local
     for key, rules in defined.items():

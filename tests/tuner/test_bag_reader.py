@@ -273,6 +273,9 @@ def test_directory_with_two_files_is_merged_in_log_time_order(tmp_path: Path) ->
     reader = open_bag(bag)
     assert reader.topic("/clock").message_count == 10
     assert [m.log_time_ns for m in reader.messages()] == list(range(10))
+    table = reader.tables(["/clock"])["/clock"]
+    assert table.log_times.tolist() == list(range(10))
+    assert [bytes(table.data(k)) for k in range(10)] == [m.data for m in reader.messages()]
 
 
 # -- errors ----------------------------------------------------------------------------------
@@ -345,7 +348,7 @@ def test_bad_cdr_bytes(tmp_path: Path) -> None:
 
 def test_directory_errors(tmp_path: Path, bag_dir: Path) -> None:
     (tmp_path / "void").mkdir()
-    with pytest.raises(BagError, match=r"neither metadata\.yaml nor a \.mcap file"):
+    with pytest.raises(BagError, match=r"neither metadata\.yaml nor a \.mcap or \.db3 file"):
         open_bag(tmp_path / "void")
     (tmp_path / "void" / "metadata.yaml").write_text("just: text\n")
     with pytest.raises(BagError, match="not a rosbag2 metadata file"):
