@@ -23,6 +23,8 @@ NaN input: rejected, counted, the filters advance with the last valid error, the
 held. Bumpless swap: shadow mode (call :meth:`Fopid.step` each tick, ignore the output) keeps both
 branches warm; :meth:`Fopid.prime` charges the derivative branch with a ramp history and starts
 the integral branch empty, so the first command is Kp e0 + Kd D^mu(ramp) + small.
+:meth:`Fopid.track` (back-calculation) sets the integral branch so that the command equals a
+given value, e.g. the outgoing controller's last command (:mod:`auv_control_node.swap`).
 """
 
 from __future__ import annotations
@@ -87,6 +89,7 @@ class Fopid:
         self._sat = 0  # sign of the last saturation (0: not saturated)
         self._u = 0.0
         self._e_last: float | None = None
+        self._terms = (0.0, 0.0, 0.0)  # e, D^-lambda e, D^mu e of the last valid step
         self._rejected = 0
 
     @property
@@ -106,9 +109,39 @@ class Fopid:
             self._int.reset()
             self._der.reset()
             return self._u
+        self._terms = (e, i_term, d_term)
         self._sat = 1 if u > self._lim else (-1 if u < -self._lim else 0)
         self._u = min(max(u, -self._lim), self._lim)
         return self._u
+
+    @property
+    def can_track(self) -> bool:
+        """Whether :meth:`track` can act: Ki != 0 and an integral branch with memory."""
+        return self._ki != 0.0 and self._int.memory_rate is not None
+
+    def track(self, u_target: float) -> float:
+        """Initialise the integral branch so that this step's command becomes ``u_target``.
+
+        Back-calculation for a bumpless swap, after this tick's :meth:`step`: the integral term
+        D^-lambda e is moved (through its slowest mode, :meth:`OustaloupFilter.shift`) so that
+        Kp e + Ki D^-lambda e + Kd D^mu e = sat(u_target); the law then continues from there, its
+        integral action removing whatever part of the offset the error does not call for.
+
+        Returns:
+            The new command (``u_target`` clipped to +-fin_limit).
+
+        Raises:
+            ValueError: :attr:`can_track` is false, or ``u_target`` is not finite.
+        """
+        if not self.can_track:
+            raise ValueError("a FOPID without an integral branch (Ki = 0) cannot track")
+        if not math.isfinite(u_target):
+            raise ValueError(f"cannot track u_target = {u_target!r}")
+        target = min(max(u_target, -self._lim), self._lim)
+        e, i_term, d_term = self._terms
+        i_new = (target - self._kp * e - self._kd * d_term) / self._ki
+        self._int.shift(i_new - i_term)
+        return self._law(e, i_new, d_term)
 
     def step(self, e: float, e_dot: float | None = None) -> float:
         """One control step with error ``e`` (``e_dot``: optional rate for a split D^mu)."""

@@ -310,6 +310,39 @@ class OustaloupFilter:
         self._started = True
         return self._output(e0, e_dot0)
 
+    @property
+    def memory_rate(self) -> float | None:
+        """Rate [rad/s] of the slowest mode that reaches the output (0: exact integrator).
+
+        ``None`` if the filter has no such mode (e.g. order 0), so :meth:`shift` cannot act.
+        """
+        rates = [w for (_, _, _, c), w in zip(self._coef, self.modal.rates, strict=True) if c]
+        return min(rates) if rates else None
+
+    def shift(self, dy: float) -> None:
+        """Add ``dy`` to the output by moving the state of the slowest mode (its own memory).
+
+        The shift then fades with that mode alone, at :attr:`memory_rate` (an exact integrator
+        mode keeps it; the 0.001 rad/s corner of the default band keeps it for ~1000 s), the way
+        a history that had built the same output would. Used to initialise an integral branch for
+        a bumpless controller swap (back-calculation).
+
+        Raises:
+            ValueError: the filter has no mode (``memory_rate`` is ``None``) or ``dy`` is not
+                finite.
+        """
+        if not math.isfinite(dy):
+            raise ValueError(f"cannot shift a filter output by {dy!r}")
+        slow = self.memory_rate
+        if slow is None:
+            raise ValueError(f"a filter of order {self.alpha} has no state to shift")
+        i = next(
+            i
+            for i, ((_, _, _, c), w) in enumerate(zip(self._coef, self.modal.rates, strict=True))
+            if c and w == slow
+        )
+        self._x[i] += dy / self._coef[i][3]
+
     def _output(self, e: float, rate: float) -> float:
         y = self._d * e + self._k_rate * rate
         for (_, _, _, c), x in zip(self._coef, self._x, strict=True):

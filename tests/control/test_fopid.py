@@ -131,3 +131,32 @@ def test_reset_and_prime():
 def test_config_errors(kwargs, match):
     with pytest.raises(ConfigError, match=match):
         FopidConfig(**kwargs)
+
+
+@pytest.mark.parametrize("integrator", ["exact", "oustaloup"])
+def test_track_sets_the_integral_so_the_command_is_the_target(integrator):
+    """Back-calculation: the command becomes the target at once, then the law continues linearly
+    (the integral offset persists: exact integrator, or fades at wb = 0.001 rad/s)."""
+    cfg = FopidConfig(kp=-1.5, ki=-0.1, lam=1.0, integrator=integrator, anti_windup="clamp")
+    a, b = Fopid(cfg, 0.05), Fopid(cfg, 0.05)
+    for k in range(200):  # 10 s, not saturated (-0.18 rad)
+        e = 0.07 + 0.01 * math.sin(0.05 * k)
+        a.step(e)
+        b.step(e)
+    assert a.output == b.output and a.can_track
+    shift = -0.05 - a.output
+    assert a.track(-0.05) == pytest.approx(-0.05, abs=1e-15)
+    fade = math.exp(-1e-3 * 0.05) if integrator == "oustaloup" else 1.0
+    for k in range(1, 100):
+        e = 0.07 + 0.01 * math.sin(0.05 * (200 + k))
+        assert a.step(e) == pytest.approx(b.step(e) + shift * fade**k, abs=1e-12)
+
+
+def test_track_clips_to_the_limit_and_needs_an_integral():
+    ctl = Fopid(FopidConfig(kp=1.0, ki=1.0), H)
+    ctl.step(0.1)
+    assert ctl.track(1.0) == FIN_LIMIT_DEFAULT
+    no_integral = Fopid(FopidConfig(kp=1.0), H)
+    assert not no_integral.can_track
+    with pytest.raises(ValueError, match="cannot track"):
+        no_integral.track(0.1)

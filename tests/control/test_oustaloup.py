@@ -154,7 +154,8 @@ def test_grunwald_letnikov_cross_check(alpha, gl_01, gl_001):
 
 @pytest.mark.parametrize(("rate", "y1"), [(10, 426.0), (20, 212.33), (100, 40.824), (1000, 3.4769)])
 def test_zoh_would_be_wrong(rate, y1):
-    """ZOH of the same modes driven by ramp samples: the K(1 - z^-1) artifact of a biproper filter."""
+    """ZOH of the same modes driven by ramp samples: the K(1 - z^-1) artifact of a biproper
+    filter."""
     modal = modal_form(oustaloup_zpk(1.21))
     h, w, c = 1.0 / rate, np.array(modal.rates), np.array(modal.residues)
     x = np.zeros_like(w)
@@ -266,3 +267,29 @@ def test_split_rejects_alpha_two_and_nan_order():
         OustaloupFilter(2.3, 0.01, form="split")
     with pytest.raises(ConfigError, match="expected a finite number"):
         oustaloup_zpk(math.nan)
+
+
+@pytest.mark.parametrize(("alpha", "int_order"), [(-1.0, 0), (-0.5, 0), (-0.5, -1)])
+def test_shift_moves_the_output_through_the_slowest_mode(alpha, int_order):
+    """A shift adds dy to the output and then fades with the slowest mode only (linearity)."""
+    f = OustaloupFilter(alpha, 0.05, int_order=int_order)
+    g = OustaloupFilter(alpha, 0.05, int_order=int_order)
+    errors = [0.1 * math.sin(0.02 * k) for k in range(200)]
+    for e in errors[:100]:
+        y0 = f.step(e)
+        g.step(e)
+    f.shift(0.3)
+    slow = f.memory_rate
+    assert slow == min(r for r, c in zip(f.modal.rates, f.modal.residues, strict=True) if c)
+    assert (slow == 0.0) == (int_order == -1)
+    for k, e in enumerate(errors[100:], start=1):
+        expected = g.step(e) + 0.3 * math.exp(-slow * 0.05 * k)
+        assert f.step(e) == pytest.approx(expected, rel=1e-12, abs=1e-12)
+    assert y0 is not None
+
+
+def test_shift_needs_a_mode_and_a_finite_value():
+    with pytest.raises(ValueError, match="no state to shift"):
+        OustaloupFilter(0.0, 0.05).shift(1.0)
+    with pytest.raises(ValueError, match="cannot shift"):
+        OustaloupFilter(-1.0, 0.05).shift(math.nan)
