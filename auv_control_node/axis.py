@@ -10,11 +10,16 @@ An axis turns a measurement and a reference into a fin angle in the plant's sign
   ``cascade_pitch``). Each stage is a controller of the chosen type with its own parameters.
 
 Every stage keeps one core per controller type. The inactive types run in shadow: they are stepped
-with the same error every tick and their outputs discarded, so a swap of ``controller_type`` at a
-tick boundary is bumpless (the incoming core's output is exactly what its law commands for the real
-error history). With ``swap_init = prime`` the incoming core is instead primed at the swap with the
-current error and rate (cheaper; approximate history). A retuned core is rebuilt and primed at the
-current error and rate, so a retune never starts a filter from zero.
+with the same error every tick and their outputs discarded, so their filters are warm at a swap of
+``controller_type`` (no cold-start kick). With ``swap_init = prime`` the incoming core is instead
+primed at the swap with the current error and rate (cheaper; approximate history). Either way a
+warm core still commands what *its* law wants, which can be far from the outgoing command (two
+laws, one error; a shadow FOPID's integrator winds up on the error the other law leaves). The swap
+is therefore a bumpless transfer per stage (:mod:`auv_control_node.swap`): at the swap tick the
+stage sends the outgoing command, an integrating FOPID takes it over through its integral state
+(back-calculation), any other law through an offset that decays with ``swap_blend_time``. A
+retuned core is rebuilt and primed at the current error and rate, so a retune never starts a
+filter from zero.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ from typing import Any
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import check_ranges, param
 from auv_control_node.registry import CONTROLLER_TYPES, Controller, make_config, make_controller
+from auv_control_node.swap import BLEND_TIME_DEFAULT, StageTransfer
 from auv_control_node.tracking import (
     PITCH_CMD_SIGN,
     RUDDER_SIGN,
@@ -76,9 +82,17 @@ class AxisConfig:
     )
     swap_init: str = param(
         "shadow",
-        "How an incoming controller is initialised at a swap: "
+        "State of the incoming controller's filters at a swap: "
         "shadow (it ran all along) or prime (primed at the current error)",
         choices=("shadow", "prime"),
+    )
+    swap_blend_time: float = param(
+        BLEND_TIME_DEFAULT,
+        "Bumpless swap: time constant of the decay from the outgoing to the incoming command "
+        "(integrating FOPID: integrator initialised instead); 0 = off (hard switch)",
+        unit="s",
+        lo=0.0,
+        hi=60.0,
     )
 
     def __post_init__(self) -> None:
@@ -122,6 +136,10 @@ class AxisController:
                 t: self._build(stage, t, given.get(t, {})) for t in CONTROLLER_TYPES
             }
         self._errors: dict[str, tuple[float, float]] = {}
+        self._transfer = {
+            stage: StageTransfer(cfg.control_period, cfg.swap_blend_time) for stage in self.stages
+        }
+        self._outgoing: str | None = None  # the type swapped away from, until the next step
         self.output = self.pitch_command = 0.0
         self.held = 0
 
@@ -145,7 +163,13 @@ class AxisController:
         if cfg.structure != self.cfg.structure or cfg.control_period != self.cfg.control_period:
             raise ConfigError("structure and control_period cannot change during a run")
         swapping = cfg.controller_type != self.cfg.controller_type
+        if swapping and self._outgoing is None:
+            self._outgoing = self.cfg.controller_type  # A -> B -> C in one boundary: A -> C
         self.cfg = cfg
+        for transfer in self._transfer.values():
+            transfer.set_time_constant(cfg.swap_blend_time)
+        if self._outgoing == cfg.controller_type:
+            self._outgoing = None  # swapped back before any step: nothing happened
         if swapping and cfg.swap_init == "prime":
             for stage in self.stages:
                 e, e_dot = self._errors.get(stage, (0.0, 0.0))
@@ -162,16 +186,23 @@ class AxisController:
         core.prime(e, e_dot)
         self._cores[stage][type_name] = core
 
+    def limit(self, stage: str, type_name: str) -> float:
+        """Output limit [rad] of one core (the pitch limit for ``cascade_depth``)."""
+        return self._cores[stage][type_name].config.fin_limit
+
     def _stage(self, stage: str, e: float) -> float:
         e_prev = self._errors.get(stage, (e, 0.0))[0]
         self._errors[stage] = (e, (e - e_prev) / self.cfg.control_period)
-        out = 0.0
+        active, outgoing = self.cfg.controller_type, self._outgoing
+        u = {}
         for type_name, core in self._cores[stage].items():
-            if type_name == self.cfg.controller_type:
-                out = core.step(e)
-            elif self.cfg.swap_init == "shadow":
-                core.step(e)
-        return out
+            if type_name in (active, outgoing) or self.cfg.swap_init == "shadow":
+                u[type_name] = core.step(e)
+        transfer, limit = self._transfer[stage], self.limit(stage, active)
+        if outgoing is None:
+            return transfer.apply(u[active], limit)
+        out_limit = self.limit(stage, outgoing)
+        return transfer.start(u[outgoing], out_limit, u[active], self._cores[stage][active], limit)
 
     def step(self, meas: Measurement, depth_ref: float, yaw_ref: float) -> float:
         """One control period: the fin angle [rad] in the plant convention.
@@ -181,6 +212,11 @@ class AxisController:
         if not (meas.finite() and math.isfinite(depth_ref) and math.isfinite(yaw_ref)):
             self.held += 1
             return self.output
+        self._step(meas, depth_ref, yaw_ref)
+        self._outgoing = None  # a swap's transfer has started
+        return self.output
+
+    def _step(self, meas: Measurement, depth_ref: float, yaw_ref: float) -> None:
         if self.axis == "heading":
             self.output = RUDDER_SIGN * self._stage("heading", heading_error(yaw_ref, meas.psi))
         elif self.stages == ("depth",):
@@ -192,4 +228,3 @@ class AxisController:
             self.pitch_command = theta_cmd
             e_theta = pitch_error(theta_cmd, meas.theta)
             self.output = STERN_SIGN_CASCADE * self._stage("cascade_pitch", e_theta)
-        return self.output

@@ -41,16 +41,6 @@ def test_nan_measurement_or_reference_holds_the_output(bad):
     assert law.held == 2
 
 
-def test_swap_uses_the_shadow_history():
-    law = AxisController("heading", AxisConfig(controller_type="fopid"), {"heading": SMALL})
-    ref = AxisController("heading", AxisConfig(), {"heading": SMALL})
-    for k in range(20):
-        law.step(LEVEL, 0.0, 0.01 * k)
-        ref.step(LEVEL, 0.0, 0.01 * k)
-    law.set_run_config(AxisConfig(controller_type="sifoflc"))
-    assert law.step(LEVEL, 0.0, 0.2) == ref.step(LEVEL, 0.0, 0.2)
-
-
 def test_structure_cannot_change_and_unknown_axis_is_refused():
     law = AxisController("depth", AxisConfig(), {})
     with pytest.raises(ConfigError, match="cannot change during a run"):
