@@ -10,6 +10,13 @@ Parameters: the run settings of :class:`~auv_control_node.axis.AxisConfig` (``co
 ``controller_type`` finds its parameters already declared. Changes are validated when set (a bad
 value is refused with a reason, the old one kept) and applied at the next control tick.
 
+Swaps: ``controller_type`` may only name a type whose parameters were loaded for every stage of
+the axis (from a ``--params-file``, an override or an earlier runtime set); the code defaults
+are placeholders (:mod:`auv_control_node.swap`), so any other swap is refused with a reason that
+names the type and how to load it. A node meant to swap is started with the parameter file of
+every type it may swap to (``--params-file`` repeated; the last one sets ``controller_type``).
+The swap itself is a bumpless transfer (``swap_blend_time``) in the law.
+
 Timing, event-driven in every time mode of the simulator (lockstep or real time): the node answers
 each odometry tick whose stamp is a multiple of ``control_period`` once both the odometry and the
 reference of that stamp are in, with a command stamped like the tick. A repeated tick gets the same
@@ -23,7 +30,9 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from auv_contract import convert
 from auv_contract.interface import (
@@ -41,6 +50,7 @@ from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
 from auv_control_node.axis import ALL_STAGES, STAGES, AxisConfig, AxisController, Measurement
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
+from auv_control_node.swap import missing_stages, refusal
 
 
 def measurement(data: bytes) -> tuple[int, Measurement]:
@@ -68,6 +78,7 @@ class ControllerNode(Node):
         for (stage, t), binding in self._params.items():
             given.setdefault(stage, {})[t] = binding.current
         self.law = AxisController(axis, self._axis_cfg.current, given)
+        self._watch_loaded()
         self._period_ns = round(self._axis_cfg.current.control_period * 1e9)
         topic, self._joint = (
             (RUDDER_CMD, FIN_RUDDER) if axis == "heading" else (STERN_CMD, FIN_STERN)
@@ -77,6 +88,7 @@ class ControllerNode(Node):
         self._refs: dict[int, tuple[float, float]] = {}
         self._answered: tuple[int, float] | None = None
         self.commands = 0
+        self.swaps: list[tuple[int, str, str]] = []  # (stamp [ns], from, to) of applied swaps
         self._msg: Any = None  # reused for every command
         self.create_subscription(
             msg_class(ODOM_NED), ODOM_NED.name, self._on_odom, qos_profile(ODOM_NED), raw=True
@@ -112,7 +124,7 @@ class ControllerNode(Node):
         if stamp in self._odom and stamp in self._refs:
             meas, (depth_ref, yaw_ref) = self._odom.pop(stamp), self._refs.pop(stamp)
             self._prune(stamp)
-            self._apply_pending()
+            self._apply_pending(stamp)
             angle = self.law.step(meas, depth_ref, yaw_ref)
             self._answered = (stamp, angle)
             self._publish(stamp, angle)
@@ -130,13 +142,46 @@ class ControllerNode(Node):
         self._pub.publish(self._msg)
 
     # -- parameters ----------------------------------------------------------------------------
-    def _apply_pending(self) -> None:
+    def _watch_loaded(self) -> None:
+        """Note the stage parameters given at start-up; refuse swaps to types never loaded."""
+        self._structure = self._axis_cfg.current.structure  # names the file in a refusal
+        self._loaded = {  # names given by a file or an override (not code defaults)
+            name for name in (getattr(self, "_parameter_overrides", {}) or {}) if "." in name
+        }
+        self.add_on_set_parameters_callback(self._check_swap)
+        self.add_post_set_parameters_callback(self._note_loaded)
+        missing = missing_stages(self.law.stages, self.law.active_type, self._loaded)
+        if missing:
+            self.get_logger().warning(
+                f"{self.law.active_type} runs on code defaults (placeholders) in stage(s) "
+                f"{', '.join(missing)}: no parameters were given for them"
+            )
+
+    def _check_swap(self, params: list[Parameter]) -> SetParametersResult:
+        """Refuse ``controller_type`` naming a type whose parameters were never loaded."""
+        for p in params:
+            if p.name == "controller_type" and p.value in CONTROLLER_TYPES:
+                given = self._loaded | {q.name for q in params}
+                missing = missing_stages(self.law.stages, p.value, given)
+                if missing and p.value != self.get_parameter("controller_type").value:
+                    reason = refusal(p.value, missing, structure=self._structure)
+                    return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    def _note_loaded(self, params: list[Parameter]) -> None:
+        self._loaded.update(p.name for p in params if "." in p.name)
+
+    def _apply_pending(self, stamp: int) -> None:
         cfg = self._axis_cfg.take_pending()
         if cfg is not None:
             old = self.law.active_type
             self.law.set_run_config(cfg)
             if cfg.controller_type != old:
-                self.get_logger().info(f"swapped {old} -> {cfg.controller_type}")
+                self.swaps.append((stamp, old, cfg.controller_type))
+                self.get_logger().info(
+                    f"swapped {old} -> {cfg.controller_type} at t = {stamp * 1e-9:.3f} s "
+                    f"(blend {cfg.swap_blend_time} s)"
+                )
         for (stage, t), binding in self._params.items():
             new = binding.take_pending()
             if new is not None:

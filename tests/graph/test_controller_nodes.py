@@ -138,10 +138,16 @@ def test_invalid_parameter_rejected_old_value_kept(ros_context):
     assert not ro.successful  # read-only while running
 
 
-def test_swap_mid_run_is_bumpless(ros_context):
-    """Swap FOPID -> SIFOFLC mid-run (shadow mode). The first SIFOFLC command equals what a SIFOFLC
-    fed the whole error history commands (it ran in shadow), not a cold start's kick."""
-    gentle = {"depth.sifoflc.r": -0.05, "depth.fopid.kp": -0.02, "depth.fopid.kd": -0.02}
+def test_hard_swap_mid_run_uses_the_shadow_history(ros_context):
+    """Swap FOPID -> SIFOFLC mid-run with the transfer off (swap_blend_time = 0, shadow mode).
+    The first SIFOFLC command equals what a SIFOFLC fed the whole error history commands (it ran
+    in shadow), not a cold start's kick. The bumpless transfer: tests/graph/test_swaps.py."""
+    gentle = {
+        "depth.sifoflc.r": -0.05,
+        "depth.fopid.kp": -0.02,
+        "depth.fopid.kd": -0.02,
+        "swap_blend_time": 0.0,
+    }
     sim, (_, _, _, depth, log), ex = _graph(
         ros_context, 4.0, ctrl_type="sifoflc", controller_type="fopid", **gentle
     )
