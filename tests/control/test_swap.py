@@ -184,3 +184,16 @@ def test_missing_stages_and_the_refusal_reason():
     assert "--params-file auv_control_node/params/fopid_cascade.yaml" in reason
     assert "cascade_pitch.fopid.*" in reason
     assert "params/ts_flc.yaml" in refusal("ts_flc", ("depth",), structure="direct")
+
+
+def test_a_swap_waits_for_the_next_valid_step():
+    """A held (non-finite) tick neither steps the law nor consumes the swap."""
+    law, ref = _cascade("ts_flc"), _cascade("ts_flc")
+    for k in range(100):
+        _run(law, k)
+        _run(ref, k)
+    law.set_run_config(dataclasses.replace(law.cfg, controller_type="sifoflc"))
+    held = law.step(Measurement(psi=0.0, z=math.nan, theta=0.0), 1.0, 0.0)
+    assert held == ref.output and law.held == 1
+    assert _run(law, 100) == pytest.approx(_run(ref, 100), abs=1e-12)  # the swap tick
+    assert _run(law, 101) != _run(ref, 101)  # now blending towards the SIFOFLC
