@@ -170,7 +170,7 @@ class AxisController:
             transfer.set_time_constant(cfg.swap_blend_time)
         if self._outgoing == cfg.controller_type:
             self._outgoing = None  # swapped back before any step: nothing happened
-        if swapping and cfg.swap_init == "prime":
+        if swapping and self._outgoing is not None and cfg.swap_init == "prime":
             for stage in self.stages:
                 e, e_dot = self._errors.get(stage, (0.0, 0.0))
                 self._cores[stage][cfg.controller_type].prime(e, e_dot)
