@@ -24,6 +24,7 @@ DEPENDS: dict[str, frozenset[str]] = {
     "guidance_node": CONTRACT,
     "auv_bag": CONTRACT,
     "auv_launch": CONTRACT,
+    "auv_view": CONTRACT,
     "tuner": frozenset(
         {
             "auv_contract",
@@ -32,6 +33,7 @@ DEPENDS: dict[str, frozenset[str]] = {
             "guidance_node",
             "auv_bag",
             "auv_launch",
+            "auv_view",
         }
     ),
 }

@@ -1,0 +1,362 @@
+"""The Foxglove side of the live view: a WebSocket server and its channels (foxglove-sdk, no rclpy).
+
+:class:`LiveView` takes the graph's samples (odometry, references, applied fins) as plain numbers,
+turns them into Foxglove messages with :mod:`auv_view.scene` and logs them with the sim time of
+their tick as log time (the server also advertises the ``time`` capability and broadcasts the sim
+time, so Foxglove's clock follows the simulation). Each channel is sent at most at its configured
+wall-clock rate and only while a client subscribes to it. Channels (see :data:`CHANNELS`):
+
+============== =========================== ====================================================
+topic          schema                      content
+============== =========================== ====================================================
+/tf            foxglove.FrameTransforms    odom->base_link, odom_ned->base_link_fsd, odom->odom_ned
+/vehicle/model foxglove.SceneUpdate        hull (nose, body, tail cone) and the four fins at their
+                                           applied angles, in base_link
+/paths         foxglove.SceneUpdate        actual (blue) and desired (red) paths, in odom_ned
+/tracking      JSON auv_view.Tracking      depth, depth_ref, depth_error [m]; yaw, yaw_ref,
+                                           yaw_error [deg]
+/fins          JSON auv_view.Fins          rudder and stern-plane angles [deg]
+============== =========================== ====================================================
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Iterable
+from typing import Any
+from urllib.parse import quote
+
+import foxglove
+from foxglove.channels import FrameTransformsChannel, SceneUpdateChannel
+from foxglove.messages import (
+    Color,
+    CubePrimitive,
+    CylinderPrimitive,
+    FrameTransform,
+    FrameTransforms,
+    LinePrimitive,
+    Point3,
+    Pose,
+    Quaternion,
+    SceneEntity,
+    SceneUpdate,
+    SpherePrimitive,
+    Timestamp,
+    Vector3,
+)
+from foxglove.websocket import Capability
+
+from auv_contract.interface import FRAME_BASE, FRAME_ODOM_NED, ns_to_stamp
+from auv_view.config import ViewConfig
+from auv_view.errors import ServerError
+from auv_view.scene import (
+    HullGeometry,
+    PathTracker,
+    ReferenceBuffer,
+    Solid,
+    Transform,
+    Vec3,
+    fin_solids,
+    hull_solids,
+    ned_yaw,
+    tracking,
+    vehicle_transforms,
+)
+
+TF, MODEL, PATHS, TRACKING, FINS = "/tf", "/vehicle/model", "/paths", "/tracking", "/fins"
+CHANNELS: dict[str, str] = {
+    TF: "foxglove.FrameTransforms",
+    MODEL: "foxglove.SceneUpdate",
+    PATHS: "foxglove.SceneUpdate",
+    TRACKING: "auv_view.Tracking",
+    FINS: "auv_view.Fins",
+}
+"""Every channel of the live view and its schema name."""
+
+
+def _number(description: str) -> dict[str, str]:
+    return {"type": "number", "description": description}
+
+
+TRACKING_SCHEMA = {
+    "title": "auv_view.Tracking",
+    "description": "Actual values, references and tracking errors of one odometry tick",
+    "type": "object",
+    "properties": {
+        "t": _number("Sim time of the tick [s]"),
+        "depth_m": _number("Depth (NED z) [m], positive down"),
+        "depth_ref_m": _number("Depth reference [m], positive down"),
+        "depth_error_m": _number("Depth error z_ref - z [m]"),
+        "yaw_deg": _number("NED heading psi [deg], wrapped to [-180, 180)"),
+        "yaw_ref_deg": _number("Yaw reference [deg], unwrapped (720 = two turns)"),
+        "yaw_error_deg": _number("Yaw error wrap(psi_ref - psi) [deg]"),
+    },
+}
+FINS_SCHEMA = {
+    "title": "auv_view.Fins",
+    "description": "Fin angles applied by the simulator during the tick (Prestero's signs)",
+    "type": "object",
+    "properties": {
+        "t": _number("Sim time of the tick [s]"),
+        "rudder_deg": _number("Rudder [deg], positive = trailing edge to port"),
+        "stern_plane_deg": _number("Stern plane [deg], positive = trailing edge down"),
+    },
+}
+
+HULL_COLOR = Color(r=0.95, g=0.8, b=0.1, a=1.0)  # REMUS yellow
+FIN_COLOR = Color(r=0.15, g=0.15, b=0.15, a=1.0)
+ACTUAL_COLOR = Color(r=0.1, g=0.4, b=1.0, a=1.0)
+DESIRED_COLOR = Color(r=1.0, g=0.2, b=0.2, a=0.8)
+
+
+def websocket_url(host: str, port: int) -> str:
+    """``ws://host:port`` of a server (0.0.0.0 is reached as 127.0.0.1 on this machine)."""
+    return f"ws://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{port}"
+
+
+def app_url(host: str, port: int) -> str:
+    """The Foxglove web-app link that opens the server as a data source (as the SDK builds it)."""
+    url = quote(websocket_url(host, port), safe="")
+    return f"https://app.foxglove.dev?ds=foxglove-websocket&ds.url={url}"
+
+
+class _Gate:
+    """At most ``rate`` openings per second of ``clock`` (0: always open)."""
+
+    def __init__(self, rate: float) -> None:
+        self.period = 1.0 / rate if rate > 0 else 0.0
+        self._next = -math.inf
+
+    def due(self, now: float) -> bool:
+        return now >= self._next
+
+    def sent(self, now: float) -> None:
+        self._next = now + self.period
+
+
+def _timestamp(t_ns: int) -> Timestamp:
+    sec, nsec = ns_to_stamp(t_ns)
+    return Timestamp(sec, nsec)
+
+
+def _frame(tr: Transform, stamp: Timestamp) -> FrameTransform:
+    x, y, z = tr.translation
+    qx, qy, qz, qw = tr.rotation
+    return FrameTransform(
+        timestamp=stamp, parent_frame_id=tr.parent, child_frame_id=tr.child,
+        translation=Vector3(x=x, y=y, z=z), rotation=Quaternion(x=qx, y=qy, z=qz, w=qw),
+    )  # fmt: skip
+
+
+def _pose(s: Solid) -> Pose:
+    qx, qy, qz, qw = s.rotation
+    return Pose(
+        position=Vector3(x=s.position[0], y=s.position[1], z=s.position[2]),
+        orientation=Quaternion(x=qx, y=qy, z=qz, w=qw),
+    )
+
+
+def _size(s: Solid) -> Vector3:
+    return Vector3(x=s.size[0], y=s.size[1], z=s.size[2])
+
+
+def _line(points: Iterable[Vec3], color: Color, thickness: float) -> LinePrimitive:
+    return LinePrimitive(
+        thickness=thickness, scale_invariant=True, color=color,
+        points=[Point3(x=p[0], y=p[1], z=p[2]) for p in points],
+    )  # fmt: skip
+
+
+class LiveView:
+    """A Foxglove WebSocket server showing the vehicle, its paths, errors and fins.
+
+    Args:
+        cfg: Server address, per-channel rates, path and hull settings.
+        clock: Wall clock for the rate limits [s] (tests pass a fake one).
+
+    Raises:
+        ServerError: The server cannot bind ``cfg.host:cfg.port``.
+    """
+
+    def __init__(self, cfg: ViewConfig, *, clock: Callable[[], float] = time.monotonic) -> None:
+        self._clock = clock
+        self._ctx = foxglove.Context()
+        try:
+            self._server = foxglove.start_server(
+                name="remus-spiral-autopilot live view", host=cfg.host, port=cfg.port,
+                context=self._ctx, capabilities=[Capability.Time],
+            )  # fmt: skip
+        except (RuntimeError, OverflowError, ValueError) as err:
+            raise ServerError(
+                f"cannot serve the live view on {cfg.host}:{cfg.port}: {err}"
+            ) from err
+        self.host = cfg.host
+        self.port: int = self._server.port
+        self._tf = FrameTransformsChannel(TF, context=self._ctx)
+        self._model = SceneUpdateChannel(MODEL, context=self._ctx)
+        self._paths = SceneUpdateChannel(PATHS, context=self._ctx)
+        self._tracking = foxglove.Channel(TRACKING, schema=TRACKING_SCHEMA, context=self._ctx)
+        self._fins = foxglove.Channel(FINS, schema=FINS_SCHEMA, context=self._ctx)
+        self._channels: dict[str, Any] = {
+            TF: self._tf, MODEL: self._model, PATHS: self._paths,
+            TRACKING: self._tracking, FINS: self._fins,
+        }  # fmt: skip
+        self.sent: dict[str, int] = dict.fromkeys(CHANNELS, 0)
+        """Messages logged per channel (while a client was subscribed)."""
+        self._refs = ReferenceBuffer()
+        self._fin_angles = (0.0, 0.0)
+        self._fins_t_ns = -1
+        self._last_t_ns = -1
+        self._path = PathTracker(cfg.path_spacing, cfg.path_max_points)
+        self.reconfigure(cfg)
+
+    @property
+    def url(self) -> str:
+        """``ws://host:port`` to give Foxglove's *Foxglove WebSocket* connection."""
+        return websocket_url(self.host, self.port)
+
+    @property
+    def app_url(self) -> str:
+        """The Foxglove web-app link opening this server."""
+        return app_url(self.host, self.port)
+
+    def subscribed(self) -> set[str]:
+        """The topics a client currently subscribes to."""
+        return {topic for topic, channel in self._channels.items() if channel.has_sinks()}
+
+    def reconfigure(self, cfg: ViewConfig) -> None:
+        """Apply new rates, path and hull settings (host and port stay)."""
+        self._gates = {
+            TF: _Gate(cfg.transform_rate),
+            MODEL: _Gate(cfg.transform_rate),
+            PATHS: _Gate(cfg.path_rate),
+            TRACKING: _Gate(cfg.plot_rate),
+            FINS: _Gate(cfg.plot_rate),
+        }
+        self._hull = HullGeometry(
+            length=cfg.hull_length, diameter=cfg.hull_diameter, nose_x=cfg.nose_x,
+            fin_x=cfg.fin_x, fin_area=cfg.fin_area,
+        )  # fmt: skip
+        self._hull_solids = hull_solids(self._hull)
+        self._path.resize(cfg.path_spacing, cfg.path_max_points)
+
+    # -- samples in ----------------------------------------------------------------------------
+    def reference(self, t_ns: int, depth: float, yaw: float) -> None:
+        """The guidance references for stamp ``t_ns`` [ns]: depth [m], NED yaw [rad]."""
+        self._refs.add(t_ns, depth, yaw)
+
+    def fins(self, t_ns: int, rudder: float, stern: float) -> None:
+        """The fin angles applied from stamp ``t_ns`` [ns] on [rad]."""
+        self._fin_angles, self._fins_t_ns = (rudder, stern), t_ns
+        now = self._clock()
+        if self._open(FINS, now):
+            msg = {
+                "t": t_ns * 1e-9,
+                "rudder_deg": math.degrees(rudder),
+                "stern_plane_deg": math.degrees(stern),
+            }
+            self._fins.log(msg, log_time=t_ns)
+            self._sent(FINS, now)
+
+    def odometry(
+        self, t_ns: int, position_ned: tuple[float, ...], q_ned_fsd: tuple[float, ...]
+    ) -> None:
+        """One ``odom_ned`` tick: stamp [ns], NED position [m], FSD-in-NED quaternion (x, y, z,
+        w)."""
+        refs = self._refs.at(t_ns)
+        self._path.add(t_ns * 1e-9, position_ned, refs)
+        self._last_t_ns = t_ns
+        now = self._clock()
+        q = (q_ned_fsd[0], q_ned_fsd[1], q_ned_fsd[2], q_ned_fsd[3])
+        if self._open(TF, now):
+            self._log_transforms(t_ns, position_ned, q)
+            self._sent(TF, now)
+        if self._open(MODEL, now):
+            self._model.log(self._model_update(t_ns), log_time=t_ns)
+            self._sent(MODEL, now)
+        if refs is not None and self._open(TRACKING, now):
+            tr = tracking(t_ns * 1e-9, position_ned[2], ned_yaw(q), *refs)
+            self._tracking.log(
+                {
+                    "t": tr.t,
+                    "depth_m": tr.depth,
+                    "depth_ref_m": tr.depth_ref,
+                    "depth_error_m": tr.depth_error,
+                    "yaw_deg": math.degrees(tr.yaw),
+                    "yaw_ref_deg": math.degrees(tr.yaw_ref),
+                    "yaw_error_deg": math.degrees(tr.yaw_error),
+                },
+                log_time=t_ns,
+            )
+            self._sent(TRACKING, now)
+        if self._open(PATHS, now):
+            self._paths.log(self._paths_update(t_ns), log_time=t_ns)
+            self._sent(PATHS, now)
+
+    def close(self) -> None:
+        """Send the final paths (the whole run) and stop the server."""
+        if self._last_t_ns >= 0 and self._paths.has_sinks():
+            self._paths.log(self._paths_update(self._last_t_ns), log_time=self._last_t_ns)
+            self.sent[PATHS] += 1
+        self._server.stop()
+
+    # -- messages out --------------------------------------------------------------------------
+    def _open(self, topic: str, now: float) -> bool:
+        return self._gates[topic].due(now) and self._channels[topic].has_sinks()
+
+    def _sent(self, topic: str, now: float) -> None:
+        self._gates[topic].sent(now)
+        self.sent[topic] += 1
+
+    def _log_transforms(self, t_ns: int, position_ned: Any, q: Any) -> None:
+        stamp = _timestamp(t_ns)
+        frames = [_frame(tr, stamp) for tr in vehicle_transforms(position_ned, q)]
+        self._tf.log(FrameTransforms(transforms=frames), log_time=t_ns)
+        self._server.broadcast_time(t_ns)
+
+    def _model_update(self, t_ns: int) -> SceneUpdate:
+        solids = self._hull_solids + fin_solids(self._hull, *self._fin_angles)
+        cylinders = [
+            CylinderPrimitive(
+                pose=_pose(s),
+                size=_size(s),
+                bottom_scale=s.bottom_scale,
+                top_scale=s.top_scale,
+                color=HULL_COLOR,
+            )
+            for s in solids
+            if s.kind == "cylinder"
+        ]
+        spheres = [
+            SpherePrimitive(pose=_pose(s), size=_size(s), color=HULL_COLOR)
+            for s in solids
+            if s.kind == "sphere"
+        ]
+        cubes = [
+            CubePrimitive(pose=_pose(s), size=_size(s), color=FIN_COLOR)
+            for s in solids
+            if s.kind == "cube"
+        ]
+        entity = SceneEntity(
+            timestamp=_timestamp(t_ns), frame_id=FRAME_BASE, id="remus100", frame_locked=True,
+            cylinders=cylinders, spheres=spheres, cubes=cubes,
+        )  # fmt: skip
+        return SceneUpdate(entities=[entity])
+
+    def _paths_update(self, t_ns: int) -> SceneUpdate:
+        stamp = _timestamp(t_ns)
+        return SceneUpdate(
+            entities=[
+                SceneEntity(
+                    timestamp=stamp,
+                    frame_id=FRAME_ODOM_NED,
+                    id=name,
+                    lines=[_line(points, color, 2.0)],
+                )
+                for name, points, color in (
+                    ("actual_path", self._path.actual, ACTUAL_COLOR),
+                    ("desired_path", self._path.desired, DESIRED_COLOR),
+                )
+            ]
+        )
