@@ -216,6 +216,14 @@ class GraphDescription:
         )
         return dataclasses.replace(self, nodes=nodes)
 
+    def with_node(self, node: NodeSpec) -> GraphDescription:
+        """A copy with ``node`` started last (its name must be new; it must not end the graph).
+
+        Raises:
+            GraphError: duplicate name, or a second node with ``ends_graph``.
+        """
+        return dataclasses.replace(self, nodes=(*self.nodes, node))
+
     def without(self, names: Iterable[str]) -> GraphDescription:
         """A copy without the named nodes (which must exist and must not end the graph)."""
         drop = set(names)

@@ -21,6 +21,12 @@ def _positive(text: str) -> float:
     return value
 
 
+def _port(text: str) -> int:
+    if not text.isdigit() or not 1 <= int(text) <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (1-65535)")
+    return int(text)
+
+
 def _parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(prog="auv-tuner", description=__doc__.split(":")[0])
     sub = top.add_subparsers(dest="command", required=True)
@@ -54,6 +60,14 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-plots", action="store_true")
     run.add_argument("--no-progress", action="store_true")
     run.add_argument("--json", action="store_true", help="print the result as JSON")
+    run.add_argument(
+        "--live",
+        nargs="?",
+        const=8765,
+        type=_port,
+        metavar="PORT",
+        help="add the live view for Foxglove (WebSocket on 127.0.0.1:PORT, default 8765)",
+    )
 
     score = sub.add_parser("score", help="score rosbag2 MCAP bags with the paper's Eq. 12")
     score.add_argument("bags", nargs="+", metavar="BAG")
@@ -135,7 +149,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return commands.run(
             controller=args.controller, params=args.params, paper=args.paper, out=args.out,
             mode=args.mode, end_time=args.end_time, name=args.name, plots=not args.no_plots,
-            as_json=args.json, progress=not args.no_progress,
+            as_json=args.json, progress=not args.no_progress, live=args.live,
         )  # fmt: skip
     if args.command == "reproduce":
         from tuner.reproduce import reproduce

@@ -27,7 +27,7 @@ from guidance_node.profiles import GuidanceConfig
 from tuner.report.summary import RunSummary, format_summary, summarize
 from tuner.scoring import ScoringOptions
 from tuner.scoring.bagdata import load_run
-from tuner.spiral_graph import spiral_dive_graph
+from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
 BAG_NAME = "spiral_dive.mcap"
@@ -74,8 +74,10 @@ def run(
     plots: bool = True,
     as_json: bool = False,
     progress: bool = True,
+    live: int | None = None,
 ) -> int:
-    """Run the spiral dive as a ROS graph, record it, summarize it, plot it."""
+    """Run the spiral dive as a ROS graph, record it, summarize it, plot it; with ``live`` (a TCP
+    port) the live view for Foxglove runs in the graph, on 127.0.0.1:<live>."""
     if controller not in CONTROLLER_TYPES:
         print(
             f"error: unknown controller {controller!r}; known: {', '.join(CONTROLLER_TYPES)}",
@@ -85,6 +87,8 @@ def run(
     try:
         param_file = Path(params) if params else default_param_file(controller, paper=paper)
         desc, overrides = spiral_dive_graph(controller, param_file, end_time)
+        if live is not None:
+            desc, overrides = with_live_view(desc, overrides, port=live)
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(out) / (name or f"{controller}_{param_file.stem}_{stamp}")
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -95,6 +99,12 @@ def run(
                 f"{end_time:.0f} s of sim time -> {run_dir}",
                 file=log,
             )
+        if live is not None:
+            from auv_view import ViewConfig, app_url, websocket_url  # loads foxglove-sdk
+
+            host = ViewConfig().host
+            url, link = websocket_url(host, live), app_url(host, live)
+            print(f"live view: open {url} in Foxglove (Open connection), or {link}", file=log)
         from auv_launch.ros.monitor import StatusMonitor  # imports rclpy
 
         with allocate_domain() as lease:
