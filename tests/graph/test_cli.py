@@ -48,6 +48,7 @@ def test_run_records_summarizes_and_plots(short_run):
         "spiral_dive_states.png",
         "spiral_dive_rates.png",
         "spiral_dive_fins.png",
+        "spiral_dive_errors.png",
     }
     assert all(Path(p).stat().st_size > 10_000 for p in record["plots"])
     summary = record["summary"]
@@ -170,3 +171,50 @@ def test_score_with_a_reference_profile_file(short_run, tmp_path: Path):
     bad.write_text("/**:\n  ros__parameters:\n    depth_end: -50.0\n")
     res = _tuner("score", bag, "--profile", str(bad))
     assert res.returncode == 2 and "depth_end" in res.stderr and "Traceback" not in res.stderr
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def test_run_live_serves_foxglove_during_the_run(tmp_path: Path):
+    """``run --live PORT`` (process mode): a Foxglove client connected during the run gets the
+    vehicle's frames; the run records and summarizes as without it."""
+    import time
+
+    from foxglove_client import FoxgloveClient
+
+    port = _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tuner", "run", "--live", str(port), "--end-time", "20",
+         "--out", str(tmp_path), "--name", "live", "--no-plots", "--no-progress"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    client = None
+    try:
+        deadline = time.monotonic() + 60.0
+        while client is None and proc.poll() is None and time.monotonic() < deadline:
+            try:
+                client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=1.0)
+            except OSError:
+                time.sleep(0.05)
+        assert client is not None, "the live view never answered"
+        while client.channel("/tf") is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        client.subscribe(["/tf", "/tracking"])
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        if client is not None:
+            client.close()
+    assert proc.returncode == 0, err
+    assert f"live view: open ws://127.0.0.1:{port} in Foxglove" in err
+    assert "start live_view pid" in (tmp_path / "live" / "launcher.log").read_text()
+    assert client.received("/tf") and client.received("/tracking")
+    assert "final depth error" in out

@@ -17,6 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from auv_contract.interface import FIN_LIMIT_DEFAULT
+from tuner.scoring import yaw_error
 from tuner.scoring.bagdata import RunData
 
 
@@ -102,6 +103,31 @@ def plot_fins(run: RunData, path: Path, title: str, limit: float = FIN_LIMIT_DEF
     return _save(fig, path)
 
 
+def plot_errors(run: RunData, path: Path, title: str) -> Path:
+    """Depth error ``z_ref - z`` [m] and yaw error ``psi_ref - psi`` [deg] (continuous, as the run
+    summary computes it) against time: centimetres of depth error are invisible on the 30 m axis
+    of the states figure."""
+    e_z = run.depth_ref - run.state[:, 2]
+    e_psi = np.degrees(yaw_error(run.yaw_ref, run.state[:, 5]))
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
+    for ax, values, label, unit in (
+        (axes[0], e_z, "depth error z_ref - z", "m"),
+        (axes[1], e_psi, "yaw error psi_ref - psi", "deg"),
+    ):
+        ax.plot(run.t, values, "b-", lw=0.8)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_ylabel(f"{label} [{unit}]", fontsize=9)
+        if len(values):
+            ax.annotate(
+                f"final {values[-1]:+.3f} {unit}", xy=(0.99, 0.92), xycoords="axes fraction",
+                ha="right", va="top", fontsize=8,
+            )  # fmt: skip
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(title)
+    return _save(fig, path)
+
+
 def write_plots(run: RunData, folder: Path, *, stem: str, title: str) -> list[Path]:
     """All figures of a run as ``<stem>_<figure>.png`` in ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -110,6 +136,7 @@ def write_plots(run: RunData, folder: Path, *, stem: str, title: str) -> list[Pa
         plot_states(run, folder / f"{stem}_states.png", title),
         plot_rates(run, folder / f"{stem}_rates.png", title),
         plot_fins(run, folder / f"{stem}_fins.png", title),
+        plot_errors(run, folder / f"{stem}_errors.png", title),
     ]
 
 
