@@ -4,7 +4,7 @@ node: ``.ros.node``, ``auv-view`` / ``python -m auv_view``)."""
 
 from auv_view.config import ViewConfig
 from auv_view.errors import ServerError
-from auv_view.live import CHANNELS, LiveView, app_url, websocket_url
+from auv_view.live import CHANNELS, LiveView, app_url, check_port, websocket_url
 from auv_view.scene import HullGeometry, PathTracker, Transform, tracking, vehicle_transforms
 
 __all__ = [
@@ -16,6 +16,7 @@ __all__ = [
     "Transform",
     "ViewConfig",
     "app_url",
+    "check_port",
     "tracking",
     "vehicle_transforms",
     "websocket_url",

@@ -22,6 +22,7 @@ topic          schema                      content
 from __future__ import annotations
 
 import math
+import socket
 import time
 from collections.abc import Callable, Iterable
 from typing import Any
@@ -119,6 +120,19 @@ def app_url(host: str, port: int) -> str:
     """The Foxglove web-app link that opens the server as a data source (as the SDK builds it)."""
     url = quote(websocket_url(host, port), safe="")
     return f"https://app.foxglove.dev?ds=foxglove-websocket&ds.url={url}"
+
+
+def check_port(host: str, port: int) -> None:
+    """Raise :class:`ServerError` if ``host:port`` cannot be bound now (in use, not this machine's
+    address): a launcher's check before it starts a graph whose view would die at start-up."""
+    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as the server binds
+        try:
+            sock.bind((host, port))
+        except OSError as err:
+            raise ServerError(
+                f"cannot serve the live view on {host}:{port}: {err.strerror or err}"
+            ) from err
 
 
 class _Gate:

@@ -87,8 +87,17 @@ def run(
     try:
         param_file = Path(params) if params else default_param_file(controller, paper=paper)
         desc, overrides = spiral_dive_graph(controller, param_file, end_time)
+        live_note = ""
         if live is not None:
+            from auv_view import ViewConfig, app_url, check_port, websocket_url  # foxglove-sdk
+
+            host = ViewConfig().host
+            check_port(host, live)  # ServerError (a ConfigError) before the graph starts
             desc, overrides = with_live_view(desc, overrides, port=live)
+            live_note = (
+                f"live view: open {websocket_url(host, live)} in Foxglove (Open connection), "
+                f"or {app_url(host, live)}"
+            )
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(out) / (name or f"{controller}_{param_file.stem}_{stamp}")
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -99,12 +108,8 @@ def run(
                 f"{end_time:.0f} s of sim time -> {run_dir}",
                 file=log,
             )
-        if live is not None:
-            from auv_view import ViewConfig, app_url, websocket_url  # loads foxglove-sdk
-
-            host = ViewConfig().host
-            url, link = websocket_url(host, live), app_url(host, live)
-            print(f"live view: open {url} in Foxglove (Open connection), or {link}", file=log)
+        if live_note:
+            print(live_note, file=log)
         from auv_launch.ros.monitor import StatusMonitor  # imports rclpy
 
         with allocate_domain() as lease:

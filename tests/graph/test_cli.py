@@ -218,3 +218,17 @@ def test_run_live_serves_foxglove_during_the_run(tmp_path: Path):
     assert "start live_view pid" in (tmp_path / "live" / "launcher.log").read_text()
     assert client.received("/tf") and client.received("/tracking")
     assert "final depth error" in out
+
+
+def test_run_live_on_a_busy_port_is_an_error_before_the_graph_starts(tmp_path: Path):
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        res = _tuner("run", "--live", str(port), "--end-time", "5", "--out", str(tmp_path))
+    assert res.returncode == 2
+    assert f"error: cannot serve the live view on 127.0.0.1:{port}" in res.stderr
+    assert "Traceback" not in res.stderr
+    assert not any(tmp_path.iterdir())  # no run folder, no graph

@@ -9,6 +9,7 @@ import math
 import os
 import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -21,7 +22,7 @@ from rclpy.parameter import Parameter
 
 from auv_contract.interface import FRAME_BASE, FRAME_BASE_FSD, FRAME_ODOM, FRAME_ODOM_NED
 from auv_sim_node.ros.node import SimNode
-from auv_view import CHANNELS, LiveView, ServerError, ViewConfig
+from auv_view import CHANNELS, LiveView, ServerError, ViewConfig, check_port
 from auv_view.ros.node import ViewNode
 from guidance_node.ros.node import GuidanceNode
 
@@ -118,6 +119,21 @@ def test_a_port_in_use_is_a_server_error(ros_context):
             ViewNode(context=ros_context, parameter_overrides=[Parameter("port", value=first.port)])
     finally:
         first.close()
+
+
+def test_check_port_tells_a_busy_port_from_a_free_one():
+    view = LiveView(ViewConfig(port=0))
+    try:
+        with pytest.raises(ServerError, match=rf"on 127\.0\.0\.1:{view.port}: .*in use"):
+            check_port("127.0.0.1", view.port)
+    finally:
+        view.close()
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        free = probe.getsockname()[1]
+    check_port("127.0.0.1", free)
+    with pytest.raises(ServerError, match=r"cannot serve the live view on 192\.0\.2\.1:8765"):
+        check_port("192.0.2.1", 8765)  # TEST-NET-1: not an address of this machine
 
 
 @pytest.mark.graph
