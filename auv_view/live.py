@@ -136,7 +136,12 @@ def check_port(host: str, port: int) -> None:
 
 
 class _Gate:
-    """At most ``rate`` openings per second of ``clock`` (0: always open)."""
+    """At most ``rate`` openings per second of ``clock`` (0: always open).
+
+    The next opening is one period after the last one was due, not after it was used, so ticks
+    arriving a little late do not lower the rate; after a pause longer than a period it restarts
+    from the present (no burst to catch up).
+    """
 
     def __init__(self, rate: float) -> None:
         self.period = 1.0 / rate if rate > 0 else 0.0
@@ -146,7 +151,8 @@ class _Gate:
         return now >= self._next
 
     def sent(self, now: float) -> None:
-        self._next = now + self.period
+        late = now - self._next
+        self._next = (now if late > self.period else self._next) + self.period
 
 
 def _timestamp(t_ns: int) -> Timestamp:

@@ -109,7 +109,11 @@ def run(
                 file=log,
             )
         if live_note:
-            print(live_note, file=log)
+            from auv_view.layout import live_layout
+
+            layout = run_dir / "foxglove_layout.json"
+            layout.write_text(live_layout().to_json(), encoding="utf-8")
+            print(f"{live_note}\n  Foxglove layout (import once): {layout}", file=log)
         from auv_launch.ros.monitor import StatusMonitor  # imports rclpy
 
         with allocate_domain() as lease:

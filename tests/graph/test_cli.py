@@ -216,6 +216,9 @@ def test_run_live_serves_foxglove_during_the_run(tmp_path: Path):
     assert proc.returncode == 0, err
     assert f"live view: open ws://127.0.0.1:{port} in Foxglove" in err
     assert "start live_view pid" in (tmp_path / "live" / "launcher.log").read_text()
+    layout = tmp_path / "live" / "foxglove_layout.json"
+    assert f"Foxglove layout (import once): {layout}" in err
+    assert json.loads(layout.read_text())["content"]["type"] == "split"
     assert client.received("/tf") and client.received("/tracking")
     assert "final depth error" in out
 
