@@ -8,6 +8,11 @@ per wall second, and the sim time covered. A run without ``--live`` gives the wa
 costs the job.
 
     python bench/bench_live_view.py [--modes process,composed] [--end-time 300] [--no-baseline]
+    python bench/bench_live_view.py --every-tick [--modes process]
+
+``--every-tick`` sets every rate limit to 0 (the view sends every tick): the same graph as
+``run --live`` (``tuner.spiral_graph``), launched from this process with the three rate overrides
+(the CLI has no option for them), to show the ceiling and what it costs the lockstep graph.
 """
 
 from __future__ import annotations
@@ -65,6 +70,49 @@ def _run(mode: str, end_time: float, out: Path, live: bool) -> tuple[float, Foxg
     return (float(wall.group(1)) if wall else float("nan")), client
 
 
+def _run_every_tick(mode: str, end_time: float, out: Path) -> tuple[float, FoxgloveClient]:
+    """The ``run --live`` graph with every rate limit 0, launched in this process."""
+    import threading
+
+    from auv_launch.domains import allocate_domain
+    from auv_launch.launch import launch
+    from tuner.commands import default_param_file
+    from tuner.spiral_graph import LIVE_VIEW, spiral_dive_graph, with_live_view
+
+    port = _free_port()
+    desc, overrides = spiral_dive_graph(
+        "sifoflc", default_param_file("sifoflc", paper=False), end_time
+    )
+    desc, overrides = with_live_view(desc, overrides, port=port)
+    for rate in ("transform_rate", "plot_rate", "path_rate"):
+        overrides[f"{LIVE_VIEW}.{rate}"] = 0.0
+    print(f"$ launch(run --live graph, mode={mode}, {LIVE_VIEW} rates 0)", flush=True)
+    result: list = []
+    with allocate_domain() as lease:
+        job = threading.Thread(
+            target=lambda: result.append(
+                launch(desc, mode=mode, overrides=overrides, run_dir=out / f"{mode}_every_tick",
+                       domain_id=lease.domain_id)
+            )
+        )  # fmt: skip
+        job.start()
+        client = None
+        while client is None and job.is_alive():
+            try:
+                client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=1.0)
+            except OSError:
+                time.sleep(0.02)
+        while client is not None and len(client.channels) < len(CHANNELS):
+            time.sleep(0.005)
+        assert client is not None, "the live view never answered"
+        client.subscribe(list(CHANNELS))
+        job.join()
+    client.close()
+    if not result or not result[0].ok:
+        raise SystemExit(f"run failed: {result[0].summary if result else 'no result'}")
+    return result[0].wall_time, client
+
+
 def _table(mode: str, wall: float, client: FoxgloveClient) -> str:
     rows = [
         f"{mode} mode, job wall time {wall:.2f} s (launcher)",
@@ -92,10 +140,16 @@ def main() -> None:
     ap.add_argument("--modes", default="process,composed")
     ap.add_argument("--end-time", type=float, default=300.0)
     ap.add_argument("--no-baseline", action="store_true", help="skip the runs without --live")
+    ap.add_argument("--every-tick", action="store_true", help="rate limits 0: every tick")
     args = ap.parse_args()
     report = []
     with tempfile.TemporaryDirectory() as tmp:
         for mode in args.modes.split(","):
+            if args.every_tick:
+                wall, client = _run_every_tick(mode, args.end_time, Path(tmp))
+                report.append(_table(f"{mode} (every tick)", wall, client))
+                print(report[-1], flush=True)
+                continue
             base = None if args.no_baseline else _run(mode, args.end_time, Path(tmp), False)[0]
             wall, client = _run(mode, args.end_time, Path(tmp), True)
             assert client is not None, "the live view never answered"
