@@ -23,3 +23,10 @@ python3-zstandard:
 python3-lz4:
   debian: [python3-lz4]
   ubuntu: [python3-lz4]
+python3-foxglove-sdk-pip:
+  debian:
+    pip:
+      packages: [foxglove-sdk]
+  ubuntu:
+    pip:
+      packages: [foxglove-sdk]

@@ -29,7 +29,7 @@ from tuner.scoring import ScoringOptions
 from tuner.scoring.bagdata import load_run, window_options
 from tuner.scoring.fitness import MetricsError
 from tuner.scoring.metrics import SignalError
-from tuner.spiral_graph import spiral_dive_graph
+from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
 BAG_NAME = "spiral_dive.mcap"
@@ -76,8 +76,10 @@ def run(
     plots: bool = True,
     as_json: bool = False,
     progress: bool = True,
+    live: int | None = None,
 ) -> int:
-    """Run the spiral dive as a ROS graph, record it, summarize it, plot it."""
+    """Run the spiral dive as a ROS graph, record it, summarize it, plot it; with ``live`` (a TCP
+    port) the live view for Foxglove runs in the graph, on 127.0.0.1:<live>."""
     if controller not in CONTROLLER_TYPES:
         print(
             f"error: unknown controller {controller!r}; known: {', '.join(CONTROLLER_TYPES)}",
@@ -87,6 +89,17 @@ def run(
     try:
         param_file = Path(params) if params else default_param_file(controller, paper=paper)
         desc, overrides = spiral_dive_graph(controller, param_file, end_time)
+        live_note = ""
+        if live is not None:
+            from auv_view import ViewConfig, app_url, check_port, websocket_url  # foxglove-sdk
+
+            host = ViewConfig().host
+            check_port(host, live)  # ServerError (a ConfigError) before the graph starts
+            desc, overrides = with_live_view(desc, overrides, port=live)
+            live_note = (
+                f"live view: open {websocket_url(host, live)} in Foxglove (Open connection), "
+                f"or {app_url(host, live)}"
+            )
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(out) / (name or f"{controller}_{param_file.stem}_{stamp}")
         run_dir.mkdir(parents=True, exist_ok=True)
@@ -97,6 +110,12 @@ def run(
                 f"{end_time:.0f} s of sim time -> {run_dir}",
                 file=log,
             )
+        if live_note:
+            from auv_view.layout import live_layout
+
+            layout = run_dir / "foxglove_layout.json"
+            layout.write_text(live_layout().to_json(), encoding="utf-8")
+            print(f"{live_note}\n  Foxglove layout (import once): {layout}", file=log)
         from auv_launch.ros.monitor import StatusMonitor  # imports rclpy
 
         with allocate_domain() as lease:

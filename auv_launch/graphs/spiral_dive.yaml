@@ -26,12 +26,18 @@ nodes:
     class: auv_control_node.ros.node:HeadingControllerNode
     module: auv_control_node
     args: [heading] # python -m auv_control_node heading --ros-args ...
-    param_files: [pkg://auv_control_node/params/sifoflc_cascade.yaml]
+    param_files: # every type's working set, so a runtime swap finds its gains; the last wins
+      - pkg://auv_control_node/params/fopid_cascade.yaml
+      - pkg://auv_control_node/params/ts_flc_cascade.yaml
+      - pkg://auv_control_node/params/sifoflc_cascade.yaml
   depth_controller:
     class: auv_control_node.ros.node:DepthControllerNode
     module: auv_control_node
     args: [depth] # python -m auv_control_node depth --ros-args ...
-    param_files: [pkg://auv_control_node/params/sifoflc_cascade.yaml]
+    param_files: # every type's working set, so a runtime swap finds its gains; the last wins
+      - pkg://auv_control_node/params/fopid_cascade.yaml
+      - pkg://auv_control_node/params/ts_flc_cascade.yaml
+      - pkg://auv_control_node/params/sifoflc_cascade.yaml
   recorder:
     class: auv_bag.ros.recorder_node:RecorderNode
     module: auv_bag

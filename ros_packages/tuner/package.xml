@@ -13,6 +13,7 @@
   <exec_depend>guidance_node</exec_depend>
   <exec_depend>auv_bag</exec_depend>
   <exec_depend>auv_launch</exec_depend>
+  <exec_depend>auv_view</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

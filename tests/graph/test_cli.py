@@ -48,6 +48,7 @@ def test_run_records_summarizes_and_plots(short_run):
         "spiral_dive_states.png",
         "spiral_dive_rates.png",
         "spiral_dive_fins.png",
+        "spiral_dive_errors.png",
     }
     assert all(Path(p).stat().st_size > 10_000 for p in record["plots"])
     summary = record["summary"]
@@ -206,3 +207,67 @@ def test_score_reports_a_corrupt_chunk_with_its_time_span(short_run, tmp_path: P
     assert res.returncode == 2 and "Traceback" not in res.stdout + res.stderr
     start, end = chunk.message_start_time / 1e9, chunk.message_end_time / 1e9
     assert f"(log time {start:.3f} .. {end:.3f} s) is corrupt" in res.stdout
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def test_run_live_serves_foxglove_during_the_run(tmp_path: Path):
+    """``run --live PORT`` (process mode): a Foxglove client connected during the run gets the
+    vehicle's frames; the run records and summarizes as without it."""
+    import time
+
+    from foxglove_client import FoxgloveClient
+
+    port = _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tuner", "run", "--live", str(port), "--end-time", "20",
+         "--out", str(tmp_path), "--name", "live", "--no-plots", "--no-progress"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    client = None
+    try:
+        deadline = time.monotonic() + 60.0
+        while client is None and proc.poll() is None and time.monotonic() < deadline:
+            try:
+                client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=1.0)
+            except OSError:
+                time.sleep(0.05)
+        assert client is not None, "the live view never answered"
+        while client.channel("/tf") is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        client.subscribe(["/tf", "/tracking"])
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        if client is not None:
+            client.close()
+    assert proc.returncode == 0, err
+    assert f"live view: open ws://127.0.0.1:{port} in Foxglove" in err
+    assert "start live_view pid" in (tmp_path / "live" / "launcher.log").read_text()
+    layout = tmp_path / "live" / "foxglove_layout.json"
+    assert f"Foxglove layout (import once): {layout}" in err
+    assert json.loads(layout.read_text())["content"]["type"] == "split"
+    assert client.received("/tf") and client.received("/tracking")
+    assert "final depth error" in out
+
+
+def test_run_live_on_a_busy_port_is_an_error_before_the_graph_starts(tmp_path: Path):
+    import socket
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        res = _tuner("run", "--live", str(port), "--end-time", "10", "--out", str(tmp_path))
+    assert res.returncode == 2
+    assert f"error: cannot serve the live view on 127.0.0.1:{port}" in res.stderr
+    assert "Traceback" not in res.stderr
+    assert not any(tmp_path.iterdir())  # no run folder, no graph

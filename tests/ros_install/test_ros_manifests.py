@@ -49,6 +49,7 @@ ROSDEP_KEYS = {
     "mcap_ros2": "python3-mcap-ros2-support-pip",
     "zstandard": "python3-zstandard",
     "lz4": "python3-lz4",
+    "foxglove": "python3-foxglove-sdk-pip",
 }
 """Imported top-level module -> rosdep key."""
 
@@ -106,6 +107,7 @@ def test_keys_missing_from_rosdistro_are_defined_here():
         "python3-mcap-ros2-support-pip",
         "python3-zstandard",
         "python3-lz4",
+        "python3-foxglove-sdk-pip",
     }
     assert local <= used
     assert set(defined) == local
