@@ -89,6 +89,17 @@ class GraphResult:
             f"domain {self.domain_id}, {self.wall_time:.2f} s wall)"
         )
 
+    def cause(self) -> list[str]:
+        """The failing node's own error lines from the tail of its output in :attr:`message`
+        (``error: ...``, rclpy ``[ERROR]``/``[FATAL]`` lines; else the tail's last line)."""
+        tail = [line.strip() for line in self.message.splitlines()[1:] if line.strip()]
+        errors = [
+            line
+            for line in tail
+            if line.startswith("error:") or "[ERROR]" in line or "[FATAL]" in line
+        ]
+        return errors or tail[-1:]
+
     def node_exit_codes(self) -> dict[str, int | None]:
         """``{node name: exit code}``."""
         return {n.name: n.exit_code for n in self.nodes}

@@ -149,6 +149,12 @@ def _parser() -> argparse.ArgumentParser:
     score.add_argument("--itae-horizon", type=float)
     score.add_argument("--yaw-itae-unit", choices=("rad", "deg"))
     score.add_argument("--json", action="store_true")
+    score.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="also write each bag's figures (trajectory, states, rates, fins, tracking errors "
+        "vs time) to DIR as <bag stem>_<figure>.png",
+    )
 
     tune = sub.add_parser("tune", help="tune a controller with the paper's HPSO over graph runs")
     tune.add_argument("--controller", choices=CONTROLLER_TYPES, default="sifoflc")
@@ -229,7 +235,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
         reference_topic=None if args.no_reference_topic else args.reference_topic,
         fins_topic=args.fins_topic, profile=args.profile, options=options,
-        absolute_time=args.absolute_time, as_json=args.json,
+        absolute_time=args.absolute_time, as_json=args.json, plot=args.plot,
     )  # fmt: skip
 
 

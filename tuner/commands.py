@@ -20,7 +20,7 @@ from auv_contract.errors import ConfigError
 from auv_contract.paramspec import config_from_mapping
 from auv_contract.yamlfile import parse_yaml
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_launch import GraphError
+from auv_launch import GraphError, GraphStatus
 from auv_launch.domains import allocate_domain
 from auv_launch.launch import launch
 from guidance_node.profiles import GuidanceConfig
@@ -127,8 +127,10 @@ def run(
         if progress and log.isatty():
             log.write("\n")
         bag = run_dir / BAG_NAME
-        if not result.ok and not bag.is_file():
+        if result.status in (GraphStatus.NODE_DIED, GraphStatus.TIMEOUT) or not bag.is_file():
             print(f"error: {result.summary}", file=sys.stderr)
+            for line in result.cause():  # the failing node's own words, not a symptom
+                print(f"  {line}", file=sys.stderr)
             return result.exit_code or 1
         data = load_run(bag)
         try:
@@ -243,8 +245,11 @@ def score(
     options: ScoringOptions | None = None,
     absolute_time: bool = False,
     as_json: bool = False,
+    plot: str | None = None,
 ) -> int:
-    """Score recorded bags with the paper's Eq. 12 (several bags side by side).
+    """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
+    write each bag's run figures (trajectory, states, rates, fins, tracking errors vs time) as
+    ``<plot>/<bag stem>_<figure>.png``.
 
     Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
     unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
@@ -266,6 +271,12 @@ def score(
             rows.append(
                 _Scored(path, summary, data.reference_source, data.reference_note, data.t_origin_ns)
             )
+            if plot is not None:
+                from tuner.report.plots import write_plots  # matplotlib only when asked
+
+                stem = str(Path(_label(path)).with_suffix("")).replace("/", "_")
+                for figure in write_plots(data, Path(plot), stem=stem, title=_label(path)):
+                    print(f"wrote {figure}", file=sys.stderr)
         except (BagError, ValueError) as err:
             rows.append(_Scored(path, error=str(err)))
     if as_json:

@@ -271,3 +271,30 @@ def test_run_live_on_a_busy_port_is_an_error_before_the_graph_starts(tmp_path: P
     assert f"error: cannot serve the live view on 127.0.0.1:{port}" in res.stderr
     assert "Traceback" not in res.stderr
     assert not any(tmp_path.iterdir())  # no run folder, no graph
+
+
+def test_score_plot_writes_the_figures_of_any_bag(short_run, tmp_path: Path):
+    folder, _ = short_run
+    res = _tuner("score", str(folder / "spiral_dive.mcap"), "--plot", str(tmp_path / "figs"))
+    assert res.returncode == 0, res.stderr
+    stem = f"{folder.name}_spiral_dive"
+    for figure in ("trajectory", "states", "rates", "fins", "errors"):
+        png = tmp_path / "figs" / f"{stem}_{figure}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
+        assert f"wrote {png}" in res.stderr
+
+
+def test_run_reports_the_failing_nodes_own_error_line(tmp_path: Path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        "/**:\n  ros__parameters:\n    controller_type: sifoflc\n"
+        "    heading:\n      sifoflc:\n        alpha: 7.5\n"
+    )
+    res = _tuner(
+        "run", "--params", str(bad), "--end-time", "10", "--out", str(tmp_path), "--no-plots",
+        "--no-progress",
+    )  # fmt: skip
+    assert res.returncode == 4  # node_died
+    assert "required node 'heading_controller' exited with code 2" in res.stderr
+    assert "heading.sifoflc.alpha" in res.stderr and "7.5" in res.stderr  # its own words
+    assert "no topic" not in res.stderr and "Traceback" not in res.stderr
