@@ -154,19 +154,7 @@ def _indexed_offsets(
     raw: bytes, index: ChunkIndex, channels: Mapping[int, str], where: str
 ) -> list[tuple[int, int]]:
     """``(offset in the records, channel id)`` of the wanted messages, from the message indexes."""
-    found: list[tuple[int, int]] = []
-    for cid in channels:
-        at = index.message_index_offsets.get(cid)
-        if at is None:
-            continue
-        rel = at - index.chunk_start_offset
-        if not index.chunk_length <= rel <= len(raw) - _INDEX_HEAD.size:
-            raise BagError(f"{where} is corrupt: message index of channel {cid} is out of place")
-        op, _, icid, nbytes = _INDEX_HEAD.unpack_from(raw, rel)
-        body = rel + _INDEX_HEAD.size
-        if op != _OP_MESSAGE_INDEX or icid != cid or body + nbytes > len(raw) or nbytes % 16:
-            raise BagError(f"{where} is corrupt: bad message index record for channel {cid}")
-        found += [(off, cid) for _, off in _INDEX_ENTRY.iter_unpack(raw[body : body + nbytes])]
+    found = [(int(off), cid) for cid in channels for off in _index_entries(raw, index, cid, where)]
     found.sort()
     return found
 

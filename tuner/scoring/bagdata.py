@@ -36,6 +36,7 @@ from auv_bag import BagError, open_bag
 from auv_bag.columns import MessageTable, joint_columns, odometry_columns
 from auv_bag.schema import flat_fields
 from auv_contract.cdr import JOINT_STATE_FIELDS, ODOMETRY_FIELDS
+from auv_contract.frames import quat_mul
 from auv_contract.interface import REF_DEPTH, REF_YAW
 from guidance_node.profiles import GuidanceConfig, SpiralReference
 
@@ -84,18 +85,6 @@ class RunData:
         return np.linalg.norm(self.state[:, 6:9], axis=1)
 
 
-def _quat_mul(a: Sequence[Any], b: Sequence[Any]) -> tuple[Any, Any, Any, Any]:
-    """Hamilton product of quaternions ``(x, y, z, w)`` (arrays or floats; as frames.quat_mul)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    )
-
-
 def _state(pose: np.ndarray, twist: np.ndarray, frame: str) -> np.ndarray:
     """(N, 12) NED/FSD state from odometry pose (x, y, z, qx, qy, qz, qw) and twist columns."""
     x, y, z = pose[:, 0], pose[:, 1], pose[:, 2]
@@ -103,7 +92,7 @@ def _state(pose: np.ndarray, twist: np.ndarray, frame: str) -> np.ndarray:
     vel = [twist[:, k] for k in range(6)]
     if frame == "enu":  # ENU/FLU -> NED/FSD
         x, y, z = y, x, -z
-        q = _quat_mul(_quat_mul(_Q_NED_ENU, q), _Q_FLU_FSD)
+        q = quat_mul(quat_mul(_Q_NED_ENU, q), _Q_FLU_FSD)  # element-wise on arrays
         vel = [vel[0], -vel[1], -vel[2], vel[3], -vel[4], -vel[5]]
     qx, qy, qz, qw = q  # ZYX Euler angles, as auv_contract.frames.euler_from_quat
     phi = np.arctan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
