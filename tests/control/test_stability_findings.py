@@ -14,6 +14,9 @@ import pytest
 
 from auv_control_node.paramfile import load_param_file, packaged_param_file
 from auv_control_node.registry import CONTROLLER_TYPES, make_controller
+from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.trim import trim_level
+from auv_sim_node.vehicle import load_vehicle
 from tuner.mission import axis_setup_from_files
 from tuner.study import closed_loop as cl
 from tuner.study import linear as lin
@@ -121,6 +124,11 @@ def test_working_files_load_and_are_linearly_stable_from_10_to_100_hz(type_name,
         assert lin.heading_measure(model, heading) < 1.0
 
 
+def _trim_speed() -> float:
+    """Straight-and-level speed of the loaded vehicle at the missions' neutral ballast [m/s]."""
+    return trim_level(load_vehicle(), PhysicsConfig(ballast="neutral")).u
+
+
 def test_working_cascade_sifoflc_tracks_the_spiral():
     res = cl.run_set(cl.working_set("sifoflc"), 20, end_time=100.0, window=50.0)
     m, x = res.metrics.summary, res.metrics.extras
@@ -129,7 +137,7 @@ def test_working_cascade_sifoflc_tracks_the_spiral():
     assert m.rms_yaw_error_last200_deg < 0.5  # 0.228 deg
     assert m.stern_saturated_pct < 1.0 and m.rudder_saturated_pct < 1.0
     assert x.stern_flips == 0.0 and x.pitch_oscillation < 0.5
-    assert abs(m.cruise_speed_mps - 1.54) < 0.02 and m.peak_abs_pitch_deg < 10.0
+    assert abs(m.cruise_speed_mps / _trim_speed() - 1.0) < 0.02 and m.peak_abs_pitch_deg < 10.0
 
 
 def test_the_paper_sifoflc_set_is_a_bang_bang_limit_cycle():
@@ -139,7 +147,7 @@ def test_the_paper_sifoflc_set_is_a_bang_bang_limit_cycle():
     assert m.stern_saturated_pct > 90.0  # 99.9 % over 300 s
     assert x.stern_saturated_window_pct > 90.0
     assert x.pitch_oscillation > 20.0  # +-41 deg over 300 s
-    assert m.cruise_speed_mps < 1.35  # 1.23 m/s instead of 1.54
+    assert m.cruise_speed_mps < 0.88 * _trim_speed()  # 1.23 m/s instead of 1.54
     assert m.rudder_saturated_pct > 50.0  # the heading law chatters at 20 Hz (82 %)
 
 
