@@ -57,11 +57,11 @@ from auv_bag.recorder_config import (
 from auv_bag.writer import BagWriter
 from auv_contract.errors import ConfigError
 from auv_contract.interface import CLOCK, ODOM, ODOM_NED, SIM_STATUS, Qos, Topic, stamp_to_ns
-from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
+from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.paramspec import ParamInfo
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
-from auv_contract.ros.spin import run_nodes
+from auv_contract.ros.spin import run_command_line
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -442,10 +442,7 @@ def usage(_: str | None = None) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``auv-recorder`` (``python -m auv_bag``): ``--help`` without ROS, else
     ``auv-recorder --ros-args -p output:=run.mcap``."""
-    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog="auv-recorder")
-    if isinstance(cmd, int):
-        return cmd
-    return run_nodes([RecorderNode], cmd.argv)
+    return run_command_line(argv, usage, prog="auv-recorder", factories=[RecorderNode])
 
 
 if __name__ == "__main__":

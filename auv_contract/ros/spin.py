@@ -24,6 +24,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from auv_contract.errors import ConfigError
+from auv_contract.nodecli import command_line
 from auv_contract.stop import StopRequest
 
 SPIN_TIMEOUT = 0.1
@@ -107,3 +108,18 @@ def run_nodes(factories: Sequence[Callable[[], Node]], argv: Sequence[str] | Non
         finally:
             close_nodes(nodes)
             rclpy.try_shutdown()
+
+
+def run_command_line(
+    argv: Sequence[str] | None,
+    usage: Callable[[str | None], str],
+    *,
+    prog: str,
+    factories: Sequence[Callable[[], Node]],
+) -> int:
+    """A node executable's ``main``: ``--help`` and argument errors answered without ROS
+    (:func:`auv_contract.nodecli.command_line`), else :func:`run_nodes`; the exit code."""
+    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog=prog)
+    if isinstance(cmd, int):
+        return cmd
+    return run_nodes(factories, cmd.argv)

@@ -32,10 +32,10 @@ from auv_contract.interface import (
     SIM_STATUS,
     STERN_CMD,
 )
-from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
+from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
-from auv_contract.ros.spin import run_nodes
+from auv_contract.ros.spin import run_command_line
 from auv_sim_node.lockstep import Lockstep, SimRunConfig
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
@@ -312,10 +312,7 @@ def usage(_: str | None = None) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``auv-sim``: ``--help`` without ROS, else run the node."""
-    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog="auv-sim")
-    if isinstance(cmd, int):
-        return cmd
-    return run_nodes([SimNode], cmd.argv)
+    return run_command_line(argv, usage, prog="auv-sim", factories=[SimNode])
 
 
 if __name__ == "__main__":

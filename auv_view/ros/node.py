@@ -19,10 +19,10 @@ from auv_contract import convert
 from auv_contract.cdr import decode_odometry
 from auv_contract.interface import FIN_RUDDER, FIN_STATE, FIN_STERN, ODOM_NED, REF_DEPTH, REF_YAW
 from auv_contract.interface import REFERENCE as REFERENCE_TOPIC
-from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
+from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
-from auv_contract.ros.spin import run_nodes
+from auv_contract.ros.spin import run_command_line
 from auv_view.config import ViewConfig
 from auv_view.live import LiveView
 
@@ -87,10 +87,7 @@ def usage(_: str | None = None) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``auv-view``: ``--help`` without ROS, else run the node."""
-    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog="auv-view")
-    if isinstance(cmd, int):
-        return cmd
-    return run_nodes([ViewNode], cmd.argv)
+    return run_command_line(argv, usage, prog="auv-view", factories=[ViewNode])
 
 
 if __name__ == "__main__":

@@ -19,10 +19,10 @@ from rclpy.node import Node
 
 from auv_contract import convert
 from auv_contract.interface import ODOM_NED, REFERENCE
-from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
+from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
-from auv_contract.ros.spin import run_nodes
+from auv_contract.ros.spin import run_command_line
 from guidance_node.profiles import GuidanceConfig, SpiralReference
 
 
@@ -95,10 +95,7 @@ def usage(_: str | None = None) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``auv-guidance``: ``--help`` without ROS, else run the node."""
-    cmd = command_line(list(sys.argv if argv is None else argv), usage, prog="auv-guidance")
-    if isinstance(cmd, int):
-        return cmd
-    return run_nodes([GuidanceNode], cmd.argv)
+    return run_command_line(argv, usage, prog="auv-guidance", factories=[GuidanceNode])
 
 
 if __name__ == "__main__":
