@@ -151,6 +151,14 @@ def bag_metadata(
     }
 
 
+def _make_folder(folder: Path) -> None:
+    """Create ``folder`` (and its parents), or raise :class:`BagError` saying why not."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise BagError(f"{folder}: cannot create the bag folder ({err.strerror or err})") from err
+
+
 class BagWriter:
     """Writes one rosbag2-compatible MCAP bag; use as a context manager (close is idempotent).
 
@@ -197,13 +205,13 @@ class BagWriter:
                 raise BagError(f"{self.path}: exists and is not a directory")
             if self.path.is_dir() and any(self.path.iterdir()) and not overwrite:
                 raise BagError(f"{self.path}: bag directory exists and is not empty")
-            self.path.mkdir(parents=True, exist_ok=True)
+            _make_folder(self.path)
             self.metadata_path.unlink(missing_ok=True)
         else:
             self.data_path = self.path
             if self.path.exists() and not overwrite:
                 raise BagError(f"{self.path}: file exists (pass overwrite=True to replace it)")
-            self.path.parent.mkdir(parents=True, exist_ok=True)
+            _make_folder(self.path.parent)
         try:
             self._stream: IO[bytes] = self.data_path.open("wb")
         except OSError as err:

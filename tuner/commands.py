@@ -12,10 +12,11 @@ import json
 import math
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
-from auv_bag import BagError
+from auv_bag import BagError, TruncatedBagWarning
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import config_from_mapping
 from auv_contract.yamlfile import parse_yaml
@@ -29,6 +30,7 @@ from tuner.scoring import ScoringOptions
 from tuner.scoring.bagdata import load_run, window_options
 from tuner.scoring.fitness import MetricsError
 from tuner.scoring.metrics import SignalError
+from tuner.scoring.run_status import RunStatus, run_status
 from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
@@ -221,6 +223,7 @@ class _Scored:
     reference_note: str = ""
     t_origin_ns: int = 0
     error: str = ""
+    status: RunStatus | None = None
 
     def as_dict(self) -> dict[str, Any]:
         if self.summary is None:
@@ -231,6 +234,7 @@ class _Scored:
             "references": self.references,
             "reference_note": self.reference_note,
             "t_origin_ns": self.t_origin_ns,
+            "run_status": dataclasses.asdict(self.status) if self.status else None,
         }
 
 
@@ -260,25 +264,34 @@ def score(
         print(f"error: {err}", file=sys.stderr)
         return 2
     rows: list[_Scored] = []
-    for path in bags:
-        try:
-            data = load_run(
-                path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic,
-                fins_topic=fins_topic, profile=guidance, absolute_time=absolute_time,
-            )  # fmt: skip
-            window = window_options(data, options or ScoringOptions(), absolute=absolute_time)
-            summary = summarize(data, options=window)
-            rows.append(
-                _Scored(path, summary, data.reference_source, data.reference_note, data.t_origin_ns)
-            )
-            if plot is not None:
-                from tuner.report.plots import write_plots  # matplotlib only when asked
+    with warnings.catch_warnings():  # the table says which bags are truncated
+        warnings.simplefilter("ignore", TruncatedBagWarning)
+        for path in bags:
+            try:
+                data = load_run(
+                    path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic,
+                    fins_topic=fins_topic, profile=guidance, absolute_time=absolute_time,
+                )  # fmt: skip
+                window = window_options(data, options or ScoringOptions(), absolute=absolute_time)
+                summary = summarize(data, options=window)
+                rows.append(
+                    _Scored(
+                        path,
+                        summary,
+                        data.reference_source,
+                        data.reference_note,
+                        data.t_origin_ns,
+                        status=run_status(path),
+                    )
+                )
+                if plot is not None:
+                    from tuner.report.plots import write_plots  # matplotlib only when asked
 
-                stem = str(Path(_label(path)).with_suffix("")).replace("/", "_")
-                for figure in write_plots(data, Path(plot), stem=stem, title=_label(path)):
-                    print(f"wrote {figure}", file=sys.stderr)
-        except (BagError, ValueError) as err:
-            rows.append(_Scored(path, error=str(err)))
+                    stem = str(Path(_label(path)).with_suffix("")).replace("/", "_")
+                    for figure in write_plots(data, Path(plot), stem=stem, title=_label(path)):
+                        print(f"wrote {figure}", file=sys.stderr)
+            except (BagError, ValueError) as err:
+                rows.append(_Scored(path, error=str(err)))
     if as_json:
         print(strict_json([r.as_dict() for r in rows], indent=2))
     else:
@@ -318,6 +331,12 @@ def _score_table(rows: list[_Scored]) -> str:
         trunc = [p for p, s in ok if s.truncated]
         if trunc:
             lines.append(f"truncated (scored on what they hold): {', '.join(trunc)}")
+        lines += [
+            f"warning: {_label(r.bag)}: the run faulted at t = {r.status.t:.2f} s "
+            f"({r.status.message}); scored on the record up to the fault"
+            for r in scored
+            if r.status is not None and r.status.faulted
+        ]
         lines += [
             f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
         ]

@@ -298,3 +298,52 @@ def test_run_reports_the_failing_nodes_own_error_line(tmp_path: Path):
     assert "required node 'heading_controller' exited with code 2" in res.stderr
     assert "heading.sifoflc.alpha" in res.stderr and "7.5" in res.stderr  # its own words
     assert "no topic" not in res.stderr and "Traceback" not in res.stderr
+
+
+def test_score_flags_a_faulted_run(tmp_path: Path):
+    """A depth controller that stops answering: the simulator faults (command timeout), the
+    bag holds the record up to the fault, and ``score`` says so instead of a plain fitness."""
+    from auv_launch import GraphStatus, NodeSpec, launch, load_description
+
+    graph = Path(__file__).resolve().parents[2] / "auv_launch" / "graphs" / "spiral_dive.yaml"
+    quitter = NodeSpec(
+        name="quitter",
+        cls="launcher_responder:LauncherResponder",
+        script=Path(__file__).with_name("launcher_responder.py"),
+        parameters={"stern": 0.0, "rudder": 0.0, "exit_after": 300},
+        required=False,
+    )
+    desc = load_description(graph).without(["depth_controller", "heading_controller"])
+    desc = desc.with_node(quitter)
+    overrides = {
+        "auv_sim.end_time": 60.0,
+        "auv_sim.command_timeout": 0.5,
+        "auv_sim.min_subscribers": 3,
+    }
+    result = launch(desc, overrides=overrides, run_dir=tmp_path, timeout=120)
+    assert result.status is GraphStatus.FAULT, result.message
+    res = _tuner("score", str(tmp_path / "spiral_dive.mcap"), "--json")
+    assert res.returncode == 0, res.stderr
+    status = json.loads(res.stdout)[0]["run_status"]
+    assert status["state"] == "fault" and "timeout" in status["message"]
+    text = _tuner("score", str(tmp_path / "spiral_dive.mcap")).stdout
+    assert "the run faulted at t = 15.0" in text and "scored on the record up to the fault" in text
+
+
+def test_truncated_bag_is_reported_in_the_table_not_as_a_python_warning(short_run, tmp_path):
+    folder, _ = short_run
+    data = (folder / "spiral_dive.mcap").read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: len(data) * 2 // 3])
+    res = _tuner("score", str(cut))
+    assert "truncated (scored on what they hold)" in res.stdout
+    assert "Warning" not in res.stderr and "warnings.warn" not in res.stderr
+
+
+def test_recorder_with_an_output_folder_it_cannot_create_is_one_line():
+    res = subprocess.run(
+        [sys.executable, "-m", "auv_bag", "--ros-args", "-p", "output:=/proc/no/such/x.mcap"],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert res.returncode == 2
+    assert "cannot create the bag folder" in res.stderr and "Traceback" not in res.stderr
