@@ -335,7 +335,7 @@ def test_truncated_bag_is_reported_in_the_table_not_as_a_python_warning(short_ru
     data = (folder / "spiral_dive.mcap").read_bytes()
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: len(data) * 2 // 3])
-    res = _tuner("score", str(cut))
+    res = _tuner("score", str(cut), "--steady-window", "2")
     assert "truncated (scored on what they hold)" in res.stdout
     assert "Warning" not in res.stderr and "warnings.warn" not in res.stderr
 
