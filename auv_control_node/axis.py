@@ -31,7 +31,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from auv_contract.errors import ConfigError
-from auv_contract.paramspec import check_ranges, param
+from auv_contract.paramspec import check_ranges, config_from_mapping, param
+from auv_control_node.aids import IntegralConfig, IntegralPath, pitch_feedforward
 from auv_control_node.registry import CONTROLLER_TYPES, Controller, make_config, make_controller
 from auv_control_node.swap import BLEND_TIME_DEFAULT, StageTransfer
 from auv_control_node.tracking import (
@@ -51,6 +52,8 @@ STAGES = {
     ("depth", "cascade"): ("cascade_depth", "cascade_pitch"),
 }
 ALL_STAGES = ("heading", "depth", "cascade_depth", "cascade_pitch")
+INTEGRAL = "integral"
+"""Key of a stage's integral path in parameters (``<stage>.integral.ki``)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -86,6 +89,19 @@ class AxisConfig:
         "shadow (it ran all along) or prime (primed at the current error)",
         choices=("shadow", "prime"),
     )
+    feedforward: bool = param(
+        False,
+        "Reference feed-forward (beyond the paper, auv_control_node.aids): cascade pitch "
+        "command + the pitch the depth ramp needs at the measured speed; rudder + "
+        "yaw_rate_ff_gain times the reference yaw rate",
+    )
+    yaw_rate_ff_gain: float = param(
+        0.0,
+        "Feed-forward rudder per unit of reference yaw rate (plant sign convention)",
+        unit="rad/(rad/s)",
+        lo=-100.0,
+        hi=100.0,
+    )
     swap_blend_time: float = param(
         BLEND_TIME_DEFAULT,
         "Bumpless swap: time constant of the decay from the outgoing to the incoming command "
@@ -101,11 +117,13 @@ class AxisConfig:
 
 @dataclass(frozen=True)
 class Measurement:
-    """What the axes need from the odometry (NED): yaw [rad], depth [m], pitch [rad]."""
+    """What the axes need from the odometry (NED): yaw [rad], depth [m], pitch [rad], and the
+    forward speed u [m/s] (only the pitch feed-forward uses it; NaN = unknown)."""
 
     psi: float
     z: float
     theta: float
+    u: float = math.nan
 
     def finite(self) -> bool:
         """No NaN or infinity."""
@@ -119,6 +137,8 @@ class AxisController:
         axis: ``heading`` or ``depth``.
         cfg: Run configuration of the axis.
         params: ``{stage: {type: parameter mapping or config}}``; missing entries use defaults.
+            A stage may also hold ``"integral"``: its :class:`~auv_control_node.aids.IntegralConfig`
+            (the integral path, off unless ``ki != 0``).
 
     Raises:
         ConfigError: unknown axis, stage, type or parameter.
@@ -135,6 +155,10 @@ class AxisController:
             self._cores[stage] = {
                 t: self._build(stage, t, given.get(t, {})) for t in CONTROLLER_TYPES
             }
+        self._integral: dict[str, IntegralPath] = {}
+        self._pushing: dict[str, int] = {}  # sign of each stage's saturation at the last step
+        for stage in self.stages:
+            self.retune(stage, INTEGRAL, params.get(stage, {}).get(INTEGRAL, {}))
         self._errors: dict[str, tuple[float, float]] = {}
         self._transfer = {
             stage: StageTransfer(cfg.control_period, cfg.swap_blend_time) for stage in self.stages
@@ -176,11 +200,24 @@ class AxisController:
                 self._cores[stage][cfg.controller_type].prime(e, e_dot)
 
     def retune(self, stage: str, type_name: str, params: Mapping[str, Any]) -> None:
-        """Replace one core's parameters; the new core is primed at the current error and rate."""
+        """Replace one core's parameters; the new core is primed at the current error and rate.
+
+        ``type_name = "integral"`` replaces the stage's integral path (it restarts empty).
+        """
         if stage not in self._cores:
             raise ConfigError(
                 f"stage {stage!r} is not used by this axis ({', '.join(self.stages)})"
             )
+        if type_name == INTEGRAL:
+            cfg = (
+                params
+                if isinstance(params, IntegralConfig)
+                else config_from_mapping(IntegralConfig, params, source=f"{stage}.{INTEGRAL}")
+            )
+            self._integral.pop(stage, None)
+            if cfg.enabled:
+                self._integral[stage] = IntegralPath(cfg, self.cfg.control_period)
+            return
         core = self._build(stage, type_name, params)
         e, e_dot = self._errors.get(stage, (0.0, 0.0))
         core.prime(e, e_dot)
@@ -200,31 +237,60 @@ class AxisController:
                 u[type_name] = core.step(e)
         transfer, limit = self._transfer[stage], self.limit(stage, active)
         if outgoing is None:
-            return transfer.apply(u[active], limit)
-        out_limit = self.limit(stage, outgoing)
-        return transfer.start(u[outgoing], out_limit, u[active], self._cores[stage][active], limit)
+            out = transfer.apply(u[active], limit)
+        else:
+            out_limit = self.limit(stage, outgoing)
+            core = self._cores[stage][active]
+            out = transfer.start(u[outgoing], out_limit, u[active], core, limit)
+        path = self._integral.get(stage)
+        if path is None:
+            return out
+        total = out + path.term(e, self._pushing.get(stage, 0))
+        self._pushing[stage] = 1 if total > limit else (-1 if total < -limit else 0)
+        return min(max(total, -limit), limit)
 
-    def step(self, meas: Measurement, depth_ref: float, yaw_ref: float) -> float:
+    def step(
+        self,
+        meas: Measurement,
+        depth_ref: float,
+        yaw_ref: float,
+        *,
+        depth_rate: float = 0.0,
+        yaw_rate: float = 0.0,
+    ) -> float:
         """One control period: the fin angle [rad] in the plant convention.
 
-        A non-finite measurement or reference holds the previous output (counted in ``held``).
+        ``depth_rate`` [m/s] and ``yaw_rate`` [rad/s] are the references' rates (guidance's
+        feed-forward rates; used only with ``feedforward``). A non-finite measurement or
+        reference holds the previous output (counted in ``held``).
         """
         if not (meas.finite() and math.isfinite(depth_ref) and math.isfinite(yaw_ref)):
             self.held += 1
             return self.output
-        self._step(meas, depth_ref, yaw_ref)
+        self._step(meas, depth_ref, yaw_ref, depth_rate, yaw_rate)
         self._outgoing = None  # a swap's transfer has started
         return self.output
 
-    def _step(self, meas: Measurement, depth_ref: float, yaw_ref: float) -> None:
+    def _step(
+        self, meas: Measurement, depth_ref: float, yaw_ref: float, z_dot: float, r_ref: float
+    ) -> None:
+        ff = self.cfg.feedforward
         if self.axis == "heading":
             self.output = RUDDER_SIGN * self._stage("heading", heading_error(yaw_ref, meas.psi))
+            if ff and math.isfinite(r_ref):
+                limit = self.limit("heading", self.active_type)
+                rudder = self.output + self.cfg.yaw_rate_ff_gain * r_ref
+                self.output = min(max(rudder, -limit), limit)
         elif self.stages == ("depth",):
             self.output = STERN_SIGN_DIRECT * self._stage("depth", depth_error(depth_ref, meas.z))
         else:
             theta_cmd = PITCH_CMD_SIGN * self._stage(
                 "cascade_depth", depth_error(depth_ref, meas.z)
             )
+            if ff:
+                lim = self.cfg.pitch_limit
+                theta_cmd += pitch_feedforward(z_dot, meas.u, lim)
+                theta_cmd = min(max(theta_cmd, -lim), lim)
             self.pitch_command = theta_cmd
             e_theta = pitch_error(theta_cmd, meas.theta)
             self.output = STERN_SIGN_CASCADE * self._stage("cascade_pitch", e_theta)

@@ -29,9 +29,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from auv_contract.errors import ConfigError
-from auv_contract.paramspec import fields_of
+from auv_contract.paramspec import config_from_mapping, fields_of
 from auv_contract.yamlfile import parse_yaml
-from auv_control_node.axis import AxisConfig
+from auv_control_node.aids import IntegralConfig
+from auv_control_node.axis import INTEGRAL, AxisConfig
 from auv_control_node.registry import CONTROLLER_TYPES, config_class, make_config
 
 if TYPE_CHECKING:
@@ -59,10 +60,13 @@ def _check_section(path: str, axis: str, section: object) -> None:
     if not isinstance(section, Mapping):
         raise ConfigError(f"{where}: expected a mapping of controller types, got {section!r}")
     for type_name, values in section.items():
+        if type_name == INTEGRAL and isinstance(values, Mapping):
+            config_from_mapping(IntegralConfig, values, source=f"{where}.{INTEGRAL}")
+            continue
         if type_name not in CONTROLLER_TYPES:
             raise ConfigError(
                 f"{where}: unknown controller type {type_name!r}; "
-                f"known: {', '.join(CONTROLLER_TYPES)}"
+                f"known: {', '.join(CONTROLLER_TYPES)} (and {INTEGRAL!r}, the integral path)"
             )
         if not isinstance(values, Mapping):
             raise ConfigError(
@@ -80,11 +84,14 @@ def _check_section(path: str, axis: str, section: object) -> None:
 def validate_params(params: Mapping[str, Any], *, source: str = "<params>") -> dict[str, Any]:
     """Check a ``ros__parameters`` mapping and return a deep copy of it.
 
+    ``controller_type`` may be left out: an overlay (such as ``params/aids.yaml``) is loaded after
+    a file that names it.
+
     Raises:
         ConfigError: naming ``source`` and the offending key.
     """
     type_name = params.get("controller_type")
-    if type_name not in CONTROLLER_TYPES:
+    if "controller_type" in params and type_name not in CONTROLLER_TYPES:  # overlays may omit it
         raise ConfigError(
             f"{source}: controller_type = {type_name!r}; expected one of: "
             f"{', '.join(CONTROLLER_TYPES)}"

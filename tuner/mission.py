@@ -12,6 +12,7 @@ simulator integrates [t_k, t_k+1] with the latest commands (held between control
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,7 +28,8 @@ from auv_sim_node.vehicle import VehicleParams, load_vehicle
 from guidance_node.profiles import GuidanceConfig, SpiralReference
 from tuner.scoring.bagdata import RunData
 
-AXIS_RUN_KEYS = ("controller_type", "control_period", "structure", "pitch_limit", "swap_init")
+AXIS_RUN_KEYS = tuple(f.name for f in dataclasses.fields(AxisConfig))
+"""Run settings of a controller parameter file that the plain loop applies (as the node)."""
 
 
 @dataclass(frozen=True)
@@ -118,7 +120,7 @@ class MissionRecord:
 def measure(state: tuple[float, ...]) -> Measurement:
     """What a controller node extracts from the ``odom_ned`` message of ``state``."""
     _, theta, psi = euler_from_quat(quat_from_euler(state[3], state[4], state[5]))
-    return Measurement(psi=psi, z=float(state[2]), theta=theta)
+    return Measurement(psi=psi, z=float(state[2]), theta=theta, u=float(state[6]))
 
 
 def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionRecord:
@@ -151,7 +153,9 @@ def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionR
         meas = measure(state)
         for axis, law in laws.items():
             if t_ns % period_ns[axis] == 0:
-                cmd[axis] = law.step(meas, ref.depth, ref.yaw)
+                cmd[axis] = law.step(
+                    meas, ref.depth, ref.yaw, depth_rate=ref.depth_rate, yaw_rate=ref.yaw_rate
+                )
         refs[k, 2] = laws["depth"].pitch_command
         applied = sim.advance(spec.tick_period, cmd["heading"], cmd["depth"])
         fins[k] = applied.rudder, applied.stern

@@ -35,6 +35,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from auv_contract import convert
+from auv_contract.cdr import decode_odometry
+from auv_contract.frames import euler_from_quat
 from auv_contract.interface import (
     FIN_RUDDER,
     FIN_STERN,
@@ -49,15 +51,24 @@ from auv_contract.nodecli import NodeUsage, command_line, param_group, render_us
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
-from auv_control_node.axis import ALL_STAGES, STAGES, AxisConfig, AxisController, Measurement
+from auv_control_node.aids import IntegralConfig
+from auv_control_node.axis import (
+    ALL_STAGES,
+    INTEGRAL,
+    STAGES,
+    AxisConfig,
+    AxisController,
+    Measurement,
+)
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
 from auv_control_node.swap import missing_stages, refusal
 
 
 def measurement(data: bytes) -> tuple[int, Measurement]:
-    """(stamp [ns], yaw/depth/pitch) of a serialized ``odom_ned`` Odometry message."""
-    stamp, (_, _, z), (_, theta, psi) = convert.ned_pose_bytes(data)
-    return stamp, Measurement(psi=psi, z=z, theta=theta)
+    """(stamp [ns], yaw/depth/pitch/forward speed) of a serialized ``odom_ned`` Odometry."""
+    stamp, pose, twist = decode_odometry(data)
+    _, theta, psi = euler_from_quat(pose[3:7])
+    return stamp, Measurement(psi=psi, z=pose[2], theta=theta, u=twist[0])
 
 
 class ControllerNode(Node):
@@ -75,9 +86,15 @@ class ControllerNode(Node):
         }
         used = {stage for stage, _ in self._params}
         warn_undeclared_overrides(self, ignore=tuple(f"{s}." for s in ALL_STAGES if s not in used))
+        self._integrals = {
+            stage: ConfigParameters(self, IntegralConfig, prefix=f"{stage}.{INTEGRAL}.")
+            for stage in STAGES[(axis, structure)]
+        }
         given: dict[str, dict[str, Any]] = {}
         for (stage, t), binding in self._params.items():
             given.setdefault(stage, {})[t] = binding.current
+        for stage, binding in self._integrals.items():
+            given.setdefault(stage, {})[INTEGRAL] = binding.current
         self.law = AxisController(axis, self._axis_cfg.current, given)
         self._watch_loaded()
         self._period_ns = round(self._axis_cfg.current.control_period * 1e9)
@@ -86,7 +103,7 @@ class ControllerNode(Node):
         )
         self._pub = self.create_publisher(msg_class(topic), topic.name, qos_profile(topic))
         self._odom: dict[int, Measurement] = {}
-        self._refs: dict[int, tuple[float, float]] = {}
+        self._refs: dict[int, tuple[float, float, float, float]] = {}
         self._answered: tuple[int, float] | None = None
         self.commands = 0
         self.swaps: list[tuple[int, str, str]] = []  # (stamp [ns], from, to) of applied swaps
@@ -114,19 +131,22 @@ class ControllerNode(Node):
 
     def _on_ref(self, msg: Any) -> None:
         stamp, values = convert.parse_reference(msg)
-        ref = (
-            values.get(REF_DEPTH, (float("nan"), 0.0))[0],
-            values.get(REF_YAW, (float("nan"), 0.0))[0],
+        ref = (  # positions and rates (the rates feed the optional feed-forward)
+            *values.get(REF_DEPTH, (float("nan"), 0.0)),
+            *values.get(REF_YAW, (float("nan"), 0.0)),
         )
         self._refs.setdefault(stamp, ref)
         self._try(stamp)
 
     def _try(self, stamp: int) -> None:
         if stamp in self._odom and stamp in self._refs:
-            meas, (depth_ref, yaw_ref) = self._odom.pop(stamp), self._refs.pop(stamp)
+            meas, ref = self._odom.pop(stamp), self._refs.pop(stamp)
+            depth_ref, depth_rate, yaw_ref, yaw_rate = ref
             self._prune(stamp)
             self._apply_pending(stamp)
-            angle = self.law.step(meas, depth_ref, yaw_ref)
+            angle = self.law.step(
+                meas, depth_ref, yaw_ref, depth_rate=depth_rate, yaw_rate=yaw_rate
+            )
             self._answered = (stamp, angle)
             self._publish(stamp, angle)
 
@@ -188,6 +208,11 @@ class ControllerNode(Node):
             if new is not None:
                 self.law.retune(stage, t, new)
                 self.get_logger().info(f"retuned {stage}.{t}")
+        for stage, binding in self._integrals.items():
+            new = binding.take_pending()
+            if new is not None:
+                self.law.retune(stage, INTEGRAL, new)
+                self.get_logger().info(f"retuned {stage}.{INTEGRAL}")
 
 
 class HeadingControllerNode(ControllerNode):
@@ -236,6 +261,13 @@ def usage(axis: str | None = None) -> str:
     for t in CONTROLLER_TYPES:
         cls = config_class(t)
         groups.append(param_group(f"{t} ({cls.__name__})", cls, prefix=f"{pattern}{t}."))
+    groups.append(
+        param_group(
+            "integral path, beyond the paper (IntegralConfig; off while ki = 0)",
+            IntegralConfig,
+            prefix=f"{pattern}{INTEGRAL}.",
+        )
+    )
     notes = [
         "Every controller type's parameters are declared for every stage of the axis, so one "
         "file holds them all and a runtime swap of controller_type (ros2 param set /<node> "

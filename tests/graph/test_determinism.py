@@ -70,3 +70,26 @@ def test_two_graph_runs_give_identical_payloads(tmp_path: Path):
             assert all(dict(a[topic])[k] == dict(b[topic])[k] for k in same)
             continue
         assert a[topic] == b[topic], topic
+
+
+def test_graph_with_the_structural_aids_equals_plain_loop(tmp_path: Path):
+    """Feed-forward (reference rates, measured speed) and integral paths take the same values
+    on the nodes as in the plain loop: the node path of the aids is the core's."""
+    params = Path(__file__).resolve().parents[2] / "auv_control_node" / "params"
+    files = [params / "sifoflc_cascade.yaml", params / "aids.yaml"]
+    desc = load_description(GRAPH)
+    for node in ("heading_controller", "depth_controller"):
+        desc = desc.with_param_files(node, files)
+    result = launch(
+        desc, mode="composed", run_dir=tmp_path, overrides={"auv_sim.end_time": END}, timeout=120
+    )
+    assert result.ok, result.message
+    run = load_run(tmp_path / "spiral_dive.mcap")
+    spec = MissionSpec(
+        heading=axis_setup_from_files(*files), depth=axis_setup_from_files(*files), end_time=END
+    )
+    ref = run_mission(spec)
+    assert spec.depth.cfg.feedforward and "integral" in spec.depth.params["cascade_depth"]
+    assert np.array_equal(run.state[:, [0, 1, 2, 6, 7, 8]], ref.state[:, [0, 1, 2, 6, 7, 8]])
+    assert np.array_equal(run.stern[:-1], ref.stern[:-1])
+    assert np.array_equal(run.rudder[:-1], ref.rudder[:-1])
