@@ -292,23 +292,6 @@ def run_set(
     return RunResult(name, rate_hz, mission_summary(rec, window=window), wall)
 
 
-def run_params(
-    type_name: str,
-    params: Mapping[str, Mapping[str, Any]],
-    rate_hz: float,
-    *,
-    structure: str = "cascade",
-    end_time: float = 300.0,
-    pitch_limit: float | None = None,
-) -> tuple[MissionSummary, MissionRecord]:
-    """Run the spiral with an in-memory parameter set (searches)."""
-    heading, depth = setup_from_params(
-        type_name, params, 1.0 / rate_hz, structure=structure, pitch_limit=pitch_limit
-    )
-    rec = run_mission(mission_spec(heading, depth, end_time=end_time))
-    return mission_summary(rec, window=min(WINDOW, end_time)), rec
-
-
 def run_table(
     sets: Iterable[ControllerSet], rates: Sequence[float], *, end_time: float = 300.0
 ) -> list[RunResult]:

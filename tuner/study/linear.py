@@ -524,19 +524,6 @@ def cascade_measure(model: CruiseModel, outer: StateSpace, inner: StateSpace) ->
     return stability_measure(cascade_loop(plant, outer, inner), outer.h)
 
 
-def pitch_loop_measure(model: CruiseModel, inner: StateSpace) -> float:
-    """Stability measure of the cascade's inner loop alone (pitch error -> stern, delta_s = +u).
-
-    The depth z does not act back on (w, q, theta) and is not seen by theta, so it is left out
-    (it would add an eigenvalue at exactly 1, or 0 in continuous time).
-    """
-    keep = [0, 1, 3]  # w, q, theta
-    a, b = model.a_lon[np.ix_(keep, keep)], model.b_lon[keep, :]
-    plant = _plant(a, b, {"theta": np.array([[0.0, 0.0, 1.0]])}, inner.h)
-    return stability_measure(single_loop(plant, "theta", inner, STERN_SIGN_CASCADE), inner.h)
-
-
-# -- robustness (loop broken at the fin) ----------------------------------------------------------
 def scaled_fin(plant: Plant, k: float) -> Plant:
     """The plant with fin effectiveness scaled by ``k`` (B -> k B; e.g. U^2 changes, fin damage)."""
     return Plant(plant.a, k * plant.b, plant.outputs, plant.h)
