@@ -9,17 +9,32 @@ of the depth and heading loops, and for the working sets the modulus margin at t
 trip per tick, so its wall time grows with the tick rate (ticks per mission = 300 s x rate).
 
 Run: ``.venv/bin/python bench/study_control_rate.py`` (about 25-40 s on a shared 2-core VM).
+
+The rate question of the verdict issue: ``--rates 20 50 100 200 1000 --plants exact zuuds0
+--sets paper working aided`` adds the variant plant without the stern plane's lift (Z_uuds = 0,
+where the paper's direct depth laws are linearly stable), the aided sets
+(``params/aids.yaml``), and per set and plant the lowest rate whose fitness stays within 5 % of
+its value at the highest rate (``--skip-linear`` leaves out the linear table).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
+from auv_sim_node.vehicle import load_vehicle
 from tuner.study import closed_loop as cl
 from tuner.study import linear as lin
+
+PLANTS = {
+    "exact": load_vehicle,
+    "zuuds0": lambda: dataclasses.replace(load_vehicle(), Zuuds=0.0),
+}
+"""Vehicle variants: Prestero's coefficients, and without the stern plane's heave force."""
+SETS = {"paper": cl.paper_set, "working": cl.working_set, "aided": cl.aided_set}
 
 
 def linear_rows(model: lin.CruiseModel, rates: list[int]) -> list[str]:
@@ -60,6 +75,13 @@ def main() -> None:
     parser.add_argument(
         "--rates", type=int, nargs="+", default=list(cl.RATES_HZ), help="control rates [Hz]"
     )
+    parser.add_argument(
+        "--plants", nargs="+", default=["exact"], choices=sorted(PLANTS), help="vehicle variants"
+    )
+    parser.add_argument(
+        "--sets", nargs="+", default=["paper", "working"], choices=sorted(SETS), help="sets"
+    )
+    parser.add_argument("--skip-linear", action="store_true", help="no linear-loop table")
     args = parser.parse_args()
     t0 = time.perf_counter()
     print(
@@ -67,14 +89,21 @@ def main() -> None:
         "paper sets: direct depth structure; working sets: cascade =="
     )
     print(cl.TABLE_LEGEND)
-    sets = [cl.paper_set(t) for t in CONTROLLER_TYPES]
-    sets += [cl.working_set(t) for t in CONTROLLER_TYPES]
-    results = cl.run_table(sets, args.rates, end_time=args.end_time)
-    print(cl.format_table(results))
-    print()
-    print("== Linear loops at the same rates (spectral radius: stable < 1) ==")
-    print("\n".join(linear_rows(lin.cruise_model(), args.rates)))
-    print()
+    sets = [SETS[kind](t) for kind in args.sets for t in CONTROLLER_TYPES]
+    for plant in args.plants:
+        vehicle = PLANTS[plant]()
+        print(f"-- plant: {plant} --")
+        results = cl.run_table(sets, args.rates, end_time=args.end_time, vehicle=vehicle)
+        print(cl.format_table(results))
+        lowest = cl.lowest_rate_within(results, 0.05)
+        top = max(args.rates)
+        print(f"lowest rate with fitness within 5 % of its {top} Hz value ({plant}): "
+              + ", ".join(f"{n} {v:g} Hz" for n, v in lowest.items()))  # fmt: skip
+        print()
+    if not args.skip_linear:
+        print("== Linear loops at the same rates (spectral radius: stable < 1) ==")
+        print("\n".join(linear_rows(lin.cruise_model(), args.rates)))
+        print()
     print(
         "ticks per mission: " + ", ".join(f"{r} Hz: {round(args.end_time * r)}" for r in args.rates)
     )

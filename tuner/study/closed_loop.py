@@ -35,6 +35,7 @@ from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.axis import AxisConfig
 from auv_control_node.paramfile import load_param_file
 from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.vehicle import VehicleParams
 from guidance_node.profiles import GuidanceConfig
 from tuner.mission import AxisSetup, MissionRecord, MissionSpec, axis_setup_from_files, run_mission
 from tuner.report.summary import RMS_WINDOW, RunSummary, saturation, summarize
@@ -177,6 +178,12 @@ def working_set(type_name: str) -> ControllerSet:
     return ControllerSet(f"working {type_name}", type_name, "cascade", files)
 
 
+def aided_set(type_name: str) -> ControllerSet:
+    """The working cascade set with the structural aids (``params/aids.yaml`` after it)."""
+    files = (param_file(f"{type_name}_cascade"), param_file("aids"))
+    return ControllerSet(f"aided {type_name}", type_name, "cascade", files)
+
+
 DIRECT_CANDIDATE = {"alpha": 1.84, "r": -7.51}
 """The best-found direct-structure SIFOFLC depth law (lam = 1, alpha outside the paper's
 [0.1, 1.5] range): linearly stable at 50 and 100 Hz only, with a modulus margin <= 0.09."""
@@ -234,8 +241,10 @@ def mission_spec(
     guidance: GuidanceConfig | None = None,
     initial_depth: float = 0.0,
     initial_yaw: float = 0.0,
+    vehicle: VehicleParams | None = None,
 ) -> MissionSpec:
-    """The spiral mission with ``tick_period = control_period`` of the depth axis.
+    """The spiral mission with ``tick_period = control_period`` of the depth axis
+    (``vehicle``: another coefficient set, default the packaged file).
 
     ``initial_depth`` [m] and ``initial_yaw`` [rad] offset the start from the references'
     start values (0 m, 0 rad): a large initial error tests recovery from saturation.
@@ -252,6 +261,7 @@ def mission_spec(
         depth=depth,
         tick_period=tick,
         end_time=end_time,
+        vehicle=vehicle,
     )
 
 
@@ -275,6 +285,7 @@ def run_set(
     initial_yaw: float = 0.0,
     label: str | None = None,
     window: float | None = None,
+    vehicle: VehicleParams | None = None,
 ) -> RunResult:
     """Run the spiral with one controller set at one control rate [Hz].
 
@@ -282,7 +293,12 @@ def run_set(
     """
     heading, depth = cset.setups(1.0 / rate_hz)
     spec = mission_spec(
-        heading, depth, end_time=end_time, initial_depth=initial_depth, initial_yaw=initial_yaw
+        heading,
+        depth,
+        end_time=end_time,
+        initial_depth=initial_depth,
+        initial_yaw=initial_yaw,
+        vehicle=vehicle,
     )
     t0 = time.perf_counter()
     rec = run_mission(spec)
@@ -293,10 +309,33 @@ def run_set(
 
 
 def run_table(
-    sets: Iterable[ControllerSet], rates: Sequence[float], *, end_time: float = 300.0
+    sets: Iterable[ControllerSet],
+    rates: Sequence[float],
+    *,
+    end_time: float = 300.0,
+    vehicle: VehicleParams | None = None,
 ) -> list[RunResult]:
-    """Every set at every rate."""
-    return [run_set(s, r, end_time=end_time) for s in sets for r in rates]
+    """Every set at every rate (on ``vehicle``, default the packaged file)."""
+    return [run_set(s, r, end_time=end_time, vehicle=vehicle) for s in sets for r in rates]
+
+
+def lowest_rate_within(results: Sequence[RunResult], tolerance: float = 0.05) -> dict[str, float]:
+    """Per set: the lowest rate whose fitness is within ``tolerance`` (relative) of the
+    fitness at the set's highest rate, every higher rate too; NaN if none (or no finite
+    reference fitness)."""
+    out: dict[str, float] = {}
+    for name in dict.fromkeys(r.name for r in results):
+        runs = sorted((r for r in results if r.name == name), key=lambda r: r.rate_hz)
+        best = runs[-1].metrics.summary.fitness
+        lowest = math.nan
+        if math.isfinite(best):
+            for run in reversed(runs):
+                f = run.metrics.summary.fitness
+                if not (math.isfinite(f) and abs(f - best) <= tolerance * abs(best)):
+                    break
+                lowest = run.rate_hz
+        out[name] = lowest
+    return out
 
 
 # -- formatting ------------------------------------------------------------------------------------
