@@ -41,7 +41,8 @@ class TrimError(RuntimeError):
 
 @dataclass(frozen=True)
 class TrimPoint:
-    """Steady straight-and-level flight (p = q = r = 0, depth rate 0) and its fin angles."""
+    """A steady flight condition and its fin angles: straight and level (:func:`trim_level`:
+    p = q = r = 0, depth rate 0) or a steady helix (``tuner.study.feedforward.steady_spiral``)."""
 
     state: tuple[float, ...]
     """Full 12-state (position from the config's initial depth and yaw) [SI]."""
@@ -50,7 +51,7 @@ class TrimPoint:
     stern: float
     """Stern-plane angle [rad]."""
     residual: float
-    """Largest |state derivative| left at the solution (accelerations, depth rate) [SI/s]."""
+    """Largest residual left at the solution (accelerations, depth rate) [SI/s]."""
 
     @property
     def u(self) -> float:

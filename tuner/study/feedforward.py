@@ -10,26 +10,15 @@ the controller package (which knows no vehicle).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from auv_sim_node.dynamics import RemusModel
 from auv_sim_node.simulator import PhysicsConfig
-from auv_sim_node.trim import TrimError, trim_level
+from auv_sim_node.trim import TrimError, TrimPoint, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
 
 _TOL = 1e-10
-
-
-@dataclass(frozen=True)
-class SteadySpiral:
-    """A steady helix: state (12, NED/FSD) and the fins that hold it [rad]."""
-
-    state: tuple[float, ...]
-    rudder: float
-    stern: float
-    residual: float
 
 
 def steady_spiral(
@@ -38,7 +27,7 @@ def steady_spiral(
     *,
     vehicle: VehicleParams | None = None,
     cfg: PhysicsConfig | None = None,
-) -> SteadySpiral:
+) -> TrimPoint:
     """The steady turn at ``yaw_rate`` [rad/s] descending at ``depth_rate`` [m/s, down > 0].
 
     Unknowns u, v, w, phi, theta and both fins; the body rates follow from the yaw rate with
@@ -73,7 +62,7 @@ def steady_spiral(
     worst = max(abs(e) for e in equations(sol.x))
     if not worst < _TOL:
         raise TrimError(f"steady spiral did not converge: residual {worst:.3g} ({sol.message})")
-    return SteadySpiral(tuple(state_of(sol.x)), float(sol.x[5]), float(sol.x[6]), worst)
+    return TrimPoint(tuple(state_of(sol.x)), float(sol.x[5]), float(sol.x[6]), worst)
 
 
 def yaw_rate_ff_gain(
