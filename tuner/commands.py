@@ -6,12 +6,16 @@ the human-readable output.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import importlib.resources
 import json
 import math
+import signal
 import sys
+import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -341,6 +345,27 @@ def scoring_options(**values: Any) -> ScoringOptions:
     return ScoringOptions(**{k: v for k, v in values.items() if v is not None and k in fields})
 
 
+@contextlib.contextmanager
+def _interrupt_on_sigterm() -> Iterator[None]:
+    """SIGTERM and SIGINT raise ``KeyboardInterrupt`` once (the search then terminates its
+    workers and says how far it got); further ones are ignored while it stops (main thread)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(_signum: int, _frame: object) -> None:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
+        raise KeyboardInterrupt
+
+    old = {sig: signal.signal(sig, interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
 def tune(
     *,
     controller: str,
@@ -360,6 +385,7 @@ def tune(
     progress: bool = True,
 ) -> int:
     """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search)."""
+    from tuner.search.backends import BackendError
     from tuner.search.evaluate import EvaluationOptions
     from tuner.search.tune import TuneInterrupted
     from tuner.search.tune import tune as run_tune
@@ -385,16 +411,17 @@ def tune(
         file=log,
     )
     try:
-        result = run_tune(
-            controller, structure=structure, seed=seed, workers=workers, generations=generations,
-            particles=particles, backend=backend, address=address, results_path=results,
-            resume=resume, prune_bags=not keep_bags, end_time=end_time, progress=show,
-            evaluation=EvaluationOptions(end_time=end_time, mode=mode),
-        )  # fmt: skip
+        with _interrupt_on_sigterm():
+            result = run_tune(
+                controller, structure=structure, seed=seed, workers=workers,
+                generations=generations, particles=particles, backend=backend, address=address,
+                results_path=results, resume=resume, prune_bags=not keep_bags, end_time=end_time,
+                progress=show, evaluation=EvaluationOptions(end_time=end_time, mode=mode),
+            )  # fmt: skip
     except TuneInterrupted as err:
-        print(f"interrupted: {err}; resume with --resume", file=sys.stderr)
+        print(f"interrupted after {err.evaluations} evaluations; resume with --resume", file=log)
         return 130
-    except (ConfigError, ValueError, OSError) as err:
+    except (ConfigError, ValueError, OSError, BackendError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     print(result.summary_path.read_text())

@@ -9,17 +9,39 @@ the optimizer, the tuning result does not depend on the backend, the worker coun
   start method and ``workers`` processes, kept across calls. A graph evaluation runs one graph in
   the worker (composed graphs with the same node names must not share a process; each graph gets
   its own ROS domain from the launcher). If a worker dies (the pool breaks), the pool is rebuilt and
-  the unfinished tasks are resubmitted, up to ``restarts`` times.
+  the unfinished tasks are resubmitted, up to ``restarts`` times. The workers never outlive the
+  process that started them (see below).
 * :class:`DaskBackend` - Dask distributed: a scheduler ``address`` (``tcp://host:8786``), or a
   ``LocalCluster`` of ``workers`` single-threaded worker processes bound to ``host`` (default
   127.0.0.1). Needs ``pip install "dask[distributed]"``; imported only when used.
+
+Worker lifetime of :class:`LocalBackend` (the tuner can be killed at any moment, SIGKILL included):
+
+* Each worker watches its parent (``os.getppid()`` every ``ORPHAN_POLL`` s, a daemon thread). When
+  the parent is gone it sends itself SIGTERM - an idle worker dies of it, a running graph is
+  stopped by the launcher's handler (nodes stopped and reaped) - and exits at the latest
+  ``ORPHAN_GRACE`` s later, without starting another task. ``PR_SET_PDEATHSIG`` is not used: it
+  fires when the parent *thread* that spawned the worker exits, and pools are used from threads.
+* A worker ignores SIGINT between tasks (a terminal's Ctrl-C reaches the whole process group: the
+  tuner decides), while a graph runs the launcher's handler stops the graph.
+* Leaving the ``with`` block on an exception (``KeyboardInterrupt`` included) calls
+  :meth:`LocalBackend.terminate`: SIGTERM to the workers (running graphs stop cleanly), SIGKILL
+  after ``STOP_GRACE`` s.
+* The multiprocessing resource tracker holds the write end of its own pipe in every worker and
+  exits when the last one closes, i.e. with the workers. Graph nodes are started with
+  ``close_fds`` and their own log files, so nothing else keeps the tuner's stdout/stderr open.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import logging
 import multiprocessing
+import os
+import signal
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Protocol, TypeVar
 
@@ -27,6 +49,9 @@ T = TypeVar("T")
 R = TypeVar("R")
 BACKENDS = ("inline", "local", "dask")
 _logger = logging.getLogger("tuner.search")
+ORPHAN_POLL = 0.1  # wall [s]: how often a worker checks that its parent lives
+ORPHAN_GRACE = 2.5  # wall [s]: an orphaned worker's running task gets this long to stop
+STOP_GRACE = 2.5  # wall [s]: terminate() waits this long after SIGTERM before SIGKILL
 
 
 class BackendError(RuntimeError):
@@ -52,8 +77,11 @@ class _ContextManager:
     def __enter__(self) -> Any:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()  # type: ignore[attr-defined]
+    def __exit__(self, exc_type: type[BaseException] | None, *exc: object) -> None:
+        if exc_type is not None and hasattr(self, "terminate"):
+            self.terminate()  # an error or an interrupt: do not wait for running tasks
+        else:
+            self.close()  # type: ignore[attr-defined]
 
 
 class InlineBackend(_ContextManager):
@@ -70,8 +98,49 @@ class InlineBackend(_ContextManager):
         """Nothing to stop."""
 
 
+# -- worker side of LocalBackend -------------------------------------------------------------------
+_BUSY = threading.Event()
+_ORPHANED = threading.Event()
+
+
+def _worker_init(parent: int) -> None:
+    """Pool initializer: ignore SIGINT between tasks, watch the parent (module docstring)."""
+    if os.getppid() != parent:  # the parent died while this worker started
+        os._exit(1)
+    signal.signal(signal.SIGINT, _ignore_signal)  # a handler, not SIG_IGN: children get SIG_DFL
+    threading.Thread(target=_watch_parent, args=(parent,), name="orphan-watch", daemon=True).start()
+
+
+def _ignore_signal(_signum: int, _frame: object) -> None:
+    """SIGINT in an idle worker: the tuner process decides what happens."""
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(ORPHAN_POLL)
+    _ORPHANED.set()
+    os.kill(os.getpid(), signal.SIGTERM)  # idle: dies now; in a graph: the launcher stops it
+    deadline = time.monotonic() + ORPHAN_GRACE
+    while _BUSY.is_set() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    os._exit(1)
+
+
+def _call(fn: Callable[[T], R], task: T) -> R:
+    """Run one task in a worker; an orphaned worker starts none and exits after the current one."""
+    if _ORPHANED.is_set():
+        os._exit(1)
+    _BUSY.set()
+    try:
+        return fn(task)
+    finally:
+        _BUSY.clear()
+        if _ORPHANED.is_set():
+            os._exit(1)
+
+
 class LocalBackend(_ContextManager):
-    """A spawn-context process pool of ``workers`` processes.
+    """A spawn-context process pool of ``workers`` processes that never outlive this process.
 
     Args:
         workers: Worker processes (>= 1).
@@ -87,7 +156,12 @@ class LocalBackend(_ContextManager):
     def _executor(self) -> cf.ProcessPoolExecutor:
         if self._pool is None:
             ctx = multiprocessing.get_context("spawn")
-            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            self._pool = cf.ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=ctx,
+                initializer=_worker_init,
+                initargs=(os.getpid(),),
+            )
         return self._pool
 
     def run(self, fn: Callable[[T], R], tasks: Sequence[T]) -> Iterator[tuple[int, R]]:
@@ -95,7 +169,7 @@ class LocalBackend(_ContextManager):
         todo, restarts = list(range(len(tasks))), 0
         while todo:
             pool = self._executor()
-            futures = {pool.submit(fn, tasks[i]): i for i in todo}
+            futures = {pool.submit(_call, fn, tasks[i]): i for i in todo}
             try:
                 for fut in cf.as_completed(futures):
                     i = futures[fut]
@@ -122,6 +196,25 @@ class LocalBackend(_ContextManager):
     def close(self) -> None:
         """Stop the pool (waits for running tasks)."""
         self._shutdown(cancel=True)
+
+    def terminate(self) -> None:
+        """Stop the pool now: SIGTERM to every worker (a running graph stops cleanly), SIGKILL to
+        those still alive ``STOP_GRACE`` s later; idempotent."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        procs = list(getattr(pool, "_processes", {}).values())  # no public API before 3.14
+        for proc in procs:
+            with contextlib.suppress(OSError, ValueError):
+                proc.terminate()
+        deadline = time.monotonic() + STOP_GRACE
+        for proc in procs:
+            proc.join(max(0.0, deadline - time.monotonic()))
+        for proc in procs:
+            if proc.is_alive():
+                proc.kill()
+                proc.join(1.0)
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskBackend(_ContextManager):

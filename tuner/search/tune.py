@@ -44,7 +44,18 @@ _logger = logging.getLogger("tuner.search")
 
 
 class TuneInterrupted(RuntimeError):
-    """A graph was interrupted (signal); the results file is intact: resume it."""
+    """The run was interrupted (a signal to this process or to a graph); the results file is
+    intact: resume it.
+
+    Args:
+        message: What happened.
+        evaluations: Evaluations in the results file (replayed ones included).
+        results_path: The results file to resume.
+    """
+
+    def __init__(self, message: str, *, evaluations: int, results_path: Path) -> None:
+        super().__init__(message)
+        self.evaluations, self.results_path = evaluations, results_path
 
 
 @dataclass(frozen=True)
@@ -141,7 +152,9 @@ def tune(
     Raises:
         ResultsError: the results file exists (without ``resume``), was scored with another
             metric set, belongs to another config, or does not replay.
-        TuneInterrupted: a graph run was interrupted by a signal.
+        TuneInterrupted: a graph run was interrupted by a signal, or this process was
+            (``KeyboardInterrupt``: the workers are terminated first, see
+            :meth:`~tuner.search.backends.LocalBackend.terminate`).
         BackendError: the backend cannot start or its workers keep dying.
 
     The ``local`` backend starts its workers with ``spawn``: a script calling :func:`tune` needs
@@ -161,10 +174,15 @@ def tune(
         out = ResultsFile.create(path, config, metric_set=metric_set.version)
     session = _Session(space, opts, ev, out, log, Path(f"{stem}_runs"), progress)
     opt = Hpso(space.lower, space.upper, opts, seed=seed)
-    with out, make_backend(backend, workers=workers, address=address) as pool:
-        while not opt.done:
-            session.evaluate_generation(opt, pool)
-            session.close_generation(opt, prune_bags)
+    try:
+        with out, make_backend(backend, workers=workers, address=address) as pool:
+            while not opt.done:
+                session.evaluate_generation(opt, pool)
+                session.close_generation(opt, prune_bags)
+    except KeyboardInterrupt:
+        n = len(session.done)
+        msg = f"interrupted after {n} evaluations; resume {path} with resume=True"
+        raise TuneInterrupted(msg, evaluations=n, results_path=path) from None
     result = TuneResult(
         best_params=space.values(opt.best_position),
         best_fitness=opt.best_fitness,
@@ -237,7 +255,10 @@ class _Session:
                                     g, rec.particle, rec.attempt, rec.status, first)  # fmt: skip
             final = attempts[-1]
             if not final.final:
-                raise TuneInterrupted(f"{final.message}; resume {self.out.path} with resume=True")
+                raise TuneInterrupted(
+                    f"{final.message}; resume {self.out.path} with resume=True",
+                    evaluations=len(self.done), results_path=self.out.path,
+                )  # fmt: skip
             self.done[(g, final.particle)] = final
             self.fresh += 1
             if self.progress is not None:
