@@ -94,7 +94,7 @@ def test_dask_local_cluster_runs_tasks_and_a_tuning_identically(tmp_path: Path):
 
     with DaskBackend(workers=2, host="127.0.0.1") as backend:
         assert backend.workers == 2
-        assert backend.client.scheduler.address.startswith("tcp://127.0.0.1:")
+        assert backend.client.scheduler.address.startswith("tls://127.0.0.1:")
         assert dict(backend.run(math.sqrt, SQUARES)) == {i: float(i) for i in range(7)}
     dask = tune("ts_flc", seed=8, backend="dask", workers=2, results_path=tmp_path / "d.jsonl",
                 **RUN)  # fmt: skip
@@ -106,8 +106,56 @@ def test_dask_backend_reports_an_unreachable_scheduler():
     pytest.importorskip("distributed")
     from tuner.search.backends import DaskBackend
 
-    with pytest.raises(BackendError, match=r"cannot reach the Dask scheduler tcp://127\.0\.0\.1:9"):
+    with pytest.raises(
+        BackendError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1:9"
+    ):
         DaskBackend("tcp://127.0.0.1:9", connect_timeout=1.0)
+
+
+def test_tune_with_an_unreachable_scheduler_is_a_one_line_error(tmp_path: Path, capsys):
+    pytest.importorskip("distributed")
+    from tuner import commands
+
+    code = commands.tune(controller="ts_flc", particles=1, generations=0, backend="dask",
+                         address="tcp://127.0.0.1:1", out=str(tmp_path), end_time=12.0)  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2
+    assert err[-1].startswith("error: cannot reach the Dask scheduler at tcp://127.0.0.1:1: ")
+    assert len(err) == 2 and err[0].startswith("HPSO: ")  # the banner, then the error
+    assert not list(tmp_path.iterdir())  # no results file: the same command can be run again
+
+
+def _stranger(address: str) -> None:
+    """Connect to ``address`` without the cluster's certificate and try to run code there."""
+    from distributed import Client
+
+    from tuner.search.backends import temporary_security
+
+    security = temporary_security()  # a valid TLS client, but with its own self-signed pair
+    with Client(address, security=security, timeout=3) as client:
+        client.submit(os.getpid).result(timeout=3)
+
+
+def test_dask_local_cluster_is_private(tmp_path: Path):
+    pytest.importorskip("distributed")
+    from distributed import Client
+    from proc_sockets import children, sockets
+
+    from tuner.search.backends import DaskBackend
+
+    with DaskBackend(workers=1, host="127.0.0.1") as backend:
+        address = backend.client.scheduler.address
+        assert address.startswith("tls://127.0.0.1:")
+        plain = address.replace("tls://", "tcp://")
+        with pytest.raises((OSError, TimeoutError)):  # no TLS: the handshake never completes
+            Client(plain, timeout=3)
+        with pytest.raises((OSError, TimeoutError)):  # TLS, but not signed by the cluster's key
+            _stranger(address)
+        assert dict(backend.run(math.sqrt, [9.0])) == {0: 3.0}  # the tuner's own client works
+        listening = [s for s in sockets(children(os.getpid())) if s.listening]
+        assert len(listening) >= 3  # scheduler, a nanny, a worker (+ their HTTP servers)
+        assert {s.host for s in listening} == {"127.0.0.1"}, listening
+        assert 8787 not in {s.port for s in listening}  # no dashboard
 
 
 # -- one evaluation -----------------------------------------------------------------------------

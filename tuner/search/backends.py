@@ -11,9 +11,21 @@ the optimizer, the tuning result does not depend on the backend, the worker coun
   its own ROS domain from the launcher). If a worker dies (the pool breaks), the pool is rebuilt and
   the unfinished tasks are resubmitted, up to ``restarts`` times. The workers never outlive the
   process that started them (see below).
-* :class:`DaskBackend` - Dask distributed: a scheduler ``address`` (``tcp://host:8786``), or a
-  ``LocalCluster`` of ``workers`` single-threaded worker processes bound to ``host`` (default
-  127.0.0.1). Needs ``pip install "dask[distributed]"``; imported only when used.
+* :class:`DaskBackend` - Dask distributed: a scheduler ``address`` (``tls://host:8786``; TLS
+  settings from the Dask config, see below), or a ``LocalCluster`` of ``workers`` single-threaded
+  worker processes bound to ``host`` (default 127.0.0.1). Needs ``pip install
+  "dask[distributed]"``; imported only when used.
+
+The local cluster is private: its scheduler, nannies and workers talk TLS with mutual
+authentication (``require_encryption``) under a temporary self-signed certificate made for this
+cluster only (:meth:`distributed.security.Security.temporary` with ``cryptography``, else the
+same with the ``openssl`` tool) and held in memory, so a process without it - another user's, or
+any plain ``tcp://`` client - cannot connect, let alone run code. There is no dashboard; the
+HTTP servers every Dask scheduler and worker starts serve no route and listen on ``host`` at a
+random port. For ``address``, ``distributed.Client`` reads the client's TLS settings from the
+Dask config (``DASK_DISTRIBUTED__COMM__TLS__CA_FILE``, ``..._CLIENT__CERT``, ``..._CLIENT__KEY``,
+``DASK_DISTRIBUTED__COMM__REQUIRE_ENCRYPTION=True``): a scheduler without TLS accepts any client
+that reaches its port, i.e. anyone there may run code as its workers' user.
 
 Worker lifetime of :class:`LocalBackend` (the tuner can be killed at any moment, SIGKILL included):
 
@@ -39,10 +51,14 @@ import contextlib
 import logging
 import multiprocessing
 import os
+import shutil
 import signal
+import subprocess
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
 T = TypeVar("T")
@@ -233,31 +249,40 @@ class DaskBackend(_ContextManager):
         *,
         workers: int = 2,
         host: str = "127.0.0.1",
-        connect_timeout: float = 30.0,
+        connect_timeout: float = 10.0,
     ) -> None:
         try:
+            import dask
             from distributed import Client, LocalCluster
         except ImportError as err:
             raise BackendError(
                 'the dask backend needs Dask distributed: pip install "dask[distributed]"'
             ) from err
         self._cluster = None
+        no_routes = {"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []}
         try:
             if address is None:
-                self._cluster = LocalCluster(
-                    n_workers=workers,
-                    threads_per_worker=1,
-                    processes=True,
-                    host=host,
-                    dashboard_address=None,
-                    silence_logs=logging.ERROR,
-                )
-                self._client = Client(self._cluster)
+                security = temporary_security()
+                with dask.config.set(no_routes):
+                    self._cluster = LocalCluster(
+                        n_workers=workers,
+                        threads_per_worker=1,
+                        processes=True,
+                        host=host,
+                        protocol="tls://",
+                        security=security,
+                        dashboard_address=None,
+                        worker_dashboard_address=None,
+                        scheduler_kwargs={"dashboard": False, "dashboard_address": f"{host}:0"},
+                        silence_logs=logging.ERROR,
+                    )
+                self._client = Client(self._cluster, security=security)
             else:
                 self._client = Client(address, timeout=connect_timeout)
-        except (OSError, TimeoutError) as err:
+        except (OSError, TimeoutError, ValueError, TypeError) as err:
             self.close()
-            raise BackendError(f"cannot reach the Dask scheduler {address or host}: {err}") from err
+            where = address or f"{host} (local cluster)"
+            raise BackendError(f"cannot reach the Dask scheduler at {where}: {err}") from err
         n = sum(w.get("nthreads", 1) for w in self._client.scheduler_info()["workers"].values())
         self.workers = max(n, 1)
 
@@ -278,6 +303,10 @@ class DaskBackend(_ContextManager):
             for fut in futures:
                 fut.cancel()
 
+    def terminate(self) -> None:
+        """Close the client and the local cluster now (its nannies stop the workers)."""
+        self.close()
+
     def close(self) -> None:
         """Close the client and the local cluster (idempotent)."""
         client, cluster = getattr(self, "_client", None), self._cluster
@@ -286,6 +315,37 @@ class DaskBackend(_ContextManager):
             client.close()
         if cluster is not None:
             cluster.close()
+
+
+def temporary_security() -> Any:
+    """A ``distributed.security.Security`` for one private cluster: a new self-signed key and
+    certificate (in memory) for every role, TLS required (see the module docstring).
+
+    Raises:
+        BackendError: neither ``cryptography`` nor the ``openssl`` tool is available.
+    """
+    from distributed.security import Security
+
+    with contextlib.suppress(ImportError):
+        return Security.temporary()
+    openssl = shutil.which("openssl")
+    if openssl is None:
+        raise BackendError(
+            "the local Dask cluster needs a TLS certificate: pip install cryptography, or install "
+            "the openssl tool"
+        )
+    with tempfile.TemporaryDirectory(prefix="dask-tls-") as tmp:
+        key, cert = Path(tmp) / "key.pem", Path(tmp) / "cert.pem"
+        argv = [openssl, "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", str(key),
+                "-out", str(cert), "-days", "30", "-subj", "/CN=dask-internal",
+                "-addext", "subjectAltName=DNS:dask-internal"]  # fmt: skip
+        done = subprocess.run(argv, capture_output=True, text=True, timeout=60, check=False)
+        if done.returncode != 0:
+            raise BackendError(f"openssl could not make a certificate: {done.stderr.strip()}")
+        key_pem, cert_pem = key.read_text(), cert.read_text()
+    roles = {f"tls_{r}_{k}": v for r in ("client", "scheduler", "worker")
+             for k, v in (("key", key_pem), ("cert", cert_pem))}  # fmt: skip
+    return Security(require_encryption=True, tls_ca_file=cert_pem, **roles)
 
 
 def make_backend(

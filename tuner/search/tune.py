@@ -167,20 +167,22 @@ def tune(
     stem = path.parent / path.stem
     config = run_config(space, opts, seed, ev)
     metric_set = ev.scoring.metric_set()
-    log = None
-    if resume:
-        out, log = ResultsFile.open(path, config, metric_set=metric_set.version)
-    else:
-        out = ResultsFile.create(path, config, metric_set=metric_set.version)
-    session = _Session(space, opts, ev, out, log, Path(f"{stem}_runs"), progress)
+    session: _Session | None = None
     opt = Hpso(space.lower, space.upper, opts, seed=seed)
-    try:
-        with out, make_backend(backend, workers=workers, address=address) as pool:
-            while not opt.done:
-                session.evaluate_generation(opt, pool)
-                session.close_generation(opt, prune_bags)
+    try:  # the backend first: one that cannot start leaves no results file behind
+        with make_backend(backend, workers=workers, address=address) as pool:
+            log = None
+            if resume:
+                out, log = ResultsFile.open(path, config, metric_set=metric_set.version)
+            else:
+                out = ResultsFile.create(path, config, metric_set=metric_set.version)
+            session = _Session(space, opts, ev, out, log, Path(f"{stem}_runs"), progress)
+            with out:
+                while not opt.done:
+                    session.evaluate_generation(opt, pool)
+                    session.close_generation(opt, prune_bags)
     except KeyboardInterrupt:
-        n = len(session.done)
+        n = len(session.done) if session is not None else 0
         msg = f"interrupted after {n} evaluations; resume {path} with resume=True"
         raise TuneInterrupted(msg, evaluations=n, results_path=path) from None
     result = TuneResult(
