@@ -24,7 +24,9 @@ A description is a YAML file (``auv_launch/graphs/spiral_dive.yaml`` is the defa
 
 String parameter values and ``args`` may contain ``${run_dir}``: :func:`auv_launch.launch`
 replaces it with the run folder (e.g. ``output: ${run_dir}/run.mcap`` for the recorder) and refuses
-to run such a graph without one.
+to run such a graph without one. ``cmd`` entries may contain ``${python}`` and ``${graph_dir}``.
+Any other ``${...}`` there (a typo such as ``${rundir}``) is a :class:`GraphError`, in the file and
+in overrides alike, so that it never becomes a literal folder name.
 
 Loading is strict: unknown keys, a missing ``class``, a malformed ``module:Class``, an unreadable or
 malformed parameter file and malformed YAML (duplicate keys included) raise :class:`GraphError`
@@ -75,6 +77,7 @@ PYTHON = "${python}"
 """Placeholder in ``cmd``: the launcher's Python interpreter (the one with this project)."""
 GRAPH_DIR = "${graph_dir}"
 """Placeholder in ``cmd``: the folder of the description file."""
+_PLACEHOLDER = re.compile(r"\$\{[^}]*\}?")
 _NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _DOTTED = r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*"
 _CLASS_REF = re.compile(rf"{_DOTTED}:[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -209,9 +212,9 @@ class GraphDescription:
             self.node(node)
             for param, v in items:
                 where = f"override {node}.{param}"
-                per_node.setdefault(node, {})[check_param_name(param, where)] = check_param_value(
-                    v, where
-                )
+                value = check_param_value(v, where)
+                check_placeholders(value, (RUN_DIR,), where)
+                per_node.setdefault(node, {})[check_param_name(param, where)] = value
         nodes = tuple(
             n.with_parameters(per_node[n.name]) if n.name in per_node else n for n in self.nodes
         )
@@ -273,6 +276,21 @@ class GraphDescription:
 
     def _where(self) -> str:
         return str(self.source) if self.source else self.name
+
+
+def check_placeholders(value: Any, known: tuple[str, ...], where: str) -> None:
+    """:class:`GraphError` if a string (or list of strings) ``value`` has a ``${...}`` other than
+    ``known``."""
+    items = value if isinstance(value, tuple | list) else (value,)
+    for item in items:
+        if not isinstance(item, str):
+            continue
+        for found in _PLACEHOLDER.findall(item):
+            if found not in known:
+                raise GraphError(
+                    f"{where} = {item!r}: unknown placeholder {found!r} "
+                    f"(known here: {', '.join(known)})"
+                )
 
 
 # -- loading -----------------------------------------------------------------------------------
@@ -339,6 +357,8 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
         if clash := [k for k in ("class", "module", "script") if k in entry]:
             raise GraphError(f"{where}: '{key}' has 'cmd' and {clash[0]!r}; give one")
         items = _list(entry["cmd"], where, f"{key}.cmd")
+        for i, a in enumerate(items):
+            check_placeholders(a, (PYTHON, GRAPH_DIR), f"{where}: '{key}.cmd[{i}]'")
         cmd = tuple(
             _string(a, where, f"{key}.cmd[{i}]").replace(GRAPH_DIR, str(base))
             for i, a in enumerate(items)
@@ -366,6 +386,8 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
         _string(a, where, f"{key}.args[{i}]")
         for i, a in enumerate(_list(entry.get("args", []), where, f"{key}.args"))
     )
+    for i, a in enumerate(args):
+        check_placeholders(a, (RUN_DIR,), f"{where}: '{key}.args[{i}]'")
     files = []
     for i, ref in enumerate(_list(entry.get("param_files", []), where, f"{key}.param_files")):
         k = f"{key}.param_files[{i}]"
@@ -382,6 +404,8 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
         )
         for p, v in params.items()
     }
+    for p, v in parameters.items():
+        check_placeholders(v, (RUN_DIR,), f"{where}: '{key}.parameters.{p}'")
     remap = entry.get("remap", {}) or {}
     if not isinstance(remap, Mapping):
         raise GraphError(f"{where}: '{key}.remap' must be a mapping of from -> to")

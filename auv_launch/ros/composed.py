@@ -12,8 +12,9 @@ on the timeout and on a stop request. Then every node is ``close()``d and destro
 context is shut down.
 
 Failures map onto process mode's: an import error is exit code 1, an error while building a node
-(ConfigError, a malformed parameter file) exit code 2, an exception escaping a callback is exit 1
-of the node whose method raised it, and a required node setting ``done`` on its own is a death
+(ConfigError, a malformed parameter file) exit code 2 (both in one line, as a node process prints
+them; other exceptions get the tail of their traceback), an exception escaping a callback is exit
+1 of the node whose method raised it, and a required node setting ``done`` on its own is a death
 with its ``exit_code``. ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is set to ``LOCALHOST`` in this
 process's environment (rcl reads it at context init; there is no API for it).
 
@@ -42,6 +43,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from auv_contract.errors import ConfigError
 from auv_contract.ros.spin import spin_nodes
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, NodeSpec
@@ -129,9 +131,8 @@ class ComposedGraph:
             try:
                 node = cls(context=ctx, use_global_arguments=False, cli_args=spec.ros_args())
             except Exception as err:
-                raise _NodeFailedError(
-                    spec.name, 2, f"could not be created: {type(err).__name__}: {err}"
-                ) from err
+                kind = "" if isinstance(err, ConfigError) else f"{type(err).__name__}: "
+                raise _NodeFailedError(spec.name, 2, f"could not be created: {kind}{err}") from err
             self.nodes[spec.name] = node
             self._log(f"created {spec.name} ({spec.cls})")
 
@@ -162,7 +163,9 @@ class ComposedGraph:
                 result = self._outcome(ctx)
             except _NodeFailedError as fail:
                 msg = f"node '{fail.name}' {fail} (exit {fail.code})"
-                result = self._failed(fail.name, fail.code, msg, fail.__cause__)
+                cause = fail.__cause__  # a configuration error says it all: no traceback
+                expected = isinstance(cause, ConfigError | ImportError)
+                result = self._failed(fail.name, fail.code, msg, None if expected else cause)
             except KeyboardInterrupt:
                 result = self._result(GraphStatus.INTERRUPTED, "stopped: KeyboardInterrupt")
             except Exception as err:

@@ -178,6 +178,15 @@ def test_unknown_class_in_composed_mode_is_a_dead_node(ros_domain, tmp_path):
     assert result.node_exit_codes() == {"auv_sim": 0, "guidance": 0, "responder": 1}
 
 
+def test_a_config_error_in_composed_mode_is_one_line_without_traceback(ros_domain, tmp_path):
+    desc = _graph(tmp_path, sim={"tick_period": 5.0})  # outside the simulator's range
+    result = launch(desc, mode="composed", timeout=60.0)
+    assert result.status is GraphStatus.NODE_DIED and result.failed_node == "auv_sim"
+    assert result.message.count("\n") == 0 and "traceback" not in result.message, result.message
+    assert "could not be created: " in result.message and "tick_period" in result.message
+    assert "ConfigError:" not in result.message  # the message names file/key; the type adds nothing
+
+
 @pytest.mark.parametrize("mode", MODES)
 def test_optional_node_leaving_lets_the_sim_fault(ros_domain, tmp_path, mode):
     desc = _graph(
@@ -411,6 +420,38 @@ def test_run_dir_placeholder(tmp_path):
     with pytest.raises(GraphError, match=r"sim\.out uses \$\{run_dir\}: pass run_dir="):
         launch(desc)
     assert desc.with_run_dir(tmp_path).node("sim").parameters["out"] == f"{tmp_path}/x.mcap"
+
+
+@pytest.mark.parametrize(
+    ("entry", "match"),
+    [
+        (
+            "    parameters: {out: '${rundir}/x.mcap'}\n",
+            r"bad\.yaml: 'nodes\.sim\.parameters\.out' = '\$\{rundir\}/x\.mcap': unknown "
+            r"placeholder '\$\{rundir\}' \(known here: \$\{run_dir\}\)",
+        ),
+        (
+            "    parameters: {outs: ['${run_dir}', '${RUN_DIR}']}\n",
+            r"'nodes\.sim\.parameters\.outs'",
+        ),
+        ("    args: ['--out=${run_dir', x]\n", r"'nodes\.sim\.args\[0\]'.*'\$\{run_dir'"),
+        ("    args: ['${python}']\n", r"'nodes\.sim\.args\[0\]'.*known here: \$\{run_dir\}\)"),
+    ],
+)
+def test_unknown_placeholders_name_file_key_and_placeholder(tmp_path, entry, match):
+    with pytest.raises(GraphError, match=match):
+        load_description(_write(tmp_path, "nodes:\n" + SIM + entry))
+
+
+def test_unknown_placeholders_in_cmd_and_overrides(tmp_path):
+    foreign = "  other:\n    cmd: ['${python}', '${graph_dir}/x.py', '${graphdir}']\n"
+    with pytest.raises(GraphError, match=r"'nodes\.other\.cmd\[2\]'.*'\$\{graphdir\}' \(known "
+                       r"here: \$\{python\}, \$\{graph_dir\}\)"):  # fmt: skip
+        load_description(_write(tmp_path, "nodes:\n" + SIM + foreign))
+    desc = load_description(_write(tmp_path, "nodes:\n" + SIM))
+    with pytest.raises(GraphError, match=r"override sim\.out = '\$\{rundir\}/x': unknown"):
+        desc.with_overrides({"sim.out": "${rundir}/x"})
+    assert desc.with_overrides({"sim.out": "${run_dir}/x"}).placeholders_in_use() == ["sim.out"]
 
 
 @pytest.mark.parametrize(
