@@ -4,6 +4,8 @@ A description is a YAML file (``auv_launch/graphs/spiral_dive.yaml`` is the defa
 
     name: spiral_dive                 # optional; default: the file's stem
     description: free text            # optional
+    local_only: true                  # default true: DDS on loopback only (see launch());
+                                      #   false for a graph that must reach other hosts
     nodes:                            # node name -> entry; the order is the start order
       auv_sim:                        # the ROS node name (remapped with -r __node:=auv_sim)
         class: auv_sim_node.ros.node:SimNode   # required: "module:Class" (composed mode)
@@ -55,7 +57,7 @@ from auv_launch.params import (
     resolve_path,
 )
 
-_TOP_KEYS = frozenset({"name", "description", "nodes"})
+_TOP_KEYS = frozenset({"name", "description", "local_only", "nodes"})
 _NODE_KEYS = frozenset(
     {
         "class",
@@ -161,6 +163,8 @@ class GraphDescription:
     """The YAML file it was loaded from (``None`` if built in code)."""
     text: str = ""
     """The ``description:`` text."""
+    local_only: bool = True
+    """DDS on the loopback interface only (:func:`auv_launch.processes.discovery_env`)."""
 
     def __post_init__(self) -> None:
         where = str(self.source) if self.source else self.name
@@ -342,7 +346,8 @@ def parse_description(
     if not isinstance(name, str) or not isinstance(text, str):
         raise GraphError(f"{where}: 'name' and 'description' must be strings")
     specs = tuple(_node(str(k), v, where, base, check_files) for k, v in nodes.items())
-    return GraphDescription(name=name, nodes=specs, source=source, text=text)
+    local_only = _bool(data.get("local_only", True), where, "local_only")
+    return GraphDescription(name=name, nodes=specs, source=source, text=text, local_only=local_only)
 
 
 def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> NodeSpec:

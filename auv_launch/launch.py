@@ -82,6 +82,7 @@ def launch(
     stop: threading.Event | None = None,
     sigint_timeout: float = 1.0,
     sigterm_timeout: float = 1.0,
+    local_only: bool | None = None,
 ) -> GraphResult:
     """Run a graph until its end node finishes, a required node dies, or it is stopped.
 
@@ -99,6 +100,10 @@ def launch(
         stop: An event the caller may set (from another thread) to stop the graph.
         sigint_timeout: Process mode: wait after SIGINT before SIGTERM [s].
         sigterm_timeout: Process mode: wait after SIGTERM before SIGKILL [s].
+        local_only: Bind DDS to the loopback interface only (Fast DDS: shared memory and UDPv4
+            on 127.0.0.1, :data:`auv_launch.processes.LOCAL_ONLY_PROFILE`); ``None``: the
+            description's ``local_only`` (default true). Composed mode sets it in this process's
+            environment, which Fast DDS reads when the process creates its first participant.
 
     Returns:
         The :class:`GraphResult`. SIGINT/SIGTERM during the call (main thread) stop the graph
@@ -121,6 +126,7 @@ def launch(
             f"{desc.source or desc.name}: node(s) {', '.join(foreign)} run an external 'cmd': "
             "process mode only (--mode process)"
         )
+    local = desc.local_only if local_only is None else local_only
     folder = Path(run_dir).resolve() if run_dir is not None else None
     used = desc.placeholders_in_use()
     if used and folder is None:
@@ -135,13 +141,15 @@ def launch(
     request = StopRequest(stop)
     try:
         with request.handling_signals(), _domain(domain_id) as domain:
-            log(f"graph {desc.name} ({desc.source}), {mode} mode, domain {domain}")
+            scope = "local only" if local else "all interfaces"
+            log(f"graph {desc.name} ({desc.source}), {mode} mode, domain {domain}, {scope}")
             if mode == "composed":
                 from auv_launch.ros.composed import run_composed  # imports rclpy
 
                 result = run_composed(
-                    desc, domain_id=domain, stop=request, timeout=timeout, log=log
-                )
+                    desc, domain_id=domain, stop=request, timeout=timeout, log=log,
+                    local_only=local,
+                )  # fmt: skip
             else:
                 from auv_launch.processes import run_processes
 
@@ -160,6 +168,7 @@ def launch(
                         log=log,
                         sigint_timeout=sigint_timeout,
                         sigterm_timeout=sigterm_timeout,
+                        local_only=local,
                     )
                     if folder is None:  # the logs are gone with the folder
                         result = _without_logs(result)

@@ -1,14 +1,14 @@
 """Process mode: every node is its own process, as in a real ROS 2 stack.
 
-Each node is started as ``python -m <module> [args] --ros-args -r __node:=<name> --params-file f
-... -p k:=v ... -r from:=to`` with ``ROS_DOMAIN_ID=<allocated>`` and
-``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, stdin from ``/dev/null`` and stdout + stderr to
-``<log_dir>/<name>.log``. The launcher polls them (every 20 ms): the graph ends when the end node
-exits (0 = finished, 3 = fault, anything else = node_died), when a required node exits first
-(node_died, with its exit code and the tail of its output), on the wall-clock timeout, or on a stop
-request (SIGINT/SIGTERM to the launcher). A required node that exits with code 0 (say, a recorder
-that stops when it sees the mission end) gets ``CLEAN_EXIT_GRACE`` for the end node to exit too, so
-that a normal finish is not mistaken for a death; a non-zero exit is a death at once.
+Each node is started as ``python -m <module> [args] --ros-args -r __node:=<name> --params-file f ...
+-p k:=v ... -r from:=to`` with ``ROS_DOMAIN_ID=<allocated>`` and, for a ``local_only`` graph (the
+default), the loopback-only DDS settings of :func:`discovery_env`, stdin from ``/dev/null`` and
+stdout + stderr to ``<log_dir>/<name>.log``. The launcher polls them (every 20 ms): the graph ends
+when the end node exits (0 = finished, 3 = fault, anything else = node_died), when a required node
+exits first (node_died, with its exit code and the tail of its output), on the wall-clock timeout,
+or on a stop request (SIGINT/SIGTERM to the launcher). A required node that exits with code 0 (say,
+a recorder that stops when it sees the mission end) gets ``CLEAN_EXIT_GRACE`` for the end node to
+exit too, so that a normal finish is not mistaken for a death; a non-zero exit is a death at once.
 
 Ownership, no orphans:
 
@@ -47,6 +47,8 @@ EXIT_FAULT = 3  # the simulator's exit code for a fault
 DRAIN_WAIT = 5.0  # wall [s]: after the end node exits, wait this long for ``drains`` nodes
 CLEAN_EXIT_GRACE = 1.0  # wall [s]: after a required node exits 0, wait this long for the end node
 _PR_SET_PDEATHSIG = 1
+LOCAL_ONLY_PROFILE = Path(__file__).with_name("fastdds_local_only.xml")
+"""Fast DDS profile of ``local_only`` graphs: shared memory + UDPv4 whitelisted to 127.0.0.1."""
 
 
 @dataclass
@@ -61,16 +63,36 @@ class _Child:
     error: str = ""  # why it could not start
 
 
-def child_env(domain_id: int) -> dict[str, str]:
+def discovery_env(*, local_only: bool) -> dict[str, str]:
+    """The DDS settings of a graph's processes (see :data:`LOCAL_ONLY_PROFILE`).
+
+    ``local_only`` with Fast DDS (the default RMW): the loopback profile, and discovery range
+    ``SUBNET`` - the profile's interface whitelist confines it to the loopback interface (with
+    ``LOCALHOST``, rmw_fastrtps adds output sockets on every interface). With another RMW:
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. Not ``local_only``: the caller's settings.
+    """
+    if not local_only:
+        return {}
+    if os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") != "rmw_fastrtps_cpp":
+        return {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    profile = str(LOCAL_ONLY_PROFILE)
+    return {
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET",
+        "FASTRTPS_DEFAULT_PROFILES_FILE": profile,  # Fast DDS 2.x (Jazzy)
+        "FASTDDS_DEFAULT_PROFILES_FILE": profile,  # Fast DDS 3.x
+    }
+
+
+def child_env(domain_id: int, *, local_only: bool = True) -> dict[str, str]:
     """The environment of every node process: this one's plus domain and discovery settings."""
     env = dict(os.environ)
     env.update(
         ROS_DOMAIN_ID=str(domain_id),
-        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
         PYTHONUNBUFFERED="1",
         RCUTILS_COLORIZED_OUTPUT="0",
+        **discovery_env(local_only=local_only),
     )
-    env.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; conflicts with the range above
+    env.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; conflicts with the range
     return env
 
 
@@ -119,6 +141,7 @@ class ProcessGraph:
         log_dir: Folder for ``<node>.log`` files (must exist).
         log: Sink for the launcher's own progress lines.
         python: Interpreter for the nodes [default: this one].
+        local_only: DDS on loopback only (:func:`discovery_env`).
     """
 
     def __init__(
@@ -129,14 +152,16 @@ class ProcessGraph:
         log_dir: Path,
         log: Callable[[str], None],
         python: str = sys.executable,
+        local_only: bool = True,
     ) -> None:
         self.desc, self.domain_id, self.log_dir, self._log = desc, domain_id, log_dir, log
-        self.python = python
+        self.python, self.local_only = python, local_only
         self.children: list[_Child] = []
 
     def start(self) -> None:
         """Start every node in description order."""
-        env, setup = child_env(self.domain_id), _death_signal_setup()
+        env = child_env(self.domain_id, local_only=self.local_only)
+        setup = _death_signal_setup()
         for spec in self.desc.nodes:
             argv = spec.command(self.python)
             path = self.log_dir / f"{spec.name}.log"
@@ -315,6 +340,7 @@ def run_processes(
     log: Callable[[str], None],
     sigint_timeout: float = 1.0,
     sigterm_timeout: float = 1.0,
+    local_only: bool = True,
 ) -> GraphResult:
     """Run ``desc`` as processes until it ends; always stop and reap every child.
 
@@ -327,11 +353,12 @@ def run_processes(
         log: Sink for progress lines.
         sigint_timeout: Wait after SIGINT before SIGTERM [s].
         sigterm_timeout: Wait after SIGTERM before SIGKILL [s].
+        local_only: DDS on loopback only (:func:`discovery_env`).
 
     Returns:
         The result; ``wall_time`` is left 0 for the caller to fill in.
     """
-    graph = ProcessGraph(desc, domain_id=domain_id, log_dir=log_dir, log=log)
+    graph = ProcessGraph(desc, domain_id=domain_id, log_dir=log_dir, log=log, local_only=local_only)
     deadline = None if timeout is None else time.monotonic() + timeout
     result: GraphResult | None = None
     try:

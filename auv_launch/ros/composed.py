@@ -15,8 +15,9 @@ Failures map onto process mode's: an import error is exit code 1, an error while
 (ConfigError, a malformed parameter file) exit code 2 (both in one line, as a node process prints
 them; other exceptions get the tail of their traceback), an exception escaping a callback is exit
 1 of the node whose method raised it, and a required node setting ``done`` on its own is a death
-with its ``exit_code``. ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is set to ``LOCALHOST`` in this
-process's environment (rcl reads it at context init; there is no API for it).
+with its ``exit_code``. The DDS settings of :func:`auv_launch.processes.discovery_env` are set in
+this process's environment (rcl reads them at context init, Fast DDS its profile file when the
+process creates its first participant; there is no API for either).
 
 Graphs may run in several threads at once (each has its own context and domain), but rcl's rosout
 publishers are registered per node name process-wide, so same-named nodes in concurrent graphs
@@ -47,6 +48,7 @@ from auv_contract.errors import ConfigError
 from auv_contract.ros.spin import spin_nodes
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, NodeSpec
+from auv_launch.processes import discovery_env
 from auv_launch.result import GraphResult, GraphStatus, NodeResult
 
 GUARD_PERIOD = 0.05  # wall [s]
@@ -113,8 +115,10 @@ class ComposedGraph:
         stop: StopRequest,
         timeout: float | None,
         log: Callable[[str], None],
+        local_only: bool = True,
     ) -> None:
         self.desc, self.domain_id, self.stop, self._log = desc, domain_id, stop, log
+        self.local_only = local_only
         self.deadline = None if timeout is None else time.monotonic() + timeout
         self._drain_deadline: float | None = None
         self._reported: set[str] = set()
@@ -149,7 +153,7 @@ class ComposedGraph:
 
     def run(self) -> GraphResult:
         """Build, spin, close and destroy the graph; the result (wall_time left 0)."""
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        os.environ.update(discovery_env(local_only=self.local_only))  # read at the first init
         ctx = Context()
         rclpy.init(
             context=ctx, domain_id=self.domain_id, signal_handler_options=SignalHandlerOptions.NO
@@ -299,8 +303,12 @@ def run_composed(
     stop: StopRequest,
     timeout: float | None,
     log: Callable[[str], None],
+    local_only: bool = True,
 ) -> GraphResult:
     """Run ``desc`` in this process until it ends (see the module docstring)."""
-    result = ComposedGraph(desc, domain_id=domain_id, stop=stop, timeout=timeout, log=log).run()
+    graph = ComposedGraph(
+        desc, domain_id=domain_id, stop=stop, timeout=timeout, log=log, local_only=local_only
+    )
+    result = graph.run()
     log(f"end: {result.status.value}: {result.message.splitlines()[0]}")
     return result

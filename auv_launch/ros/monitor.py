@@ -6,6 +6,7 @@ participant and about one message per wall second (the simulator's status rate).
 
 from __future__ import annotations
 
+import os
 import threading
 from collections.abc import Callable
 
@@ -16,6 +17,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from auv_contract.interface import SIM_STATUS
 from auv_contract.ros.qos import msg_class, qos_profile
+from auv_launch.processes import discovery_env
 
 
 class StatusMonitor:
@@ -25,9 +27,15 @@ class StatusMonitor:
     """
 
     def __init__(
-        self, domain_id: int, on_status: Callable[[float, str], None], namespace: str = "/"
+        self,
+        domain_id: int,
+        on_status: Callable[[float, str], None],
+        namespace: str = "/",
+        *,
+        local_only: bool = True,
     ) -> None:
         self._domain, self._cb, self._ns = domain_id, on_status, namespace
+        os.environ.update(discovery_env(local_only=local_only))  # as the graph's (launcher)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="status-monitor", daemon=True)
 
