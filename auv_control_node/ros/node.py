@@ -21,7 +21,11 @@ Timing, event-driven in every time mode of the simulator (lockstep or real time)
 each odometry tick whose stamp is a multiple of ``control_period`` once both the odometry and the
 reference of that stamp are in, with a command stamped like the tick. A repeated tick gets the same
 command again (the law is not stepped twice). No timer races the simulator's clock: the tick
-period and the time mode are the simulator's alone.
+period and the time mode are the simulator's alone. So ``control_period`` is checked against the
+tick where both are known, here: the first two odometry stamps give the tick, and a period that
+is not a whole multiple of it (0.07 s on a 0.05 s tick would never answer tick 1, and the
+simulator would time out) logs ``error: ...`` and stops the node with ``exit_code`` 2, which the
+launcher reports as the node's death.
 """
 
 from __future__ import annotations
@@ -88,6 +92,9 @@ class ControllerNode(Node):
         self._odom: dict[int, Measurement] = {}
         self._refs: dict[int, tuple[float, float]] = {}
         self._answered: tuple[int, float] | None = None
+        self._first_stamp: int | None = None
+        self._tick_ok = False  # until the second odometry stamp showed a tick that fits
+        self.done, self.exit_code = False, 0
         self.commands = 0
         self.swaps: list[tuple[int, str, str]] = []  # (stamp [ns], from, to) of applied swaps
         self._msg: Any = None  # reused for every command
@@ -104,6 +111,8 @@ class ControllerNode(Node):
     # -- inputs --------------------------------------------------------------------------------
     def _on_odom(self, msg: Any) -> None:
         stamp, meas = measurement(msg)
+        if not self._tick_ok and (self.done or not self._check_tick(stamp)):
+            return
         if stamp % self._period_ns:
             return  # not a control tick of this node
         if self._answered is not None and self._answered[0] == stamp:
@@ -111,6 +120,23 @@ class ControllerNode(Node):
             return
         self._odom[stamp] = meas
         self._try(stamp)
+
+    def _check_tick(self, stamp: int) -> bool:
+        """Whether to go on: at the second odometry stamp, the tick it shows must be a multiple
+        of ``control_period`` or divide it (a tick missed by a late joiner is not a refusal)."""
+        if self._first_stamp is None or stamp <= self._first_stamp:
+            self._first_stamp = stamp if self._first_stamp is None else self._first_stamp
+            return True
+        tick, self._tick_ok = stamp - self._first_stamp, True
+        if self._period_ns % tick == 0 or tick % self._period_ns == 0:
+            return True
+        period = self._axis_cfg.current.control_period
+        self.get_logger().error(
+            f"error: control_period = {period} s is not a whole multiple of the simulator's tick "
+            f"({tick / 1e9:g} s, from the odometry stamps)"
+        )
+        self.done, self.exit_code, self._tick_ok = True, 2, False
+        return False
 
     def _on_ref(self, msg: Any) -> None:
         stamp, values = convert.parse_reference(msg)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 from graph_helpers import spin_until
@@ -188,3 +189,20 @@ def test_unknown_controller_type_is_a_clear_error(ros_context):
         HeadingControllerNode(
             context=ros_context, parameter_overrides=[Parameter("controller_type", value="lqr")]
         )
+
+
+@pytest.mark.parametrize("mode", ["process", "composed"])
+def test_a_control_period_that_misses_ticks_is_refused_at_the_first_tick(tmp_path, mode):
+    from auv_launch import GraphStatus, launch
+
+    graph = Path(__file__).resolve().parents[2] / "auv_launch" / "graphs" / "spiral_dive.yaml"
+    result = launch(graph, mode=mode, without=["recorder"], timeout=60.0, run_dir=tmp_path,
+                    overrides={"auv_sim.end_time": 5.0, "auv_sim.min_subscribers": 3,
+                               "heading_controller.control_period": 0.07})  # fmt: skip
+    assert result.status is GraphStatus.NODE_DIED, result.message  # not the sim's timeout fault
+    assert result.failed_node == "heading_controller"
+    assert result.node_exit_codes()["heading_controller"] == 2
+    if mode == "process":  # the node's own line (composed mode: in its log)
+        (line,) = result.cause()
+        expected = "error: control_period = 0.07 s is not a whole multiple of the simulator's tick"
+        assert f"{expected} (0.05 s, from the odometry stamps)" in line, line
