@@ -45,13 +45,15 @@ def marked(marker: str) -> list[int]:
     return found
 
 
-def start_tuner(tmp_path: Path, marker: str, *args: str) -> subprocess.Popen[bytes]:
+def start_tuner(
+    tmp_path: Path, marker: str, *args: str, group: bool = False
+) -> subprocess.Popen[bytes]:
     env = {**os.environ, "TUNE_TEST_MARK": marker, "PYTHONPATH": str(ROOT)}
     argv = [sys.executable, "-m", "tuner", "tune", "--controller", "ts_flc", "--particles", "2",
             "--generations", "1", "--workers", "2", "--end-time", "60", "--out", str(tmp_path),
             "--no-progress", *args]  # fmt: skip
     return subprocess.Popen(argv, cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE)  # fmt: skip
+                            stderr=subprocess.PIPE, process_group=0 if group else None)  # fmt: skip
 
 
 def graphs_running(tmp_path: Path) -> bool:
@@ -71,12 +73,14 @@ def read_to_end(stream, out: list[bytes]) -> threading.Thread:
         (signal.SIGKILL, "process"),
         (signal.SIGTERM, "composed"),
         (signal.SIGINT, "process"),
+        (signal.SIGINT, "composed-group"),
     ],
-    ids=["sigkill-composed", "sigkill-process", "sigterm-composed", "sigint-process"],
-)
+    ids=["sigkill-composed", "sigkill-process", "sigterm-composed", "sigint-process",
+         "ctrl-c-to-the-group"],
+)  # fmt: skip
 def test_killing_the_tuner_leaves_nothing_behind(tmp_path: Path, sig: signal.Signals, mode: str):
-    marker = uuid.uuid4().hex
-    proc = start_tuner(tmp_path, marker, "--mode", mode)
+    marker, group = uuid.uuid4().hex, mode.endswith("-group")  # group: a terminal's Ctrl-C
+    proc = start_tuner(tmp_path, marker, "--mode", mode.removesuffix("-group"), group=group)
     out: list[bytes] = []
     err: list[bytes] = []
     readers = [read_to_end(proc.stdout, out), read_to_end(proc.stderr, err)]
@@ -86,7 +90,10 @@ def test_killing_the_tuner_leaves_nothing_behind(tmp_path: Path, sig: signal.Sig
         before = marked(marker)
         assert len(before) >= 4, before  # tuner, 2 workers, resource tracker (+ nodes)
         t0 = time.monotonic()
-        proc.send_signal(sig)
+        if group:
+            os.killpg(proc.pid, sig)
+        else:
+            proc.send_signal(sig)
         gone = wait_for(lambda: not marked(marker), timeout=DEADLINE)
         left = marked(marker)
         for reader in readers:  # every holder of the tuner's stdout/stderr is gone: EOF
