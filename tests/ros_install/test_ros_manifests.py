@@ -53,7 +53,7 @@ ROSDEP_KEYS = {
 }
 """Imported top-level module -> rosdep key."""
 
-OPTIONAL = {"distributed"}
+OPTIONAL = {"dask", "distributed"}
 """Imported lazily for an optional feature (``--backend dask``); documented, not a dependency."""
 
 
