@@ -50,6 +50,7 @@ class McapFile:
     start: int | None = None
     end: int | None = None
     rosbag2: str | None = None
+    records: dict[str, dict[str, str]] = field(default_factory=dict)  # other Metadata records
     chunk_indexes: list[ChunkIndex] = field(default_factory=list)  # from the summary
     truncated: bool = False
 
@@ -66,6 +67,8 @@ class McapFile:
             self.end = record.log_time if self.end is None else max(self.end, record.log_time)
         elif isinstance(record, Metadata) and record.name == "rosbag2":
             self.rosbag2 = record.metadata.get("serialized_metadata")
+        elif isinstance(record, Metadata):
+            self.records[record.name] = dict(record.metadata)
 
     @property
     def indexed(self) -> bool:

@@ -151,6 +151,16 @@ class BagReader:
                     self._metadata = loaded if isinstance(loaded, dict) else None
         return self._metadata
 
+    def metadata_record(self, name: str) -> dict[str, str] | None:
+        """The MCAP ``Metadata`` record ``name`` (string pairs) of the bag's files (the last file
+        that has it wins), or ``None`` (e.g. a killed writer never wrote it; sqlite3 bags)."""
+        found = None
+        for f in self._files:
+            records = getattr(f, "records", {})
+            if name in records:
+                found = dict(records[name])
+        return found
+
     def _hashes(self) -> dict[str, str]:
         """Type hashes by topic from the metadata (for channels that carry none)."""
         return {

@@ -105,6 +105,12 @@ class RecorderConfig:
         "on its topic: lockstep re-sends of an unanswered tick",
         read_only=True,
     )
+    ack: bool = param(
+        True,
+        "Publish recorder/ack (the stamp of the last tick whose odometry is written) so that a "
+        "simulator with wait_recorder never runs ahead of the bag",
+        read_only=True,
+    )
     topics: tuple[str, ...] = field(default=ALL_TOPICS)
     """Topics to record (see :func:`parse_topics`); not a paramspec field."""
 

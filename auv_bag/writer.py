@@ -220,6 +220,7 @@ class BagWriter:
         self._counts: dict[str, int] = {}
         self._start: int | None = None
         self._end = 0
+        self._records: dict[str, dict[str, str]] = {}
         self.closed = False
 
     # -- registration and writing ------------------------------------------------------------
@@ -286,6 +287,18 @@ class BagWriter:
         self._start = log_time if self._start is None else min(self._start, log_time)
         self._end = max(self._end, log_time)
 
+    def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
+        """Store an MCAP ``Metadata`` record (string pairs), written on :meth:`close` before the
+        ``rosbag2`` record; a second call with the same name replaces the first.
+
+        Raises:
+            BagError: Writer closed, or the name is ``rosbag2`` (written by the writer itself).
+        """
+        self._check_open()
+        if name == "rosbag2":
+            raise BagError(f"{self.data_path}: the 'rosbag2' metadata record is the writer's own")
+        self._records[name] = {str(k): str(v) for k, v in data.items()}
+
     def flush(self) -> None:
         """Close the open chunk and flush it to the OS (survives a killed process, not a crash)."""
         self._check_open()
@@ -325,6 +338,8 @@ class BagWriter:
         self.closed = True
         metadata = self.metadata()
         try:
+            for name, data in self._records.items():
+                self._writer.add_metadata(name, data)
             self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml_text(metadata)})
             self._writer.finish()
         finally:

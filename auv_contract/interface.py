@@ -143,6 +143,17 @@ CLOCK = Topic(
     "Sim time for use_sim_time nodes; one message per tick, equal to the tick's stamp.",
 )
 
+RECORDER_ACK = Topic(
+    "recorder/ack",
+    "builtin_interfaces/msg/Time",
+    RELIABLE,
+    "recorder",
+    "Lockstep acknowledgement: the stamp of the last tick whose odometry the recorder has written "
+    "to its bag. A simulator with wait_recorder publishes tick k+1 only after the ack of tick k. "
+    "Not recorded (not in TOPICS).",
+)
+"""The recorder's part of the lockstep handshake (see ``auv_bag.ros.recorder_node``)."""
+
 TOPICS: tuple[Topic, ...] = (
     ODOM,
     ODOM_NED,

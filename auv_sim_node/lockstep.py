@@ -74,6 +74,13 @@ class SimRunConfig:
     )
     wait_rudder: bool = param(True, "Lockstep requires a rudder command (else: held, centred)")
     wait_stern: bool = param(True, "Lockstep requires a stern-plane command (else: held, centred)")
+    wait_recorder: bool = param(
+        False,
+        "Lockstep and paced: publish tick k+1 only after the recorder acknowledged tick k on "
+        "recorder/ack (a stalled recorder then stalls the run instead of losing ticks; no ack "
+        "within command_timeout faults the run)",
+        read_only=True,
+    )
     real_time_factor: float = param(
         1.0, "Real-time mode: sim seconds per wall second", lo=0.01, hi=1000.0
     )

@@ -56,7 +56,17 @@ from auv_bag.recorder_config import (
 )
 from auv_bag.writer import BagWriter
 from auv_contract.errors import ConfigError
-from auv_contract.interface import CLOCK, ODOM, ODOM_NED, SIM_STATUS, Qos, Topic, stamp_to_ns
+from auv_contract.interface import (
+    CLOCK,
+    ODOM,
+    ODOM_NED,
+    RECORDER_ACK,
+    SIM_STATUS,
+    Qos,
+    Topic,
+    ns_to_stamp,
+    stamp_to_ns,
+)
 from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
 from auv_contract.paramspec import ParamInfo
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
@@ -67,6 +77,7 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
 __all__ = [
+    "EXPECTED_METADATA",
     "READER_DEPTH",
     "RecorderNode",
     "cdr_stamp_ns",
@@ -74,6 +85,8 @@ __all__ = [
     "starts_with_stamp",
 ]
 
+EXPECTED_METADATA = "auv_bag/expected"
+"""Name of the MCAP metadata record that says what the bag should hold (see :meth:`expected`)."""
 READER_DEPTH = 1000
 """Minimum subscription queue depth [messages] (local buffer only; QoS compatibility unchanged)."""
 _END_STATES = ("finished", "fault")
@@ -123,18 +136,19 @@ def _offered_qos(infos: Sequence[Any]) -> Qos:
     )
 
 
-def _status_report(data: bytes) -> tuple[str, int | None]:
-    """``(state, t [ns] or None)`` of a raw ``sim/status`` ``DiagnosticStatus``."""
+def _status_report(data: bytes) -> tuple[str, int | None, int]:
+    """``(state, t [ns] or None, tick or -1)`` of a raw ``sim/status`` ``DiagnosticStatus``."""
     try:
         msg = deserialize_message(data, msg_class(SIM_STATUS))
     except Exception:  # malformed bytes: recorded as they are, but not a status
-        return "", None
+        return "", None, -1
     values = {kv.key: kv.value for kv in msg.values}
     try:
-        t = float(values.get("t", "nan"))
+        t, tick = float(values.get("t", "nan")), int(values.get("tick", "-1"))
     except ValueError:
-        t = math.nan
-    return values.get("state", ""), (round(t * 1e9) if math.isfinite(t) and t >= 0.0 else None)
+        t, tick = math.nan, -1
+    t_ns = round(t * 1e9) if math.isfinite(t) and t >= 0.0 else None
+    return values.get("state", ""), t_ns, tick
 
 
 @dataclass
@@ -148,6 +162,8 @@ class _Channel:
     clock: bool = False  # its stamps are the simulator's clock
     retimed: int = 0  # messages logged at the clock instead of their stamp
     last_ns: int = -1  # latest sim stamp seen [ns]
+    first_ns: int = -1  # earliest sim stamp seen [ns]
+    min_step: int = 0  # smallest positive step between successive stamps [ns]
     recent: deque[tuple[int, bytes]] = field(default_factory=lambda: deque(maxlen=_RECENT))
     sub: Any = None
 
@@ -173,12 +189,22 @@ class RecorderNode(Node):
         self._last_msg_wall = time.monotonic()
         self._drain_timer: Any = None
         self._sim_clock_ns: int | None = None
+        self._status_ns, self._tick_ns = -1, 0  # latest sim/status time; tick period from it
+        self._ack_pub = (
+            self.create_publisher(
+                msg_class(RECORDER_ACK), RECORDER_ACK.name, qos_profile(RECORDER_ACK)
+            )
+            if self._cfg.ack
+            else None
+        )
         self._writer = self._open_bag()
         try:
             selected, foreign = select_topics(self._cfg.topics)
             self._foreign = list(foreign)
             self._channels = [self._subscribe(t) for t in selected if t.name not in _ODOMETRY]
-            self._deferred = [t for t in selected if t.name in _ODOMETRY]
+            self._deferred = [(t, True) for t in selected if t.name in _ODOMETRY]
+            if self._cfg.ack and not self._deferred:  # acks need an odometry subscription
+                self._deferred.append((ODOM_NED, False))
             if self._cfg.stop_on_finish and SIM_STATUS.name not in self._cfg.topics:
                 self._channels.append(self._subscribe(SIM_STATUS, record=False))
         except BaseException:
@@ -247,7 +273,7 @@ class RecorderNode(Node):
         if waiting:
             names = ", ".join(ch.name for ch in waiting)
             self.get_logger().warning(f"no publisher yet on {names}; recording odometry anyway")
-        self._channels += [self._subscribe(t) for t in self._deferred]
+        self._channels += [self._subscribe(t, record=r) for t, r in self._deferred]
         self._deferred = []
 
     def _subscribe_foreign(self) -> None:
@@ -293,11 +319,36 @@ class RecorderNode(Node):
         report = _status_report(data) if ch.topic is SIM_STATUS else None
         stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
         stamp = self._log_time(ch, stamp)
+        if ch.last_ns >= 0 and stamp > ch.last_ns:
+            step = stamp - ch.last_ns
+            ch.min_step = min(ch.min_step or step, step)
+        ch.first_ns = stamp if ch.first_ns < 0 else min(ch.first_ns, stamp)
         ch.last_ns = max(ch.last_ns, stamp)
         if ch.record:
             self._record(ch, stamp, data)
-        if report is not None and report[0] in _END_STATES and self.final_time_ns is None:
-            self._run_ended(report[0], stamp)
+        if ch.topic in (ODOM, ODOM_NED):
+            self._ack()
+        if report is not None:
+            self._status_seen(*report, stamp)
+
+    def _status_seen(self, state: str, t_ns: int | None, tick: int, stamp: int) -> None:
+        if t_ns is not None:
+            self._status_ns = max(self._status_ns, t_ns)
+            if tick > 0:
+                self._tick_ns = round(t_ns / tick)
+        if state in _END_STATES and self.final_time_ns is None:
+            self._run_ended(state, stamp)
+
+    def _ack(self) -> None:
+        """Publish the stamp up to which every odometry topic is written (repeats re-ack: the
+        first ack may have gone out before the simulator's subscription matched)."""
+        if self._ack_pub is None or self._writer.closed:
+            return
+        done = min((c.last_ns for c in self._channels if c.topic in (ODOM, ODOM_NED)), default=-1)
+        if done < 0:
+            return
+        sec, nanosec = ns_to_stamp(done)
+        self._ack_pub.publish(msg_class(RECORDER_ACK)(sec=sec, nanosec=nanosec))
 
     def _record(self, ch: _Channel, stamp: int, data: bytes) -> None:
         if self._cfg.skip_repeats and (stamp, data) in ch.recent:
@@ -374,6 +425,33 @@ class RecorderNode(Node):
         """Messages written so far per bag topic name."""
         return self._writer.topic_counts
 
+    def expected(self) -> dict[str, str]:
+        """What the bag should hold: the ``auv_bag/expected`` metadata record (strings).
+
+        ``tick_ns`` is the simulator's tick period (``t / tick`` of ``sim/status``, else the
+        smallest step between odometry stamps); ``start_ns .. end_ns`` the ticks of the run (from
+        0 and to the final time when ``sim/status`` was seen, else the odometry stamps
+        recorded); one entry per recorded one-message-per-tick topic (odometry, ``/clock``) with
+        the number of ticks in that span; ``source`` says where the numbers come from.
+        """
+        ticked = [c for c in self._channels if c.record and c.topic in (ODOM, ODOM_NED, CLOCK)]
+        seen = [c for c in ticked if c.last_ns >= 0]
+        tick = self._tick_ns or min((c.min_step for c in seen if c.min_step), default=0)
+        if self._status_ns >= 0:
+            start, end = 0, max(self.final_time_ns or 0, self._status_ns)
+            end = max([end] + [c.last_ns for c in seen if c.topic is not CLOCK])
+            source = f"sim/status ({self._final_state or 'not finished'})"
+        else:
+            start = min((c.first_ns for c in seen), default=0)
+            end = max((c.last_ns for c in seen), default=0)
+            source = "odometry stamps"
+        out = {"tick_ns": str(tick), "start_ns": str(start), "end_ns": str(end), "source": source}
+        if tick > 0:
+            for c in ticked:
+                if c.topic is not CLOCK or c.last_ns >= 0:  # /clock may be switched off
+                    out[c.name] = str((end - start) // tick + 1)
+        return out
+
     def close(self) -> None:
         """Finish the bag with what has been recorded (idempotent; works after shutdown)."""
         self._finish()
@@ -385,7 +463,9 @@ class RecorderNode(Node):
         meta = writer.metadata()
         start = meta["starting_time"]["nanoseconds_since_epoch"] * 1e-9
         end = start + meta["duration"]["nanoseconds"] * 1e-9
+        expected = self.expected()
         try:
+            writer.add_metadata(EXPECTED_METADATA, expected)
             writer.close()
         except (BagError, OSError) as err:
             self.exit_code = 1
@@ -401,6 +481,13 @@ class RecorderNode(Node):
         if self._foreign:
             names = ", ".join(r.name for r in self._foreign)
             self._close_logger().warning(f"never recorded (no publisher appeared): {names}")
+        short = [
+            f"{name} {writer.topic_counts.get(name, 0)} of {n}"
+            for name, n in expected.items()
+            if name.startswith("/") and writer.topic_counts.get(name, 0) < int(n)
+        ]
+        if short:
+            self._close_logger().warning(f"incomplete bag (ticks written of expected): {short}")
         self._close_logger().info(
             f"wrote {writer.message_count} messages (t = {start:.3f} .. {end:.3f} s) to "
             f"{writer.path}: {counts}; {self.repeats} repeat(s) skipped"

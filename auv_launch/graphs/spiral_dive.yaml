@@ -17,6 +17,7 @@ nodes:
     parameters:
       exit_on_finish: true # process mode: the sim's exit (0 finished, 3 fault) ends the graph
       min_subscribers: 5 # guidance, heading, depth (odom_ned) + recorder (odom, odom_ned)
+      wait_recorder: true # tick k+1 only after recorder/ack of tick k: the bag holds every tick
     ends_graph: true
   guidance:
     class: guidance_node.ros.node:GuidanceNode

@@ -28,6 +28,7 @@ from auv_contract.interface import (
     FIN_STERN,
     ODOM,
     ODOM_NED,
+    RECORDER_ACK,
     RUDDER_CMD,
     SIM_STATUS,
     STERN_CMD,
@@ -79,6 +80,11 @@ class SimNode(Node):
             lambda m: self._on_cmd("stern", FIN_STERN, m),
             qos_profile(STERN_CMD),
         )
+        self._acked_ns = -1  # wait_recorder: latest tick stamp the recorder acknowledged [ns]
+        if run.wait_recorder:
+            self.create_subscription(
+                msg_class(RECORDER_ACK), RECORDER_ACK.name, self._on_ack, qos_profile(RECORDER_ACK)
+            )
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._started = self._waiting_since = self._sent_at = self._status_at = time.monotonic()
         self.create_timer(_WATCHDOG_PERIOD, self._watchdog, clock=wall)
@@ -115,8 +121,22 @@ class SimNode(Node):
         if offered == "accepted" and self._lock.ready():
             self._step_lockstep()
 
+    def _on_ack(self, msg: Any) -> None:
+        self._acked_ns = max(self._acked_ns, msg.sec * 1_000_000_000 + msg.nanosec)
+        if self.state == "running" and self._lock.ready():
+            self._step_lockstep()
+
+    def _recorded(self) -> bool:
+        """The recorder has acknowledged the current tick (always true without wait_recorder)."""
+        run = self._run.current
+        return (
+            not run.wait_recorder
+            or run.time_mode == "realtime"
+            or (self._acked_ns >= self._lock.t_ns)
+        )
+
     def _step_lockstep(self) -> None:
-        while self.state == "running" and self._lock.ready():
+        while self.state == "running" and self._lock.ready() and self._recorded():
             self._cmd.update(self._lock.take())
             self._integrate()
             if self.state == "running":
@@ -166,8 +186,11 @@ class SimNode(Node):
             self._pub[ODOM].get_subscription_count() + self._pub[ODOM_NED].get_subscription_count()
         )
         topics = {"rudder": RUDDER_CMD.name, "stern": STERN_CMD.name}
-        return subs >= self._run.current.min_subscribers and all(
-            self.count_publishers(topics[n]) > 0 for n in self._lock.every
+        acks = not self._run.current.wait_recorder or self.count_publishers(RECORDER_ACK.name) > 0
+        return (
+            acks
+            and subs >= self._run.current.min_subscribers
+            and all(self.count_publishers(topics[n]) > 0 for n in self._lock.every)
         )
 
     def _watchdog(self) -> None:
@@ -191,7 +214,13 @@ class SimNode(Node):
                     f"{run.discovery_timeout} s (discovery)"
                 )
         elif self.state == "running":
-            if run.time_mode == "paced" and now - self._waiting_since > run.pace_timeout:
+            if not self._recorded() and now - self._waiting_since > run.command_timeout:
+                self.timeouts += 1
+                self._fault(
+                    f"timeout: no recorder/ack for tick {self._lock.tick} (t = "
+                    f"{self._lock.t_ns * 1e-9:.3f} s) within {run.command_timeout} s"
+                )
+            elif run.time_mode == "paced" and now - self._waiting_since > run.pace_timeout:
                 self._lock.hold_missing(self._latest)  # never deadlock on a foreign controller
                 self._step_lockstep()
             elif now - self._waiting_since > run.command_timeout:

@@ -410,3 +410,68 @@ def test_topic_names_normalised_and_defaults():
     cfg = RecorderConfig(output="a.mcap", flush_period=0.5)
     assert cfg.topics == ALL_TOPICS and cfg.flush_every_ns == 500_000_000
     assert cfg.compression == "zstd" and cfg.stop_on_finish
+
+
+# -- a stalled recorder (issue 11) -------------------------------------------------------------
+@pytest.mark.parametrize("stall", [0.5, 2.0])
+def test_stalled_recorder_process_loses_no_tick_with_wait_recorder(ros_context, tmp_path, stall):
+    """SIGSTOP/SIGCONT of the recorder mid-run (any scheduling stall). Without the ack the
+    publishers' keep_last(10) histories overwrite what the stopped reader has not acknowledged
+    (ticks k+1 .. all but the last 10 are lost); with ``wait_recorder`` the run waits."""
+    out, end = tmp_path / "stalled.mcap", 10.0
+    proc = _recorder_process(f"output:={out}")
+    assert wait_for_line(proc, "recording", timeout=30.0), "recorder did not start"
+    g = Graph(ros_context, subscribers=5, end_time=end, wait_recorder=True)
+    try:
+        assert g.spin_until(lambda: len(g.resp.odom_ned) >= 50)
+        os.kill(proc.pid, signal.SIGSTOP)
+        try:
+            stalled_at = len(g.resp.odom_ned)
+            g.spin_until(lambda: False, stall)
+            assert len(g.resp.odom_ned) <= stalled_at + 1  # the run waited for the recorder
+        finally:
+            os.kill(proc.pid, signal.SIGCONT)
+        assert g.spin_until(lambda: proc.poll() is not None, 60.0)
+        assert g.sim.state == "finished"
+    finally:
+        g.shutdown()
+        if proc.poll() is None:
+            proc.kill()
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    ticks = [k * TICK for k in range(round(end / 0.05) + 1)]
+    bag = open_bag(out)
+    assert [m.log_time_ns for m in bag.messages("/odom_ned")] == ticks
+    assert [m.log_time_ns for m in bag.messages("/odom")] == ticks
+    assert [m.log_time_ns for m in bag.messages("/fins/state")] == ticks[:-1]
+    expected = bag.metadata_record("auv_bag/expected")
+    assert expected is not None and expected["tick_ns"] == str(TICK)
+    assert {k: expected[k] for k in ("/odom", "/odom_ned", "/clock")} == dict.fromkeys(
+        ("/odom", "/odom_ned", "/clock"), str(len(ticks))
+    )
+    assert expected["end_ns"] == str(ticks[-1]) and "finished" in expected["source"]
+    assert "incomplete" not in err
+
+
+def test_without_recorder_ack_the_simulator_faults_instead_of_running_ahead(
+    ros_context, tmp_path
+):
+    """wait_recorder with a recorder that never acknowledges: the run faults, naming the ack."""
+    g = Graph(
+        ros_context,
+        subscribers=5,
+        end_time=5.0,
+        wait_recorder=True,
+        command_timeout=0.5,
+        recorder={"output": str(tmp_path / "noack.mcap"), "ack": False},
+    )
+    try:
+        node = Node("silent_ack", context=ros_context)  # discovery sees an ack publisher
+        node.create_publisher(Time, "recorder/ack", 10)
+        g.ex.add_node(node)
+        g.nodes.append(node)
+        assert g.spin_until(lambda: g.sim.state == "fault")
+        assert g.spin_until(lambda: "recorder/ack" in g.resp.last_status().get("message", ""))
+        assert "no recorder/ack for tick 0" in g.resp.last_status()["message"]
+    finally:
+        g.shutdown()
