@@ -150,6 +150,12 @@ def _parser() -> argparse.ArgumentParser:
     score.add_argument("--yaw-itae-unit", choices=("rad", "deg"))
     score.add_argument("--json", action="store_true")
     score.add_argument(
+        "--allow-gaps",
+        action="store_true",
+        help="exit 0 for bags whose odometry has gaps (ticks the recorder lost; listed as gap "
+        "lines either way)",
+    )
+    score.add_argument(
         "--plot",
         metavar="DIR",
         help="also write each bag's figures (trajectory, states, rates, fins, tracking errors "
@@ -236,6 +242,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         reference_topic=None if args.no_reference_topic else args.reference_topic,
         fins_topic=args.fins_topic, profile=args.profile, options=options,
         absolute_time=args.absolute_time, as_json=args.json, plot=args.plot,
+        allow_gaps=args.allow_gaps,
     )  # fmt: skip
 
 

@@ -26,7 +26,7 @@ from auv_launch.launch import launch
 from guidance_node.profiles import GuidanceConfig
 from tuner.report.summary import RunSummary, format_summary, summarize
 from tuner.scoring import ScoringOptions
-from tuner.scoring.bagdata import load_run, window_options
+from tuner.scoring.bagdata import Gap, load_run, window_options
 from tuner.scoring.fitness import MetricsError
 from tuner.scoring.metrics import SignalError
 from tuner.spiral_graph import spiral_dive_graph, with_live_view
@@ -133,6 +133,8 @@ def run(
                 print(f"  {line}", file=sys.stderr)
             return result.exit_code or 1
         data = load_run(bag)
+        for gap in data.gaps:  # a run on part of the mission is no result
+            print(f"error: {bag}: gap: {gap}", file=sys.stderr)
         try:
             summary = summarize(data)
         except (SignalError, MetricsError) as err:  # e.g. a run that faulted within T_w
@@ -159,6 +161,7 @@ def run(
         "bag": str(bag),
         "plots": [str(p) for p in pngs],
         "summary": summary.as_dict(),
+        "gaps": [g.as_dict() for g in data.gaps],
     }
     (run_dir / "summary.json").write_text(strict_json(record, indent=2))
     if as_json:
@@ -172,6 +175,8 @@ def run(
         print(f"  bag                 {bag}")
         for png in pngs:
             print(f"  plot                {png}")
+    if data.gaps:
+        return 1
     return 0 if result.ok else result.exit_code or 1
 
 
@@ -221,6 +226,7 @@ class _Scored:
     reference_note: str = ""
     t_origin_ns: int = 0
     error: str = ""
+    gaps: tuple[Gap, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         if self.summary is None:
@@ -231,6 +237,7 @@ class _Scored:
             "references": self.references,
             "reference_note": self.reference_note,
             "t_origin_ns": self.t_origin_ns,
+            "gaps": [g.as_dict() for g in self.gaps],
         }
 
 
@@ -246,10 +253,15 @@ def score(
     absolute_time: bool = False,
     as_json: bool = False,
     plot: str | None = None,
+    allow_gaps: bool = False,
 ) -> int:
     """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
     write each bag's run figures (trajectory, states, rates, fins, tracking errors vs time) as
     ``<plot>/<bag stem>_<figure>.png``.
+
+    A bag whose odometry has gaps (ticks the recorder lost) is scored and listed with a
+    ``gap: <topic> missing a .. b s (n ticks)`` line, and the exit code is 2 unless
+    ``allow_gaps``.
 
     Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
     unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
@@ -268,9 +280,10 @@ def score(
             )  # fmt: skip
             window = window_options(data, options or ScoringOptions(), absolute=absolute_time)
             summary = summarize(data, options=window)
-            rows.append(
-                _Scored(path, summary, data.reference_source, data.reference_note, data.t_origin_ns)
+            scored = _Scored(
+                path, summary, data.reference_source, data.reference_note, data.t_origin_ns
             )
+            rows.append(dataclasses.replace(scored, gaps=data.gaps))
             if plot is not None:
                 from tuner.report.plots import write_plots  # matplotlib only when asked
 
@@ -283,7 +296,12 @@ def score(
         print(strict_json([r.as_dict() for r in rows], indent=2))
     else:
         print(_score_table(rows))
-    return 0 if all(r.summary is not None for r in rows) else 2
+    gaps = any(r.gaps for r in rows)
+    if gaps and not allow_gaps and not as_json:
+        print(
+            "error: bags with gaps are not complete runs (--allow-gaps to accept)", file=sys.stderr
+        )
+    return 0 if all(r.summary is not None for r in rows) and (allow_gaps or not gaps) else 2
 
 
 def _reference_kind(source: str) -> str:
@@ -321,6 +339,7 @@ def _score_table(rows: list[_Scored]) -> str:
         lines += [
             f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
         ]
+        lines += [f"gap: {g} in {p}" for (p, _), r in zip(ok, scored, strict=True) for g in r.gaps]
     lines += [
         f"error: {r.error if r.bag in r.error else f'{r.bag}: {r.error}'}"
         for r in rows

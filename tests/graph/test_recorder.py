@@ -453,9 +453,7 @@ def test_stalled_recorder_process_loses_no_tick_with_wait_recorder(ros_context, 
     assert "incomplete" not in err
 
 
-def test_without_recorder_ack_the_simulator_faults_instead_of_running_ahead(
-    ros_context, tmp_path
-):
+def test_without_recorder_ack_the_simulator_faults_instead_of_running_ahead(ros_context, tmp_path):
     """wait_recorder with a recorder that never acknowledges: the run faults, naming the ack."""
     g = Graph(
         ros_context,

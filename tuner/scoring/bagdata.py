@@ -13,6 +13,13 @@ the first is exactly the float 0.05). A profile is evaluated on that time too, o
 clock with ``absolute_time=True``; :func:`window_options` moves a scoring window given in the
 bag's clock onto ``t``.
 
+Completeness: :attr:`RunData.gaps` lists the odometry ticks the bag lacks, each a :class:`Gap`
+(topic, missing time span, ticks). The tick period and the span the run covered come from the
+recorder's ``auv_bag/expected`` metadata record when the bag has one (so a lost head or tail
+counts too); without it (bags of other recorders, killed recorders) from the stamps themselves:
+successive odometry stamps more than 1.5 tick periods apart (the period is their median step)
+are a gap. Scoring never fills a gap; the callers refuse or flag such a run.
+
 Speed: only the fields scoring needs are decoded, straight from the CDR bytes and for all
 messages of a topic at once (:meth:`auv_bag.BagReader.tables`,
 :func:`~auv_bag.columns.odometry_columns`, :func:`~auv_bag.columns.joint_columns`; layouts from
@@ -53,6 +60,75 @@ _S = math.sqrt(0.5)
 _Q_NED_ENU = (-_S, -_S, 0.0, 0.0)  # inverse of the ENU<-NED rotation (its own inverse up to sign)
 _Q_FLU_FSD = (1.0, 0.0, 0.0, 0.0)
 _LAYOUTS = {ODOMETRY: ODOMETRY_FIELDS, JOINT_STATE: JOINT_STATE_FIELDS}
+EXPECTED_RECORD = "auv_bag/expected"
+"""The recorder's metadata record of what the bag should hold (``auv_bag.ros.recorder_node``)."""
+GAP_FACTOR = 1.5
+"""Successive stamps more than this many tick periods apart are a gap [1]."""
+
+
+@dataclass(frozen=True)
+class Gap:
+    """Ticks of one topic that the bag lacks."""
+
+    topic: str
+    start_s: float
+    """Stamp of the first missing tick [s, the bag's clock]."""
+    end_s: float
+    """Stamp of the last missing tick [s, the bag's clock]."""
+    ticks: int
+    """Missing ticks [1]."""
+
+    def __str__(self) -> str:
+        return f"{self.topic} missing {self.start_s:.2f} .. {self.end_s:.2f} s ({self.ticks} ticks)"
+
+    def as_dict(self) -> dict[str, object]:
+        return {"topic": self.topic, "start_s": self.start_s, "end_s": self.end_s,
+                "ticks": self.ticks}  # fmt: skip
+
+
+def _int(record: dict[str, str] | None, key: str) -> int | None:
+    try:
+        return int(record[key]) if record is not None and key in record else None
+    except ValueError:
+        return None
+
+
+def find_gaps(
+    stamps_ns: np.ndarray,
+    topic: str,
+    *,
+    tick_ns: int | None = None,
+    start_ns: int | None = None,
+    end_ns: int | None = None,
+) -> tuple[Gap, ...]:
+    """The missing ticks of a topic with one message per tick.
+
+    Args:
+        stamps_ns: Sorted distinct stamps [ns].
+        topic: Named in the gaps.
+        tick_ns: Tick period [ns]; ``None``: the median step of the stamps.
+        start_ns: First tick the run had [ns]; ``None``: the first stamp.
+        end_ns: Last tick the run had [ns]; ``None``: the last stamp.
+    """
+    stamps = np.asarray(stamps_ns, np.int64)
+    if not len(stamps):
+        return ()
+    steps = np.diff(stamps)
+    tick = tick_ns if tick_ns else int(np.median(steps)) if len(steps) else 0
+    if tick <= 0:
+        return ()
+    edges = [
+        *([(start_ns - tick, int(stamps[0]))] if start_ns is not None else []),
+        *((int(stamps[k]), int(stamps[k + 1])) for k in np.flatnonzero(steps > GAP_FACTOR * tick)),
+        *([(int(stamps[-1]), end_ns + tick)] if end_ns is not None else []),
+    ]
+    gaps = []
+    for before, after in edges:
+        missing = round((after - before) / tick) - 1
+        if after - before > GAP_FACTOR * tick and missing > 0:
+            first, last = before + tick, after - tick
+            gaps.append(Gap(topic, first / 1e9, last / 1e9, missing))
+    return tuple(gaps)
 
 
 @dataclass
@@ -77,6 +153,8 @@ class RunData:
     """How the references were obtained, in a sentence (rates, interpolation, profile)."""
     t_origin_ns: int = 0
     """Header stamp of the first odometry message [ns]: the bag time of ``t = 0``."""
+    gaps: tuple[Gap, ...] = ()
+    """Odometry ticks the bag lacks (see the module docstring); empty for a complete run."""
 
     @property
     def speed(self) -> np.ndarray:
@@ -252,6 +330,14 @@ def load_run(
     if not len(stamps):
         raise BagError(f"{path}: {odom_topic} has no messages")
     origin = int(stamps[0])
+    expected = bag.metadata_record(EXPECTED_RECORD)
+    gaps = find_gaps(
+        stamps,
+        odom_topic,
+        tick_ns=_int(expected, "tick_ns"),
+        start_ns=_int(expected, "start_ns"),
+        end_ns=_int(expected, "end_ns"),
+    )
     t = _seconds(stamps, origin)
     state = _state(pose, twist, frame)
     if reference_topic in tables:
@@ -277,7 +363,7 @@ def load_run(
         fin[hit] = values[pos[hit]]
     return RunData(
         Path(path), t, state, ref[:, 0], ref[:, 1], fin[:, 0], fin[:, 1], bag.truncated, source,
-        note, origin,
+        note, origin, gaps,
     )  # fmt: skip
 
 

@@ -17,7 +17,8 @@ Failures never stop the search. A run that does not give a fitness gets ``penalt
 <= 300 s, oscillation counts <= the 6000 ticks, ITAE <= max error x T^2/2), so a penalised point
 can never look better than a flown one. Statuses: ``ok``; ``diverged`` (non-finite state, or
 |z_ref - z| > ``max_depth_error`` anywhere); ``timeout`` (the wall-clock limit passed); ``failed``
-(a node died or faulted, the bag is missing or short, scoring raised, any other exception);
+(a node died or faulted, the bag is missing or short or has gaps - ticks the recorder lost, see
+:attr:`tuner.scoring.bagdata.RunData.gaps` -, scoring raised, any other exception);
 ``interrupted`` (the graph was stopped by a signal: the search stops, the point is re-run on
 resume). ``timeout`` and ``failed`` are retried ``retries`` times (default once); a divergence
 is a deterministic property of the parameters and is not retried. Every attempt is returned;
@@ -110,6 +111,8 @@ def _check_run(run: RunData, options: EvaluationOptions) -> tuple[str, str]:
         )
     if run.t[-1] < options.end_time - 1e-6 or run.truncated:
         return "failed", f"record ends at t = {run.t[-1]:.3f} s, before {options.end_time} s"
+    if run.gaps:
+        return "failed", "bag has gaps: " + "; ".join(str(g) for g in run.gaps)
     return "ok", ""
 
 
