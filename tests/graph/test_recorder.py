@@ -473,3 +473,48 @@ def test_without_recorder_ack_the_simulator_faults_instead_of_running_ahead(ros_
         assert "no recorder/ack for tick 0" in g.resp.last_status()["message"]
     finally:
         g.shutdown()
+
+
+class FutureStamper(Node):
+    """Publishes Header-first messages stamped far in the future (year 2033)."""
+
+    def __init__(self, **kw: Any) -> None:
+        super().__init__("future_stamper", **kw)
+        self.sent = 0
+        self._pub = self.create_publisher(Range, "future", 10)
+        self.create_timer(0.01, self._send)
+
+    def _send(self) -> None:
+        msg = Range()
+        msg.header.stamp = Time(sec=2_000_000_000, nanosec=0)
+        self._pub.publish(msg)
+        self.sent += 1
+
+
+def test_a_far_future_stamp_neither_stretches_the_bag_nor_stops_the_flushing(ros_context, tmp_path):
+    """Then a killed recorder still loses less than about a second of the run."""
+    out, end = tmp_path / "future.mcap", 6.0
+    stamper = FutureStamper(context=ros_context)
+    proc = _start_recorder(f"output:={out}", "topics:=[odom_ned, odom, future]")
+    g = Graph(ros_context, subscribers=5, end_time=end, wait_recorder=True)
+    g.ex.add_node(stamper)
+    g.nodes.append(stamper)
+    try:
+        assert wait_for_line(proc, "recording future (", timeout=30.0)
+        assert g.spin_until(lambda: g.sim.state == "finished")
+        assert g.spin_until(lambda: (_recovered_odom(out) or [0])[-1] >= round((end - 1.0) * 1e9))
+        proc.kill()
+        proc.wait(timeout=10)
+    finally:
+        g.shutdown()
+        if proc.poll() is None:
+            proc.kill()
+    proc.communicate(timeout=10)
+    with pytest.warns(TruncatedBagWarning):
+        bag = open_bag(out)
+    odom = [m.log_time_ns for m in bag.messages("/odom_ned")]
+    assert odom == [k * TICK for k in range(len(odom))]  # a gap-free prefix ...
+    assert odom[-1] >= round((end - 1.0) * 1e9)  # ... up to the last whole second flushed
+    future = [m.log_time_ns for m in bag.messages("/future")]
+    assert future and all(0 <= t <= end * 1e9 for t in future)  # logged at the sim clock
+    assert bag.end_time_ns <= end * 1e9
