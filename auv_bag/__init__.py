@@ -9,6 +9,8 @@
   sqlite3 storage), raw or decoded messages, per-topic :class:`MessageTable` s for columnar reads,
   chunk CRCs checked (a damaged chunk is a :class:`BagError` naming its log-time span), truncated
   files recovered by a forward scan (``truncated=True``).
+* :func:`repair`: a killed writer's file rewritten, every readable message, into a finished file
+  that any reader opens (``rosbags`` too), with a :class:`RepairReport` of what was lost.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from __future__ import annotations
 from auv_bag.columns import MessageTable
 from auv_bag.errors import BagError, TruncatedBagWarning
 from auv_bag.reader import BagMessage, BagReader, TopicInfo, open_bag
+from auv_bag.recovery import RepairReport, repair
 from auv_bag.schema import message_definition, type_hash
 from auv_bag.writer import BagWriter, qos_profiles_yaml
 
@@ -25,10 +28,12 @@ __all__ = [
     "BagReader",
     "BagWriter",
     "MessageTable",
+    "RepairReport",
     "TopicInfo",
     "TruncatedBagWarning",
     "message_definition",
     "open_bag",
     "qos_profiles_yaml",
+    "repair",
     "type_hash",
 ]

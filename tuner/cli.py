@@ -162,6 +162,17 @@ def _parser() -> argparse.ArgumentParser:
         "vs time) to DIR as <bag stem>_<figure>.png",
     )
 
+    bag = sub.add_parser("bag", help="bag tools: repair a killed recorder's bag")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True)
+    fix = bag_sub.add_parser(
+        "repair",
+        help="rewrite every readable message of a truncated or damaged .mcap into a new finished "
+        "file (rosbags and ros2 bag read it) and report what was lost; never overwrites",
+    )
+    fix.add_argument("source", metavar="IN", help="the damaged or truncated .mcap file")
+    fix.add_argument("output", metavar="OUT", help="the new .mcap file (must not exist)")
+    fix.add_argument("--json", action="store_true")
+
     tune = sub.add_parser("tune", help="tune a controller with the paper's HPSO over graph runs")
     tune.add_argument("--controller", choices=CONTROLLER_TYPES, default="sifoflc")
     tune.add_argument(
@@ -211,6 +222,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             mode=args.mode, end_time=args.end_time, name=args.name, plots=not args.no_plots,
             as_json=args.json, progress=not args.no_progress, live=args.live,
         )  # fmt: skip
+    if args.command == "bag":
+        return commands.bag_repair(source=args.source, output=args.output, as_json=args.json)
     if args.command == "reproduce":
         from tuner.reproduce import reproduce
 

@@ -354,6 +354,28 @@ def _label(path: str) -> str:
     return f"{p.parent.name}/{p.name}" if p.parent.name else p.name
 
 
+def bag_repair(*, source: str, output: str, as_json: bool = False) -> int:
+    """Repair a killed recorder's bag into a new finished file (:func:`auv_bag.repair`)."""
+    from auv_bag import repair
+
+    try:
+        report = repair(source, output)
+    except (BagError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if as_json:
+        print(strict_json(report.as_dict(), indent=2))
+        return 0
+    last = report.last_log_time_ns
+    until = f"up to log time {last / 1e9:.3f} s" if last is not None else "no message"
+    print(f"wrote {report.output}: {report.messages} messages ({until})")
+    for topic, n in report.topics.items():
+        print(f"  {topic:30} {n}")
+    for line in report.lost or ("nothing lost",):
+        print(f"lost: {line}" if report.lost else line)
+    return 0
+
+
 def scoring_options(**values: Any) -> ScoringOptions:
     """A :class:`ScoringOptions` from CLI values (``None`` = default)."""
     fields = {f.name for f in dataclasses.fields(ScoringOptions)}

@@ -22,7 +22,7 @@ from rclpy.qos import qos_profile_sensor_data
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import Range
 
-from auv_bag import BagError, TruncatedBagWarning, open_bag
+from auv_bag import BagError, TruncatedBagWarning, open_bag, repair
 from auv_bag.recorder_config import ALL_TOPICS, RecorderConfig, parse_topics
 from auv_bag.ros.recorder_node import RecorderNode, cdr_stamp_ns
 from auv_contract.errors import ConfigError
@@ -296,6 +296,12 @@ def test_sigkill_leaves_a_truncated_bag_up_to_the_last_flush(ros_context, tmp_pa
     assert [t for t, _ in odom] == [k * TICK for k in range(len(odom))]  # a gap-free prefix
     assert odom[-1][0] >= round((end - 1.0) * 1e9)  # at most flush_period (+ a tick) lost
     assert [s for _, s in odom] == [odom_state(m) for m in g.resp.odom_ned[: len(odom)]]
+    # repaired into a finished file that rosbags reads: the same messages
+    report = repair(out, tmp_path / "repaired.mcap")
+    assert report.lost and "no footer" in report.lost[-1]
+    _, msgs = _rosbags(tmp_path / "repaired.mcap")
+    assert [(t, odom_state(m)) for t, m in msgs["/odom_ned"]] == odom
+    assert sum(len(m) for m in msgs.values()) == bag.message_count == report.messages
 
 
 # -- topics outside the contract ---------------------------------------------------------------
