@@ -17,9 +17,21 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   ``builtin_interfaces/Time``) when that is within ``stamp_tolerance`` of the clock, else at the
   clock (counted: wall-clock or far-future stamps can neither stretch the bag nor stop its
   flushing). ``publish_time = log_time`` (deterministic bags).
+* **Lockstep acknowledgement**: after each odometry message the recorder publishes
+  ``recorder/ack`` (``builtin_interfaces/msg/Time``): the stamp up to which every odometry topic
+  is written (``ack``, default on; repeats of a re-sent tick are acknowledged again, in case the
+  first ack went out before the simulator's subscription matched). A simulator with
+  ``wait_recorder`` publishes tick k+1 only after the ack of tick k, so a stalled recorder (a
+  scheduling stall, SIGSTOP) stalls the run and loses nothing. Without it ticks are lost at the
+  publishers, not here: a reliable ``keep_last(10)`` writer overwrites what a stopped reader has
+  not acknowledged, however deep this node's queue (``READER_DEPTH``) is.
+* **What the bag should hold**: on finishing, an MCAP metadata record ``auv_bag/expected``
+  (:meth:`RecorderNode.expected`: tick period, the run's span from ``sim/status`` or the
+  odometry stamps, ticks per one-message-per-tick topic); fewer ticks written is logged as an
+  ``incomplete bag``. The scorer compares the odometry with it (``tuner.scoring.bagdata``).
 * **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
   by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
-  what it has.
+  what it has. ``auv_bag.repair`` turns a killed recorder's file into a finished one.
 * **Drain**: when ``sim/status`` reports ``finished`` at ``t = T``, the recorder keeps spinning
   until ``odom`` and ``odom_ned`` stamped ``T`` are in and no message has come for
   ``drain_quiet`` (the answers to the final tick), or ``drain_timeout`` passes; then it finishes
@@ -516,6 +528,7 @@ def usage(_: str | None = None) -> str:
             "simulator reports the end of the run and the final tick is in, or on SIGINT/SIGTERM. "
             "The output parameter is required.",
             subscribes=select_topics(ALL_TOPICS)[0],
+            publishes=(RECORDER_ACK,),
             groups=(dataclasses.replace(config, params=(*config.params, topics)),),
             notes=("Exit codes: 0 bag finished, 1 write error, 2 invalid parameters.",),
             examples=(
