@@ -281,6 +281,8 @@ class BagWriter:
             elif log_time >= self._next_flush:
                 self.flush()
                 self._next_flush = log_time + self._flush_every
+            elif log_time < self._next_flush - 2 * self._flush_every:  # the clock went back:
+                self._next_flush = log_time + self._flush_every  # flush on the new clock
         channel = self._topics[topic][0]
         self._writer.add_message(channel, log_time, bytes(data), publish_time, self._counts[topic])
         self._counts[topic] += 1

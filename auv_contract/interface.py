@@ -148,8 +148,8 @@ RECORDER_ACK = Topic(
     "builtin_interfaces/msg/Time",
     RELIABLE,
     "recorder",
-    "Lockstep acknowledgement: the stamp of the last tick whose odometry the recorder has written "
-    "to its bag. A simulator with wait_recorder publishes tick k+1 only after the ack of tick k. "
+    "Lockstep acknowledgement: the stamp of the last tick whose odometry, /clock and fin state "
+    "the recorder has written to its bag. A simulator with wait_recorder publishes tick k+1 only after the ack of tick k. "
     "Not recorded (not in TOPICS).",
 )
 """The recorder's part of the lockstep handshake (see ``auv_bag.ros.recorder_node``)."""

@@ -12,15 +12,19 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   installed type) once a publisher appears, with the type and a QoS compatible with its
   publishers (best effort if any publisher is, transient local if all are).
 * **Log time = sim time** [ns]: the simulator's clock is the latest stamp of ``/clock``,
-  ``odom``, ``odom_ned`` or ``sim/status`` (without a simulator: the node's own clock). Another
+  ``odom``, ``odom_ned`` or ``sim/status``; before its first tick 0 once one of those has a
+  publisher, and without a simulator the node's own clock. Another
   message is logged at its stamp (types that start with a ``std_msgs/Header`` or a
   ``builtin_interfaces/Time``) when that is within ``stamp_tolerance`` of the clock, else at the
   clock (counted: wall-clock or far-future stamps can neither stretch the bag nor stop its
   flushing). ``publish_time = log_time`` (deterministic bags).
-* **Lockstep acknowledgement**: after each odometry message the recorder publishes
-  ``recorder/ack`` (``builtin_interfaces/msg/Time``): the stamp up to which every odometry topic
-  is written (``ack``, default on; repeats of a re-sent tick are acknowledged again, in case the
-  first ack went out before the simulator's subscription matched). A simulator with
+* **Lockstep acknowledgement**: the recorder publishes ``recorder/ack``
+  (``builtin_interfaces/msg/Time``, ``ack``, default on): the latest tick whose messages are all
+  written: both odometry topics, ``/clock`` and the fin state of the interval before it (each of
+  those recorded and seen once). A re-sent tick is acknowledged again, in case the first ack
+  went out before the simulator's subscription matched; a simulator waiting for the ack re-sends
+  the whole tick (``/clock`` and fin state too), so a best-effort ``/clock`` sample lost while
+  the recorder was stopped comes again. A simulator with
   ``wait_recorder`` publishes tick k+1 only after the ack of tick k, so a stalled recorder (a
   scheduling stall, SIGSTOP) stalls the run and loses nothing. Without it ticks are lost at the
   publishers, not here: a reliable ``keep_last(10)`` writer overwrites what a stopped reader has
@@ -70,6 +74,7 @@ from auv_bag.writer import BagWriter
 from auv_contract.errors import ConfigError
 from auv_contract.interface import (
     CLOCK,
+    FIN_STATE,
     ODOM,
     ODOM_NED,
     RECORDER_ACK,
@@ -108,6 +113,8 @@ READY_TIMEOUT = (
     5.0  # wall [s]: longest wait for the other topics' publishers (see _subscribe_odometry)
 )
 _ODOMETRY = (ODOM.name, ODOM_NED.name)
+_ACKED = (ODOM, ODOM_NED, CLOCK, FIN_STATE)
+"""Topics whose messages can complete a tick for ``recorder/ack``."""
 _CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
 """Topics whose stamps are the simulator's clock."""
 _DISCOVERY_POLL = 0.05  # wall [s]: how often topics without a publisher yet are looked up
@@ -202,6 +209,7 @@ class RecorderNode(Node):
         self._drain_timer: Any = None
         self._sim_clock_ns: int | None = None
         self._status_ns, self._tick_ns = -1, 0  # latest sim/status time; tick period from it
+        self._acked = -1  # latest tick stamp acknowledged on recorder/ack [ns]
         self._ack_pub = (
             self.create_publisher(
                 msg_class(RECORDER_ACK), RECORDER_ACK.name, qos_profile(RECORDER_ACK)
@@ -317,8 +325,9 @@ class RecorderNode(Node):
             self._sim_clock_ns = max(self._sim_clock_ns or 0, stamp)
             return stamp
         clock = self._sim_clock_ns
-        if clock is None:
-            clock = max(0, self.get_clock().now().nanoseconds)
+        if clock is None:  # a simulator that has not ticked yet is at 0; without one: own clock
+            simulator = any(c.clock and c.sub.get_publisher_count() for c in self._channels)
+            clock = 0 if simulator else max(0, self.get_clock().now().nanoseconds)
         if stamp is not None and abs(stamp - clock) <= self._cfg.stamp_tolerance * 1e9:
             return stamp
         ch.retimed += 1
@@ -338,8 +347,8 @@ class RecorderNode(Node):
         ch.last_ns = max(ch.last_ns, stamp)
         if ch.record:
             self._record(ch, stamp, data)
-        if ch.topic in (ODOM, ODOM_NED):
-            self._ack()
+        if ch.topic in _ACKED:
+            self._ack(repeat=ch.topic in (ODOM, ODOM_NED) and stamp <= self._acked)
         if report is not None:
             self._status_seen(*report, stamp)
 
@@ -351,14 +360,30 @@ class RecorderNode(Node):
         if state in _END_STATES and self.final_time_ns is None:
             self._run_ended(state, stamp)
 
-    def _ack(self) -> None:
-        """Publish the stamp up to which every odometry topic is written (repeats re-ack: the
-        first ack may have gone out before the simulator's subscription matched)."""
+    def _acked_tick(self) -> int:
+        """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
+        topics), ``/clock`` and the fin state of the interval before it (each once seen)."""
+        odometry = [c for c in self._channels if c.topic in (ODOM, ODOM_NED)]
+        done = min((c.last_ns for c in odometry), default=-1)
+        step = min((c.min_step for c in odometry if c.min_step), default=0)
+        for c in self._channels:
+            if not c.record or c.last_ns < 0:
+                continue
+            if c.topic is CLOCK:
+                done = min(done, c.last_ns)
+            elif c.topic is FIN_STATE and step:  # stamped at the start of the interval
+                done = min(done, c.last_ns + step)
+        return done
+
+    def _ack(self, *, repeat: bool) -> None:
+        """Publish the tick acknowledged (on progress, and again for a re-sent tick: the first
+        ack may have gone out before the simulator's subscription matched)."""
         if self._ack_pub is None or self._writer.closed:
             return
-        done = min((c.last_ns for c in self._channels if c.topic in (ODOM, ODOM_NED)), default=-1)
-        if done < 0:
+        done = self._acked_tick()
+        if done < 0 or (done <= self._acked and not repeat):
             return
+        self._acked = max(self._acked, done)
         sec, nanosec = ns_to_stamp(done)
         self._ack_pub.publish(msg_class(RECORDER_ACK)(sec=sec, nanosec=nanosec))
 

@@ -231,8 +231,19 @@ class SimNode(Node):
                     f"{run.command_timeout} s"
                 )
             elif now - self._sent_at > run.resend_after:
-                self._publish_odometry()
+                self._resend_tick()
                 self._sent_at = now
+
+    def _resend_tick(self) -> None:
+        # Waiting for the recorder: the whole tick again (the recorder acknowledges a tick only
+        # when its /clock and the fin state of the interval before it are in too); else only the
+        # odometry, which every waited input answers.
+        if not self._recorded():
+            if self._run.current.publish_clock:
+                self._pub[CLOCK].publish(convert.clock(convert.time_msg(self._lock.t_ns)))
+            if self._fin_msg is not None:
+                self._pub[FIN_STATE].publish(self._fin_msg)
+        self._publish_odometry()
 
     # -- real time -----------------------------------------------------------------------------
     def _realtime_tick(self) -> None:

@@ -450,6 +450,8 @@ def test_stalled_recorder_process_loses_no_tick_with_wait_recorder(ros_context, 
     assert [m.log_time_ns for m in bag.messages("/odom_ned")] == ticks
     assert [m.log_time_ns for m in bag.messages("/odom")] == ticks
     assert [m.log_time_ns for m in bag.messages("/fins/state")] == ticks[:-1]
+    assert [m.log_time_ns for m in bag.messages("/clock")] == ticks  # best effort, yet complete
+    assert [m.log_time_ns for m in bag.messages("/fins/rudder_cmd")] == ticks
     expected = bag.metadata_record("auv_bag/expected")
     assert expected is not None and expected["tick_ns"] == str(TICK)
     assert {k: expected[k] for k in ("/odom", "/odom_ned", "/clock")} == dict.fromkeys(
@@ -499,10 +501,10 @@ class FutureStamper(Node):
 
 def test_a_far_future_stamp_neither_stretches_the_bag_nor_stops_the_flushing(ros_context, tmp_path):
     """Then a killed recorder still loses less than about a second of the run."""
-    out, end = tmp_path / "future.mcap", 6.0
-    stamper = FutureStamper(context=ros_context)
-    proc = _start_recorder(f"output:={out}", "topics:=[odom_ned, odom, future]")
+    out, end = tmp_path / "future.mcap", 20.0
+    proc = _start_recorder(f"output:={out}", "topics:=[odom_ned, odom, future, sim/status]")
     g = Graph(ros_context, subscribers=5, end_time=end, wait_recorder=True)
+    stamper = FutureStamper(context=ros_context)  # once the simulator is up (its status at t = 0)
     g.ex.add_node(stamper)
     g.nodes.append(stamper)
     try:
@@ -523,4 +525,5 @@ def test_a_far_future_stamp_neither_stretches_the_bag_nor_stops_the_flushing(ros
     assert odom[-1] >= round((end - 1.0) * 1e9)  # ... up to the last whole second flushed
     future = [m.log_time_ns for m in bag.messages("/future")]
     assert future and all(0 <= t <= end * 1e9 for t in future)  # logged at the sim clock
+    assert any(t < (end - 1.0) * 1e9 for t in future)  # ... also mid-run
     assert bag.end_time_ns <= end * 1e9

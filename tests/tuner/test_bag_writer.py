@@ -12,7 +12,7 @@ from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 
-from auv_bag import BagError, BagWriter, message_definition, qos_profiles_yaml, type_hash
+from auv_bag import BagError, BagWriter, message_definition, open_bag, qos_profiles_yaml, type_hash
 from auv_contract.interface import CLOCK, LATCHED, ODOM, RELIABLE, SIM_STATUS, Qos
 
 if TYPE_CHECKING:
@@ -203,6 +203,32 @@ def test_flush_closes_a_chunk_every_simulated_second(tmp_path: Path) -> None:
     ]
     with (tmp_path / "unflushed.mcap").open("rb") as stream:
         assert len(make_reader(stream).get_summary().chunk_indexes) == 1
+
+
+def test_a_clock_that_goes_back_does_not_stop_the_flushing(tmp_path: Path) -> None:
+    """A first message far ahead (a recorder's wall clock before the simulator ticked) must not
+    leave every later chunk in memory until close."""
+    path = tmp_path / "back.mcap"
+    with BagWriter(path) as writer:
+        writer.add_topic("/clock", CLOCK.msg_type, CLOCK.qos)
+        writer.write("/clock", 1_797_000_000 * 10**9, clock_bytes(0))
+        for k in range(450):
+            writer.write("/clock", k * TICK_NS, clock_bytes(k * TICK_NS))
+    with path.open("rb") as stream:
+        chunks = make_reader(stream).get_summary().chunk_indexes
+    assert len(chunks) >= 5  # still a chunk per simulated second
+
+
+def test_metadata_records_are_written_on_close(tmp_path: Path) -> None:
+    path = tmp_path / "meta.mcap"
+    with BagWriter(path) as writer:
+        writer.add_topic("/clock", CLOCK.msg_type, CLOCK.qos)
+        writer.write("/clock", 0, clock_bytes(0))
+        writer.add_metadata("auv_bag/expected", {"tick_ns": 50_000_000})
+        with pytest.raises(BagError, match="'rosbag2' metadata record is the writer's own"):
+            writer.add_metadata("rosbag2", {})
+    assert open_bag(path).metadata_record("auv_bag/expected") == {"tick_ns": "50000000"}
+    assert open_bag(path).metadata_record("nothing") is None
 
 
 def test_identical_runs_give_identical_files(tmp_path: Path) -> None:
