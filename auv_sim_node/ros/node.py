@@ -214,7 +214,11 @@ class SimNode(Node):
                     f"{run.discovery_timeout} s (discovery)"
                 )
         elif self.state == "running":
-            if not self._recorded() and now - self._waiting_since > run.command_timeout:
+            if (
+                self._lock.ready()  # a missing command is named below, before the recorder
+                and not self._recorded()
+                and now - self._waiting_since > run.command_timeout
+            ):
                 self.timeouts += 1
                 self._fault(
                     f"timeout: no recorder/ack for tick {self._lock.tick} (t = "
