@@ -149,8 +149,8 @@ RECORDER_ACK = Topic(
     RELIABLE,
     "recorder",
     "Lockstep acknowledgement: the stamp of the last tick whose odometry, /clock and fin state "
-    "the recorder has written to its bag. A simulator with wait_recorder publishes tick k+1 only after the ack of tick k. "
-    "Not recorded (not in TOPICS).",
+    "the recorder has written to its bag. A simulator with wait_recorder publishes tick k+1 only "
+    "after the ack of tick k. Not recorded (not in TOPICS).",
 )
 """The recorder's part of the lockstep handshake (see ``auv_bag.ros.recorder_node``)."""
 
