@@ -31,7 +31,7 @@ from auv_launch.launch import launch
 from guidance_node.profiles import GuidanceConfig
 from tuner.report.summary import RunSummary, format_summary, summarize
 from tuner.scoring import ScoringOptions
-from tuner.scoring.bagdata import load_run, window_options
+from tuner.scoring.bagdata import Gap, load_run, window_options
 from tuner.scoring.fitness import MetricsError
 from tuner.scoring.metrics import SignalError
 from tuner.scoring.run_status import RunStatus, run_status
@@ -139,6 +139,8 @@ def run(
                 print(f"  {line}", file=sys.stderr)
             return result.exit_code or 1
         data = load_run(bag)
+        for gap in data.gaps:  # a run on part of the mission is no result
+            print(f"error: {bag}: gap: {gap}", file=sys.stderr)
         try:
             summary = summarize(data)
         except (SignalError, MetricsError) as err:  # e.g. a run that faulted within T_w
@@ -165,6 +167,7 @@ def run(
         "bag": str(bag),
         "plots": [str(p) for p in pngs],
         "summary": summary.as_dict(),
+        "gaps": [g.as_dict() for g in data.gaps],
     }
     (run_dir / "summary.json").write_text(strict_json(record, indent=2))
     if as_json:
@@ -178,6 +181,8 @@ def run(
         print(f"  bag                 {bag}")
         for png in pngs:
             print(f"  plot                {png}")
+    if data.gaps:
+        return 1
     return 0 if result.ok else result.exit_code or 1
 
 
@@ -228,6 +233,7 @@ class _Scored:
     t_origin_ns: int = 0
     error: str = ""
     status: RunStatus | None = None
+    gaps: tuple[Gap, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         if self.summary is None:
@@ -239,6 +245,7 @@ class _Scored:
             "reference_note": self.reference_note,
             "t_origin_ns": self.t_origin_ns,
             "run_status": dataclasses.asdict(self.status) if self.status else None,
+            "gaps": [g.as_dict() for g in self.gaps],
         }
 
 
@@ -254,10 +261,15 @@ def score(
     absolute_time: bool = False,
     as_json: bool = False,
     plot: str | None = None,
+    allow_gaps: bool = False,
 ) -> int:
     """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
     write each bag's run figures (trajectory, states, rates, fins, tracking errors vs time) as
     ``<plot>/<bag stem>_<figure>.png``.
+
+    A bag whose odometry has gaps (ticks the recorder lost) is scored and listed with a
+    ``gap: <topic> missing a .. b s (n ticks)`` line, and the exit code is 2 unless
+    ``allow_gaps``.
 
     Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
     unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
@@ -286,6 +298,7 @@ def score(
                         data.reference_note,
                         data.t_origin_ns,
                         status=run_status(path),
+                        gaps=data.gaps,
                     )
                 )
                 if plot is not None:
@@ -300,7 +313,12 @@ def score(
         print(strict_json([r.as_dict() for r in rows], indent=2))
     else:
         print(_score_table(rows))
-    return 0 if all(r.summary is not None for r in rows) else 2
+    gaps = any(r.gaps for r in rows)
+    if gaps and not allow_gaps and not as_json:
+        print(
+            "error: bags with gaps are not complete runs (--allow-gaps to accept)", file=sys.stderr
+        )
+    return 0 if all(r.summary is not None for r in rows) and (allow_gaps or not gaps) else 2
 
 
 def _reference_kind(source: str) -> str:
@@ -344,6 +362,7 @@ def _score_table(rows: list[_Scored]) -> str:
         lines += [
             f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
         ]
+        lines += [f"gap: {g} in {p}" for (p, _), r in zip(ok, scored, strict=True) for g in r.gaps]
     lines += [
         f"error: {r.error if r.bag in r.error else f'{r.bag}: {r.error}'}"
         for r in rows
@@ -356,6 +375,28 @@ def _label(path: str) -> str:
     """A short column label: the bag's folder and name (run folders hold spiral_dive.mcap)."""
     p = Path(path)
     return f"{p.parent.name}/{p.name}" if p.parent.name else p.name
+
+
+def bag_repair(*, source: str, output: str, as_json: bool = False) -> int:
+    """Repair a killed recorder's bag into a new finished file (:func:`auv_bag.repair`)."""
+    from auv_bag import repair
+
+    try:
+        report = repair(source, output)
+    except (BagError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if as_json:
+        print(strict_json(report.as_dict(), indent=2))
+        return 0
+    last = report.last_log_time_ns
+    until = f"up to log time {last / 1e9:.3f} s" if last is not None else "no message"
+    print(f"wrote {report.output}: {report.messages} messages ({until})")
+    for topic, n in report.topics.items():
+        print(f"  {topic:30} {n}")
+    for line in report.lost or ("nothing lost",):
+        print(f"lost: {line}" if report.lost else line)
+    return 0
 
 
 def scoring_options(**values: Any) -> ScoringOptions:

@@ -12,14 +12,30 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   installed type) once a publisher appears, with the type and a QoS compatible with its
   publishers (best effort if any publisher is, transient local if all are).
 * **Log time = sim time** [ns]: the simulator's clock is the latest stamp of ``/clock``,
-  ``odom``, ``odom_ned`` or ``sim/status`` (without a simulator: the node's own clock). Another
+  ``odom``, ``odom_ned`` or ``sim/status``; before its first tick 0 once one of those has a
+  publisher, and without a simulator the node's own clock. Another
   message is logged at its stamp (types that start with a ``std_msgs/Header`` or a
   ``builtin_interfaces/Time``) when that is within ``stamp_tolerance`` of the clock, else at the
   clock (counted: wall-clock or far-future stamps can neither stretch the bag nor stop its
   flushing). ``publish_time = log_time`` (deterministic bags).
+* **Lockstep acknowledgement**: the recorder publishes ``recorder/ack``
+  (``builtin_interfaces/msg/Time``, ``ack``, default on): the latest tick whose messages are all
+  written: both odometry topics, ``/clock`` and the fin state of the interval before it (each of
+  those recorded and seen once). A re-sent tick is acknowledged again, in case the first ack
+  went out before the simulator's subscription matched; a simulator waiting for the ack re-sends
+  the whole tick (``/clock`` and fin state too), so a best-effort ``/clock`` sample lost while
+  the recorder was stopped comes again. A simulator with
+  ``wait_recorder`` publishes tick k+1 only after the ack of tick k, so a stalled recorder (a
+  scheduling stall, SIGSTOP) stalls the run and loses nothing. Without it ticks are lost at the
+  publishers, not here: a reliable ``keep_last(10)`` writer overwrites what a stopped reader has
+  not acknowledged, however deep this node's queue (``READER_DEPTH``) is.
+* **What the bag should hold**: on finishing, an MCAP metadata record ``auv_bag/expected``
+  (:meth:`RecorderNode.expected`: tick period, the run's span from ``sim/status`` or the
+  odometry stamps, ticks per one-message-per-tick topic); fewer ticks written is logged as an
+  ``incomplete bag``. The scorer compares the odometry with it (``tuner.scoring.bagdata``).
 * **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
   by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
-  what it has.
+  what it has. ``auv_bag.repair`` turns a killed recorder's file into a finished one.
 * **Drain**: when ``sim/status`` reports ``finished`` at ``t = T``, the recorder keeps spinning
   until ``odom`` and ``odom_ned`` stamped ``T`` are in and no message has come for
   ``drain_quiet`` (the answers to the final tick), or ``drain_timeout`` passes; then it finishes
@@ -56,7 +72,18 @@ from auv_bag.recorder_config import (
 )
 from auv_bag.writer import BagWriter
 from auv_contract.errors import ConfigError
-from auv_contract.interface import CLOCK, ODOM, ODOM_NED, SIM_STATUS, Qos, Topic, stamp_to_ns
+from auv_contract.interface import (
+    CLOCK,
+    FIN_STATE,
+    ODOM,
+    ODOM_NED,
+    RECORDER_ACK,
+    SIM_STATUS,
+    Qos,
+    Topic,
+    ns_to_stamp,
+    stamp_to_ns,
+)
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.paramspec import ParamInfo
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
@@ -67,6 +94,7 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
 __all__ = [
+    "EXPECTED_METADATA",
     "READER_DEPTH",
     "RecorderNode",
     "cdr_stamp_ns",
@@ -74,6 +102,8 @@ __all__ = [
     "starts_with_stamp",
 ]
 
+EXPECTED_METADATA = "auv_bag/expected"
+"""Name of the MCAP metadata record that says what the bag should hold (see :meth:`expected`)."""
 READER_DEPTH = 1000
 """Minimum subscription queue depth [messages] (local buffer only; QoS compatibility unchanged)."""
 _END_STATES = ("finished", "fault")
@@ -83,6 +113,8 @@ READY_TIMEOUT = (
     5.0  # wall [s]: longest wait for the other topics' publishers (see _subscribe_odometry)
 )
 _ODOMETRY = (ODOM.name, ODOM_NED.name)
+_ACKED = (ODOM, ODOM_NED, CLOCK, FIN_STATE)
+"""Topics whose messages can complete a tick for ``recorder/ack``."""
 _CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
 """Topics whose stamps are the simulator's clock."""
 _DISCOVERY_POLL = 0.05  # wall [s]: how often topics without a publisher yet are looked up
@@ -123,18 +155,19 @@ def _offered_qos(infos: Sequence[Any]) -> Qos:
     )
 
 
-def _status_report(data: bytes) -> tuple[str, int | None]:
-    """``(state, t [ns] or None)`` of a raw ``sim/status`` ``DiagnosticStatus``."""
+def _status_report(data: bytes) -> tuple[str, int | None, int]:
+    """``(state, t [ns] or None, tick or -1)`` of a raw ``sim/status`` ``DiagnosticStatus``."""
     try:
         msg = deserialize_message(data, msg_class(SIM_STATUS))
     except Exception:  # malformed bytes: recorded as they are, but not a status
-        return "", None
+        return "", None, -1
     values = {kv.key: kv.value for kv in msg.values}
     try:
-        t = float(values.get("t", "nan"))
+        t, tick = float(values.get("t", "nan")), int(values.get("tick", "-1"))
     except ValueError:
-        t = math.nan
-    return values.get("state", ""), (round(t * 1e9) if math.isfinite(t) and t >= 0.0 else None)
+        t, tick = math.nan, -1
+    t_ns = round(t * 1e9) if math.isfinite(t) and t >= 0.0 else None
+    return values.get("state", ""), t_ns, tick
 
 
 @dataclass
@@ -148,6 +181,8 @@ class _Channel:
     clock: bool = False  # its stamps are the simulator's clock
     retimed: int = 0  # messages logged at the clock instead of their stamp
     last_ns: int = -1  # latest sim stamp seen [ns]
+    first_ns: int = -1  # earliest sim stamp seen [ns]
+    min_step: int = 0  # smallest positive step between successive stamps [ns]
     recent: deque[tuple[int, bytes]] = field(default_factory=lambda: deque(maxlen=_RECENT))
     sub: Any = None
 
@@ -173,12 +208,23 @@ class RecorderNode(Node):
         self._last_msg_wall = time.monotonic()
         self._drain_timer: Any = None
         self._sim_clock_ns: int | None = None
+        self._status_ns, self._tick_ns = -1, 0  # latest sim/status time; tick period from it
+        self._acked = -1  # latest tick stamp acknowledged on recorder/ack [ns]
+        self._ack_pub = (
+            self.create_publisher(
+                msg_class(RECORDER_ACK), RECORDER_ACK.name, qos_profile(RECORDER_ACK)
+            )
+            if self._cfg.ack
+            else None
+        )
         self._writer = self._open_bag()
         try:
             selected, foreign = select_topics(self._cfg.topics)
             self._foreign = list(foreign)
             self._channels = [self._subscribe(t) for t in selected if t.name not in _ODOMETRY]
-            self._deferred = [t for t in selected if t.name in _ODOMETRY]
+            self._deferred = [(t, True) for t in selected if t.name in _ODOMETRY]
+            if self._cfg.ack and not self._deferred:  # acks need an odometry subscription
+                self._deferred.append((ODOM_NED, False))
             if self._cfg.stop_on_finish and SIM_STATUS.name not in self._cfg.topics:
                 self._channels.append(self._subscribe(SIM_STATUS, record=False))
         except BaseException:
@@ -247,7 +293,7 @@ class RecorderNode(Node):
         if waiting:
             names = ", ".join(ch.name for ch in waiting)
             self.get_logger().warning(f"no publisher yet on {names}; recording odometry anyway")
-        self._channels += [self._subscribe(t) for t in self._deferred]
+        self._channels += [self._subscribe(t, record=r) for t, r in self._deferred]
         self._deferred = []
 
     def _subscribe_foreign(self) -> None:
@@ -279,8 +325,9 @@ class RecorderNode(Node):
             self._sim_clock_ns = max(self._sim_clock_ns or 0, stamp)
             return stamp
         clock = self._sim_clock_ns
-        if clock is None:
-            clock = max(0, self.get_clock().now().nanoseconds)
+        if clock is None:  # a simulator that has not ticked yet is at 0; without one: own clock
+            simulator = any(c.clock and c.sub.get_publisher_count() for c in self._channels)
+            clock = 0 if simulator else max(0, self.get_clock().now().nanoseconds)
         if stamp is not None and abs(stamp - clock) <= self._cfg.stamp_tolerance * 1e9:
             return stamp
         ch.retimed += 1
@@ -293,11 +340,52 @@ class RecorderNode(Node):
         report = _status_report(data) if ch.topic is SIM_STATUS else None
         stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
         stamp = self._log_time(ch, stamp)
+        if ch.last_ns >= 0 and stamp > ch.last_ns:
+            step = stamp - ch.last_ns
+            ch.min_step = min(ch.min_step or step, step)
+        ch.first_ns = stamp if ch.first_ns < 0 else min(ch.first_ns, stamp)
         ch.last_ns = max(ch.last_ns, stamp)
         if ch.record:
             self._record(ch, stamp, data)
-        if report is not None and report[0] in _END_STATES and self.final_time_ns is None:
-            self._run_ended(report[0], stamp)
+        if ch.topic in _ACKED:
+            self._ack(repeat=ch.topic in (ODOM, ODOM_NED) and stamp <= self._acked)
+        if report is not None:
+            self._status_seen(*report, stamp)
+
+    def _status_seen(self, state: str, t_ns: int | None, tick: int, stamp: int) -> None:
+        if t_ns is not None:
+            self._status_ns = max(self._status_ns, t_ns)
+            if tick > 0:
+                self._tick_ns = round(t_ns / tick)
+        if state in _END_STATES and self.final_time_ns is None:
+            self._run_ended(state, stamp)
+
+    def _acked_tick(self) -> int:
+        """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
+        topics), ``/clock`` and the fin state of the interval before it (each once seen)."""
+        odometry = [c for c in self._channels if c.topic in (ODOM, ODOM_NED)]
+        done = min((c.last_ns for c in odometry), default=-1)
+        step = min((c.min_step for c in odometry if c.min_step), default=0)
+        for c in self._channels:
+            if not c.record or c.last_ns < 0:
+                continue
+            if c.topic is CLOCK:
+                done = min(done, c.last_ns)
+            elif c.topic is FIN_STATE and step:  # stamped at the start of the interval
+                done = min(done, c.last_ns + step)
+        return done
+
+    def _ack(self, *, repeat: bool) -> None:
+        """Publish the tick acknowledged (on progress, and again for a re-sent tick: the first
+        ack may have gone out before the simulator's subscription matched)."""
+        if self._ack_pub is None or self._writer.closed:
+            return
+        done = self._acked_tick()
+        if done < 0 or (done <= self._acked and not repeat):
+            return
+        self._acked = max(self._acked, done)
+        sec, nanosec = ns_to_stamp(done)
+        self._ack_pub.publish(msg_class(RECORDER_ACK)(sec=sec, nanosec=nanosec))
 
     def _record(self, ch: _Channel, stamp: int, data: bytes) -> None:
         if self._cfg.skip_repeats and (stamp, data) in ch.recent:
@@ -374,6 +462,33 @@ class RecorderNode(Node):
         """Messages written so far per bag topic name."""
         return self._writer.topic_counts
 
+    def expected(self) -> dict[str, str]:
+        """What the bag should hold: the ``auv_bag/expected`` metadata record (strings).
+
+        ``tick_ns`` is the simulator's tick period (``t / tick`` of ``sim/status``, else the
+        smallest step between odometry stamps); ``start_ns .. end_ns`` the ticks of the run (from
+        0 and to the final time when ``sim/status`` was seen, else the odometry stamps
+        recorded); one entry per recorded one-message-per-tick topic (odometry, ``/clock``) with
+        the number of ticks in that span; ``source`` says where the numbers come from.
+        """
+        ticked = [c for c in self._channels if c.record and c.topic in (ODOM, ODOM_NED, CLOCK)]
+        seen = [c for c in ticked if c.last_ns >= 0]
+        tick = self._tick_ns or min((c.min_step for c in seen if c.min_step), default=0)
+        if self._status_ns >= 0:
+            start, end = 0, max(self.final_time_ns or 0, self._status_ns)
+            end = max([end] + [c.last_ns for c in seen if c.topic is not CLOCK])
+            source = f"sim/status ({self._final_state or 'not finished'})"
+        else:
+            start = min((c.first_ns for c in seen), default=0)
+            end = max((c.last_ns for c in seen), default=0)
+            source = "odometry stamps"
+        out = {"tick_ns": str(tick), "start_ns": str(start), "end_ns": str(end), "source": source}
+        if tick > 0:
+            for c in ticked:
+                if c.topic is not CLOCK or c.last_ns >= 0:  # /clock may be switched off
+                    out[c.name] = str((end - start) // tick + 1)
+        return out
+
     def close(self) -> None:
         """Finish the bag with what has been recorded (idempotent; works after shutdown)."""
         self._finish()
@@ -385,7 +500,9 @@ class RecorderNode(Node):
         meta = writer.metadata()
         start = meta["starting_time"]["nanoseconds_since_epoch"] * 1e-9
         end = start + meta["duration"]["nanoseconds"] * 1e-9
+        expected = self.expected()
         try:
+            writer.add_metadata(EXPECTED_METADATA, expected)
             writer.close()
         except (BagError, OSError) as err:
             self.exit_code = 1
@@ -401,6 +518,13 @@ class RecorderNode(Node):
         if self._foreign:
             names = ", ".join(r.name for r in self._foreign)
             self._close_logger().warning(f"never recorded (no publisher appeared): {names}")
+        short = [
+            f"{name} {writer.topic_counts.get(name, 0)} of {n}"
+            for name, n in expected.items()
+            if name.startswith("/") and writer.topic_counts.get(name, 0) < int(n)
+        ]
+        if short:
+            self._close_logger().warning(f"incomplete bag (ticks written of expected): {short}")
         self._close_logger().info(
             f"wrote {writer.message_count} messages (t = {start:.3f} .. {end:.3f} s) to "
             f"{writer.path}: {counts}; {self.repeats} repeat(s) skipped"
@@ -429,6 +553,7 @@ def usage(_: str | None = None) -> str:
             "simulator reports the end of the run and the final tick is in, or on SIGINT/SIGTERM. "
             "The output parameter is required.",
             subscribes=select_topics(ALL_TOPICS)[0],
+            publishes=(RECORDER_ACK,),
             groups=(dataclasses.replace(config, params=(*config.params, topics)),),
             notes=("Exit codes: 0 bag finished, 1 write error, 2 invalid parameters.",),
             examples=(

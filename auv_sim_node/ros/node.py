@@ -28,6 +28,7 @@ from auv_contract.interface import (
     FIN_STERN,
     ODOM,
     ODOM_NED,
+    RECORDER_ACK,
     RUDDER_CMD,
     SIM_STATUS,
     STERN_CMD,
@@ -79,6 +80,11 @@ class SimNode(Node):
             lambda m: self._on_cmd("stern", FIN_STERN, m),
             qos_profile(STERN_CMD),
         )
+        self._acked_ns = -1  # wait_recorder: latest tick stamp the recorder acknowledged [ns]
+        if run.wait_recorder:
+            self.create_subscription(
+                msg_class(RECORDER_ACK), RECORDER_ACK.name, self._on_ack, qos_profile(RECORDER_ACK)
+            )
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._started = self._waiting_since = self._sent_at = self._status_at = time.monotonic()
         self.create_timer(_WATCHDOG_PERIOD, self._watchdog, clock=wall)
@@ -115,8 +121,22 @@ class SimNode(Node):
         if offered == "accepted" and self._lock.ready():
             self._step_lockstep()
 
+    def _on_ack(self, msg: Any) -> None:
+        self._acked_ns = max(self._acked_ns, msg.sec * 1_000_000_000 + msg.nanosec)
+        if self.state == "running" and self._lock.ready():
+            self._step_lockstep()
+
+    def _recorded(self) -> bool:
+        """The recorder has acknowledged the current tick (always true without wait_recorder)."""
+        run = self._run.current
+        return (
+            not run.wait_recorder
+            or run.time_mode == "realtime"
+            or (self._acked_ns >= self._lock.t_ns)
+        )
+
     def _step_lockstep(self) -> None:
-        while self.state == "running" and self._lock.ready():
+        while self.state == "running" and self._lock.ready() and self._recorded():
             self._cmd.update(self._lock.take())
             self._integrate()
             if self.state == "running":
@@ -160,15 +180,25 @@ class SimNode(Node):
             self._sim.reconfigure(phys)
         self._run.take_pending()
 
-    def _discovered(self) -> bool:
-        # matched readers of our own publishers (not the graph cache): tick 0 reaches them
-        subs = (
-            self._pub[ODOM].get_subscription_count() + self._pub[ODOM_NED].get_subscription_count()
-        )
+    def _undiscovered(self) -> list[str]:
+        """What the first tick still waits for (empty: start): command publishers, the recorder's
+        ack publisher, odometry readers (matched readers of our own publishers, not the graph
+        cache: tick 0 reaches them)."""
+        run = self._run.current
         topics = {"rudder": RUDDER_CMD.name, "stern": STERN_CMD.name}
-        return subs >= self._run.current.min_subscribers and all(
-            self.count_publishers(topics[n]) > 0 for n in self._lock.every
-        )
+        missing = [
+            f"a {topics[n]} publisher" for n in self._lock.every
+            if self.count_publishers(topics[n]) == 0
+        ]  # fmt: skip
+        if run.wait_recorder and self.count_publishers(RECORDER_ACK.name) == 0:
+            missing.append(f"a {RECORDER_ACK.name} publisher (wait_recorder: true)")
+        subs = sum(self._pub[t].get_subscription_count() for t in (ODOM, ODOM_NED))
+        if subs < run.min_subscribers:
+            missing.append(f"{run.min_subscribers} odometry subscriptions (have {subs})")
+        return missing
+
+    def _discovered(self) -> bool:
+        return not self._undiscovered()
 
     def _watchdog(self) -> None:
         if not self.context.ok():
@@ -187,11 +217,21 @@ class SimNode(Node):
                     self._step_lockstep()
             elif now - self._started > run.discovery_timeout:
                 self._fault(
-                    f"no command publishers/odometry subscribers after "
-                    f"{run.discovery_timeout} s (discovery)"
+                    f"discovery: still no {', '.join(self._undiscovered())} after "
+                    f"{run.discovery_timeout} s"
                 )
         elif self.state == "running":
-            if run.time_mode == "paced" and now - self._waiting_since > run.pace_timeout:
+            if (
+                self._lock.ready()  # a missing command is named below, before the recorder
+                and not self._recorded()
+                and now - self._waiting_since > run.command_timeout
+            ):
+                self.timeouts += 1
+                self._fault(
+                    f"timeout: no recorder/ack for tick {self._lock.tick} (t = "
+                    f"{self._lock.t_ns * 1e-9:.3f} s) within {run.command_timeout} s"
+                )
+            elif run.time_mode == "paced" and now - self._waiting_since > run.pace_timeout:
                 self._lock.hold_missing(self._latest)  # never deadlock on a foreign controller
                 self._step_lockstep()
             elif now - self._waiting_since > run.command_timeout:
@@ -202,8 +242,19 @@ class SimNode(Node):
                     f"{run.command_timeout} s"
                 )
             elif now - self._sent_at > run.resend_after:
-                self._publish_odometry()
+                self._resend_tick()
                 self._sent_at = now
+
+    def _resend_tick(self) -> None:
+        # Waiting for the recorder: the whole tick again (the recorder acknowledges a tick only
+        # when its /clock and the fin state of the interval before it are in too); else only the
+        # odometry, which every waited input answers.
+        if not self._recorded():
+            if self._run.current.publish_clock:
+                self._pub[CLOCK].publish(convert.clock(convert.time_msg(self._lock.t_ns)))
+            if self._fin_msg is not None:
+                self._pub[FIN_STATE].publish(self._fin_msg)
+        self._publish_odometry()
 
     # -- real time -----------------------------------------------------------------------------
     def _realtime_tick(self) -> None:
@@ -212,8 +263,8 @@ class SimNode(Node):
             if not self._discovered():  # as in lockstep: every reader sees the first tick
                 if time.monotonic() - self._started > run.discovery_timeout:
                     self._fault(
-                        f"no command publishers/odometry subscribers after "
-                        f"{run.discovery_timeout} s (discovery)"
+                        f"discovery: still no {', '.join(self._undiscovered())} after "
+                        f"{run.discovery_timeout} s"
                     )
                 return
             # Tick 0 is a handshake, as in lockstep: re-sent until every waited input has

@@ -198,6 +198,7 @@ def test_a_control_period_that_misses_ticks_is_refused_at_the_first_tick(tmp_pat
     graph = Path(__file__).resolve().parents[2] / "auv_launch" / "graphs" / "spiral_dive.yaml"
     result = launch(graph, mode=mode, without=["recorder"], timeout=60.0, run_dir=tmp_path,
                     overrides={"auv_sim.end_time": 5.0, "auv_sim.min_subscribers": 3,
+                               "auv_sim.wait_recorder": False,  # no recorder in this graph
                                "heading_controller.control_period": 0.07})  # fmt: skip
     assert result.status is GraphStatus.NODE_DIED, result.message  # not the sim's timeout fault
     assert result.failed_node == "heading_controller"

@@ -22,7 +22,7 @@ from rclpy.qos import qos_profile_sensor_data
 from rosbags.highlevel import AnyReader
 from sensor_msgs.msg import Range
 
-from auv_bag import BagError, TruncatedBagWarning, open_bag
+from auv_bag import BagError, TruncatedBagWarning, open_bag, repair
 from auv_bag.recorder_config import ALL_TOPICS, RecorderConfig, parse_topics
 from auv_bag.ros.recorder_node import RecorderNode, cdr_stamp_ns
 from auv_contract.errors import ConfigError
@@ -296,6 +296,12 @@ def test_sigkill_leaves_a_truncated_bag_up_to_the_last_flush(ros_context, tmp_pa
     assert [t for t, _ in odom] == [k * TICK for k in range(len(odom))]  # a gap-free prefix
     assert odom[-1][0] >= round((end - 1.0) * 1e9)  # at most flush_period (+ a tick) lost
     assert [s for _, s in odom] == [odom_state(m) for m in g.resp.odom_ned[: len(odom)]]
+    # repaired into a finished file that rosbags reads: the same messages
+    report = repair(out, tmp_path / "repaired.mcap")
+    assert report.lost and "no footer" in report.lost[-1]
+    _, msgs = _rosbags(tmp_path / "repaired.mcap")
+    assert [(t, odom_state(m)) for t, m in msgs["/odom_ned"]] == odom
+    assert sum(len(m) for m in msgs.values()) == bag.message_count == report.messages
 
 
 # -- topics outside the contract ---------------------------------------------------------------
@@ -410,3 +416,114 @@ def test_topic_names_normalised_and_defaults():
     cfg = RecorderConfig(output="a.mcap", flush_period=0.5)
     assert cfg.topics == ALL_TOPICS and cfg.flush_every_ns == 500_000_000
     assert cfg.compression == "zstd" and cfg.stop_on_finish
+
+
+# -- a stalled recorder (issue 11) -------------------------------------------------------------
+@pytest.mark.parametrize("stall", [0.5, 2.0])
+def test_stalled_recorder_process_loses_no_tick_with_wait_recorder(ros_context, tmp_path, stall):
+    """SIGSTOP/SIGCONT of the recorder mid-run (any scheduling stall). Without the ack the
+    publishers' keep_last(10) histories overwrite what the stopped reader has not acknowledged
+    (ticks k+1 .. all but the last 10 are lost); with ``wait_recorder`` the run waits."""
+    out, end = tmp_path / "stalled.mcap", 10.0
+    proc = _recorder_process(f"output:={out}")
+    assert wait_for_line(proc, "recording", timeout=30.0), "recorder did not start"
+    g = Graph(ros_context, subscribers=5, end_time=end, wait_recorder=True)
+    try:
+        assert g.spin_until(lambda: len(g.resp.odom_ned) >= 50)
+        os.kill(proc.pid, signal.SIGSTOP)
+        try:
+            stalled_at = len(g.resp.odom_ned)
+            g.spin_until(lambda: False, stall)
+            assert len(g.resp.odom_ned) <= stalled_at + 1  # the run waited for the recorder
+        finally:
+            os.kill(proc.pid, signal.SIGCONT)
+        assert g.spin_until(lambda: proc.poll() is not None, 60.0)
+        assert g.sim.state == "finished"
+    finally:
+        g.shutdown()
+        if proc.poll() is None:
+            proc.kill()
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    ticks = [k * TICK for k in range(round(end / 0.05) + 1)]
+    bag = open_bag(out)
+    assert [m.log_time_ns for m in bag.messages("/odom_ned")] == ticks
+    assert [m.log_time_ns for m in bag.messages("/odom")] == ticks
+    assert [m.log_time_ns for m in bag.messages("/fins/state")] == ticks[:-1]
+    assert [m.log_time_ns for m in bag.messages("/clock")] == ticks  # best effort, yet complete
+    assert [m.log_time_ns for m in bag.messages("/fins/rudder_cmd")] == ticks
+    expected = bag.metadata_record("auv_bag/expected")
+    assert expected is not None and expected["tick_ns"] == str(TICK)
+    assert {k: expected[k] for k in ("/odom", "/odom_ned", "/clock")} == dict.fromkeys(
+        ("/odom", "/odom_ned", "/clock"), str(len(ticks))
+    )
+    assert expected["end_ns"] == str(ticks[-1]) and "finished" in expected["source"]
+    assert "incomplete" not in err
+
+
+def test_without_recorder_ack_the_simulator_faults_instead_of_running_ahead(ros_context, tmp_path):
+    """wait_recorder with a recorder that never acknowledges: the run faults, naming the ack."""
+    g = Graph(
+        ros_context,
+        subscribers=5,
+        end_time=5.0,
+        wait_recorder=True,
+        command_timeout=0.5,
+        recorder={"output": str(tmp_path / "noack.mcap"), "ack": False},
+    )
+    try:
+        node = Node("silent_ack", context=ros_context)  # discovery sees an ack publisher
+        node.create_publisher(Time, "recorder/ack", 10)
+        g.ex.add_node(node)
+        g.nodes.append(node)
+        assert g.spin_until(lambda: g.sim.state == "fault")
+        assert g.spin_until(lambda: "recorder/ack" in g.resp.last_status().get("message", ""))
+        assert "no recorder/ack for tick 0" in g.resp.last_status()["message"]
+    finally:
+        g.shutdown()
+
+
+class FutureStamper(Node):
+    """Publishes Header-first messages stamped far in the future (year 2033)."""
+
+    def __init__(self, **kw: Any) -> None:
+        super().__init__("future_stamper", **kw)
+        self.sent = 0
+        self._pub = self.create_publisher(Range, "future", 10)
+        self.create_timer(0.01, self._send)
+
+    def _send(self) -> None:
+        msg = Range()
+        msg.header.stamp = Time(sec=2_000_000_000, nanosec=0)
+        self._pub.publish(msg)
+        self.sent += 1
+
+
+def test_a_far_future_stamp_neither_stretches_the_bag_nor_stops_the_flushing(ros_context, tmp_path):
+    """Then a killed recorder still loses less than about a second of the run."""
+    out, end = tmp_path / "future.mcap", 20.0
+    proc = _start_recorder(f"output:={out}", "topics:=[odom_ned, odom, future, sim/status]")
+    g = Graph(ros_context, subscribers=5, end_time=end, wait_recorder=True)
+    stamper = FutureStamper(context=ros_context)  # once the simulator is up (its status at t = 0)
+    g.ex.add_node(stamper)
+    g.nodes.append(stamper)
+    try:
+        assert wait_for_line(proc, "recording future (", timeout=30.0)
+        assert g.spin_until(lambda: g.sim.state == "finished")
+        assert g.spin_until(lambda: (_recovered_odom(out) or [0])[-1] >= round((end - 1.0) * 1e9))
+        proc.kill()
+        proc.wait(timeout=10)
+    finally:
+        g.shutdown()
+        if proc.poll() is None:
+            proc.kill()
+    proc.communicate(timeout=10)
+    with pytest.warns(TruncatedBagWarning):
+        bag = open_bag(out)
+    odom = [m.log_time_ns for m in bag.messages("/odom_ned")]
+    assert odom == [k * TICK for k in range(len(odom))]  # a gap-free prefix ...
+    assert odom[-1] >= round((end - 1.0) * 1e9)  # ... up to the last whole second flushed
+    future = [m.log_time_ns for m in bag.messages("/future")]
+    assert future and all(0 <= t <= end * 1e9 for t in future)  # logged at the sim clock
+    assert any(t < (end - 1.0) * 1e9 for t in future)  # ... also mid-run
+    assert bag.end_time_ns <= end * 1e9
