@@ -1,7 +1,8 @@
 """REMUS-100 vehicle parameters (Prestero 2001) and the loader of the vehicle coefficient file.
 
 The numbers live in ``auv_sim_node/data/remus100_prestero.yaml`` (one entry per field: value, unit,
-source, note); :class:`VehicleParams` declares the unit each field must carry in that file.
+optional physical bounds, source, note); :class:`VehicleParams` declares the unit each field must
+carry in that file.
 Coefficients are named as in the thesis with the subscripts run together and ``d`` for a time
 derivative: ``Xuu`` is X_u|u|, ``Yvd`` is Y_vdot, ``Zuuds`` is Z_uu delta_s. All angles in rad.
 """
@@ -25,7 +26,7 @@ PACKAGED_FILE = "remus100_prestero.yaml"
 BALLAST_MODES = ("neutral", "thesis")
 """``neutral``: B := W (1.5436 m/s cruise at X_prop = 3.86 N); ``thesis``: B as in the file."""
 
-_ENTRY_KEYS = frozenset({"value", "unit", "source", "note"})
+_ENTRY_KEYS = frozenset({"value", "unit", "bounds", "source", "note"})
 _POSITIVE = ("W", "B", "g", "rho", "L", "d", "Ixx", "Iyy", "Izz")
 
 
@@ -192,8 +193,8 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
 
     Raises:
         VehicleFileError: The file is missing or unreadable, is not valid YAML, lacks a field, has
-            an unknown key, a wrong unit, or a non-finite or non-positive (where required) value;
-            the message names the file and the key.
+            an unknown key, a wrong unit, malformed bounds, or a non-finite, out-of-bounds or
+            non-positive (where required) value; the message names the file and the key.
     """
     if path is None:
         where = f"{PACKAGED_FILE} (packaged)"
@@ -259,7 +260,28 @@ def _entry_value(entry: Any, name: str, unit: str, where: str) -> float:
         raise VehicleFileError(f"{where}: {name!r} value {value!r} is not a number")
     if not math.isfinite(value):
         raise VehicleFileError(f"{where}: {name!r} value {value!r} is not a finite number")
+    if "bounds" in entry:
+        lo, hi = _bounds(entry["bounds"], name, where)
+        if not lo <= value <= hi:
+            raise VehicleFileError(
+                f"{where}: {name!r} value {value!r} is outside its bounds [{lo!r}, {hi!r}]"
+            )
     return float(value)
+
+
+def _bounds(bounds: Any, name: str, where: str) -> tuple[float, float]:
+    """The ``[lo, hi]`` of an entry: two finite numbers, ``lo <= hi``."""
+    if (
+        not isinstance(bounds, list)
+        or len(bounds) != 2
+        or any(isinstance(b, bool) or not isinstance(b, int | float) for b in bounds)
+        or not all(math.isfinite(b) for b in bounds)
+        or bounds[0] > bounds[1]
+    ):
+        raise VehicleFileError(
+            f"{where}: {name!r} bounds {bounds!r} must be [lo, hi], two finite numbers, lo <= hi"
+        )
+    return float(bounds[0]), float(bounds[1])
 
 
 def with_ballast(params: VehicleParams, mode: str) -> VehicleParams:

@@ -181,6 +181,53 @@ def test_entry_unknown_field(tmp_path: Path, raw: dict):
 
 @pytest.mark.parametrize("name", ["W", "Ixx", "g"])
 def test_non_positive_physical_value(tmp_path: Path, raw: dict, name: str):
-    data = {**raw, name: {**raw[name], "value": 0.0}}
+    unbounded = {k: v for k, v in raw[name].items() if k != "bounds"}  # the sign check alone
+    data = {**raw, name: {**unbounded, "value": 0.0}}
     with pytest.raises(VehicleFileError, match=f"'{name}' = 0.0 must be positive"):
+        load_vehicle(_write(tmp_path, data))
+
+
+def _bounded(raw: dict) -> list[str]:
+    return [name for name, entry in raw.items() if "bounds" in entry]
+
+
+def test_packaged_values_lie_within_their_bounds(raw: dict):
+    assert _bounded(raw)  # the mechanism is in use
+    for name in _bounded(raw):
+        lo, hi = raw[name]["bounds"]
+        assert lo <= raw[name]["value"] <= hi, name
+
+
+@pytest.mark.parametrize("side", ["below", "above"])
+def test_value_outside_its_bounds_is_refused(tmp_path: Path, raw: dict, side: str):
+    for name in _bounded(raw):
+        lo, hi = raw[name]["bounds"]
+        span = max(hi - lo, 1.0)
+        bad = lo - span if side == "below" else hi + span
+        path = _write(tmp_path, {**raw, name: {**raw[name], "value": bad}})
+        with pytest.raises(VehicleFileError) as err:
+            load_vehicle(path)
+        assert str(err.value) == (
+            f"{path}: {name!r} value {bad!r} is outside its bounds [{float(lo)!r}, {float(hi)!r}]"
+        )
+
+
+def test_finite_but_absurd_coefficient_is_refused_at_load(tmp_path: Path, raw: dict):
+    # the hostile tester's file: finite, so it passed the finite check, and NaN from tick 1
+    data = {**raw, "Mqq": {**raw["Mqq"], "value": 1e308}}
+    with pytest.raises(VehicleFileError, match=r"'Mqq' value 1e\+308 is outside its bounds \["):
+        load_vehicle(_write(tmp_path, data))
+
+
+def test_values_at_the_bounds_are_accepted(tmp_path: Path, raw: dict):
+    lo, hi = raw["Mqq"]["bounds"]
+    for edge in (lo, hi):
+        data = {**raw, "Mqq": {**raw["Mqq"], "value": edge}}
+        assert load_vehicle(_write(tmp_path, data)).Mqq == edge
+
+
+@pytest.mark.parametrize("bad", [[1.0], [2.0, 1.0], ["a", 1.0], [math.nan, 1.0], 5.0, [True, 2]])
+def test_malformed_bounds_are_refused(tmp_path: Path, raw: dict, bad: object):
+    data = {**raw, "Xuu": {**raw["Xuu"], "bounds": bad}}
+    with pytest.raises(VehicleFileError, match=r"'Xuu' bounds .* must be \[lo, hi\]"):
         load_vehicle(_write(tmp_path, data))
