@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import math
+import struct
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Time
@@ -16,7 +17,12 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from auv_contract.cdr import OdometryCodec, decode_odometry, diagonal_covariance
+from auv_contract.cdr import (
+    OdometryCodec,
+    decode_joint_state,
+    decode_odometry,
+    diagonal_covariance,
+)
 from auv_contract.frames import euler_from_quat, quat_from_euler, state_to_enu
 from auv_contract.interface import (
     FIN_RUDDER,
@@ -152,22 +158,45 @@ def fin_command(name: str, angle: float, stamp: Time, out: JointState | None = N
     return msg
 
 
-def parse_fin_command(msg: JointState, name: str) -> tuple[int, float] | None:
-    """``(stamp [ns], angle [rad])`` of a fin command, or ``None`` if it carries no angle.
+FIN_COMMAND_FAULTS = ("empty", "joint", "length", "cdr")
+"""Kinds of malformed fin command (see :func:`fin_command_value`): no name and no position,
+the fin's joint name absent (or no names at all), ``position`` not as long as ``name``, bytes
+that are not a plain-CDR ``JointState``."""
 
-    The angle is returned as sent (possibly NaN or out of range): the simulator core decides what
-    to do with it and counts it. A message naming other joints only is ``None``.
+
+def fin_command_value(
+    stamp_ns: int, names: Sequence[str], positions: Sequence[float], name: str
+) -> tuple[int, float] | str:
+    """``(stamp [ns], angle [rad])`` of a fin command, or the kind of fault (see
+    :data:`FIN_COMMAND_FAULTS`).
+
+    The contract is ``name [<fin>]``, ``position [angle]``: a message must name the fin's joint
+    and carry one position per name. The angle is returned as sent (possibly NaN or out of
+    range): the simulator core decides what to do with it and counts it.
     """
-    names = list(msg.name)
-    if names:
-        if name not in names:
-            return None
-        idx = names.index(name)
-    else:
-        idx = 0
-    if idx >= len(msg.position):
-        return None
-    return stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec), float(msg.position[idx])
+    if not names and not positions:
+        return "empty"
+    if len(positions) != len(names):
+        return "length" if names else "joint"
+    if name not in names:
+        return "joint"
+    return stamp_ns, float(positions[list(names).index(name)])
+
+
+def parse_fin_command(msg: JointState, name: str) -> tuple[int, float] | str:
+    """:func:`fin_command_value` of a ``sensor_msgs/JointState`` message."""
+    stamp = stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec)
+    return fin_command_value(stamp, list(msg.name), list(msg.position), name)
+
+
+def decode_fin_command(data: bytes, name: str) -> tuple[int, float] | str:
+    """:func:`fin_command_value` of a serialized ``JointState`` (raw subscription); ``"cdr"``
+    if the bytes do not decode."""
+    try:
+        stamp, names, positions = decode_joint_state(data)
+    except (ValueError, struct.error):
+        return "cdr"
+    return fin_command_value(stamp, names, positions, name)
 
 
 def clock(stamp: Time) -> Clock:

@@ -72,6 +72,24 @@ class SimRunConfig:
         hi=10.0,
         read_only=True,
     )
+    rudder_source: str = param(
+        "heading_controller",
+        "Node whose rudder commands are accepted (its name, or /namespace/name); while any other "
+        "node publishes on fins/rudder_cmd, a command cannot be attributed and the run faults. "
+        "Empty = any publisher",
+    )
+    stern_source: str = param(
+        "depth_controller",
+        "Node whose stern-plane commands are accepted (as rudder_source, on fins/stern_cmd). "
+        "Empty = any publisher",
+    )
+    command_max_age: int = param(
+        10,
+        "Real time: a command stamped more than this many ticks before the current tick is "
+        "stale and rejected (as is one stamped after it); commands must carry sim-time stamps",
+        lo=0,
+        hi=100000,
+    )
     wait_rudder: bool = param(True, "Lockstep requires a rudder command (else: held, centred)")
     wait_stern: bool = param(True, "Lockstep requires a stern-plane command (else: held, centred)")
     real_time_factor: float = param(
@@ -156,6 +174,34 @@ class SimRunConfig:
         return round(self.tick_period * 1e9)
 
 
+def realtime_verdict(stamp_ns: int, tick_ns: int, tick_period_ns: int, max_age: int) -> str:
+    """Real time: ``accepted`` if a command stamped ``stamp_ns`` may steer the tick stamped
+    ``tick_ns``, else ``stale`` (more than ``max_age`` ticks old) or ``future`` (after it).
+
+    A stamp is sim time: a node stamping in wall time (or not at all, stamp 0) is rejected once
+    the run is ``max_age`` ticks old, never silently applied.
+    """
+    if stamp_ns > tick_ns:
+        return "future"
+    if stamp_ns < tick_ns - max_age * tick_period_ns:
+        return "stale"
+    return "accepted"
+
+
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
+"""The node name the graph reports for an endpoint whose node is not discovered yet."""
+
+
+def source_matches(source: str, node_name: str, node_namespace: str) -> bool:
+    """Whether a publisher's node is ``source``: a bare name matches that node name in any
+    namespace, ``/ns/name`` only that fully qualified name; empty matches any node."""
+    if not source:
+        return True
+    if source.startswith("/"):
+        return f"{node_namespace.rstrip('/')}/{node_name}" == source
+    return node_name == source
+
+
 def _every(period: float, tick_period: float) -> int:
     return 1 if period <= 0.0 else round(period / tick_period)
 
@@ -173,6 +219,10 @@ class Lockstep:
         self.tick = 0
         self._answers: dict[str, float] = {}
         self.protocol_errors = 0
+        """Answers stamped after the current tick (lockstep: ignored)."""
+        self.stale = 0
+        """Lockstep: answers stamped before the current tick, or a second answer of it (ignored;
+        a controller answering a re-sent tick is counted here too)."""
         self.holds = 0
         """Paced mode: required inputs that did not answer a tick and kept their command."""
 
@@ -192,12 +242,16 @@ class Lockstep:
     def offer(self, name: str, stamp_ns: int, value: float) -> str:
         """Register an answer; returns ``accepted``, ``stale``, ``future`` or ``unexpected``."""
         if stamp_ns < self.t_ns:
+            self.stale += 1
             return "stale"
         if stamp_ns > self.t_ns:
             self.protocol_errors += 1
             return "future"
         if name not in self.required() or name in self._answers:
-            return "unexpected" if name not in self.required() else "stale"
+            if name in self.required():
+                self.stale += 1
+                return "stale"
+            return "unexpected"
         self._answers[name] = value
         return "accepted"
 

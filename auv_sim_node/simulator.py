@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 from auv_contract.errors import ConfigError
 from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_contract.paramspec import check_ranges, param
+from auv_sim_node.dynamics import STATE_NAMES
 from auv_sim_node.integrate import fin_step, rk4_step12
 from auv_sim_node.trim import cruise_speed, model_for, trim_level
 from auv_sim_node.vehicle import BALLAST_MODES, with_ballast
@@ -150,6 +151,11 @@ class VehicleSimulator:
     def finite(self) -> bool:
         """Whether every state component is finite (False once the integration has blown up)."""
         return all(math.isfinite(v) for v in self._x)
+
+    def nonfinite(self) -> tuple[str, ...]:
+        """Names (:data:`auv_sim_node.dynamics.STATE_NAMES` order) of the state components
+        that are NaN or infinite; empty while the state is sound."""
+        return tuple(n for n, v in zip(STATE_NAMES, self._x, strict=True) if not math.isfinite(v))
 
     # -- control --------------------------------------------------------------------------------
     def reset(self) -> None:

@@ -55,7 +55,14 @@ def _node_rate(ticks: int, domain: int) -> float:
     ctx = Context()
     rclpy.init(context=ctx, domain_id=domain)
     try:
-        sim = SimNode(context=ctx, parameter_overrides=[Parameter("end_time", value=ticks * 0.05)])
+        sim = SimNode(
+            context=ctx,
+            parameter_overrides=[
+                Parameter("end_time", value=ticks * 0.05),
+                Parameter("rudder_source", value="bench_responder"),
+                Parameter("stern_source", value="bench_responder"),
+            ],
+        )
         resp = _Responder(context=ctx)
         ex = EventsExecutor(context=ctx)
         ex.add_node(sim)

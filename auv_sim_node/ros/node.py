@@ -36,11 +36,24 @@ from auv_contract.nodecli import NodeUsage, command_line, param_group, render_us
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
-from auv_sim_node.lockstep import Lockstep, SimRunConfig
+from auv_sim_node.lockstep import (
+    UNKNOWN_NODE,
+    Lockstep,
+    SimRunConfig,
+    realtime_verdict,
+    source_matches,
+)
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
 EXIT_FAULT = 3
+INTAKE_COUNTS = (
+    "rejected_foreign",
+    "stale",
+    "future",
+    *(f"malformed_{kind}" for kind in convert.FIN_COMMAND_FAULTS),
+)
+"""Command rejections counted by the node (``sim/status`` values; see SIM_STATUS)."""
 _WATCHDOG_PERIOD = 0.02  # wall [s]
 
 
@@ -67,18 +80,23 @@ class SimNode(Node):
             t: self.create_publisher(msg_class(t), t.name, qos_profile(t))
             for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)
         }
-        self.create_subscription(
-            msg_class(RUDDER_CMD),
-            RUDDER_CMD.name,
-            lambda m: self._on_cmd("rudder", FIN_RUDDER, m),
-            qos_profile(RUDDER_CMD),
-        )
-        self.create_subscription(
-            msg_class(STERN_CMD),
-            STERN_CMD.name,
-            lambda m: self._on_cmd("stern", FIN_STERN, m),
-            qos_profile(STERN_CMD),
-        )
+        # Raw subscriptions: a command is decoded from its CDR bytes (cheap to refuse in a flood).
+        self._subs = {
+            name: self.create_subscription(
+                msg_class(topic),
+                topic.name,
+                lambda m, n=name, j=joint: self._on_cmd(n, j, m),
+                qos_profile(topic),
+                raw=True,
+            )
+            for name, joint, topic in (
+                ("rudder", FIN_RUDDER, RUDDER_CMD),
+                ("stern", FIN_STERN, STERN_CMD),
+            )
+        }
+        self._intake = dict.fromkeys(INTAKE_COUNTS, 0)  # rejections by kind (sim/status values)
+        self._matched = {"rudder": -1, "stern": -1}  # publishers matched at the last graph look
+        self._verdict = {"rudder": "ok", "stern": "ok"}  # ok | unknown | foreign nodes
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._started = self._waiting_since = self._sent_at = self._status_at = time.monotonic()
         self.create_timer(_WATCHDOG_PERIOD, self._watchdog, clock=wall)
@@ -92,21 +110,28 @@ class SimNode(Node):
             f"{', '.join(self._lock.every) or 'no'} command(s)"
         )
 
-    # -- lockstep ------------------------------------------------------------------------------
-    def _on_cmd(self, name: str, joint: str, msg: Any) -> None:
-        parsed = convert.parse_fin_command(msg, joint)
-        if parsed is None:
+    # -- commands ------------------------------------------------------------------------------
+    def _on_cmd(self, name: str, joint: str, data: bytes) -> None:
+        if self.state in ("finished", "fault") or not self._attributed(name):
+            return
+        parsed = convert.decode_fin_command(data, joint)
+        if isinstance(parsed, str):
+            self._intake[f"malformed_{parsed}"] += 1
             return
         stamp_ns, angle = parsed
-        mode = self._run.current.time_mode
-        if mode == "realtime":
+        run = self._run.current
+        if run.time_mode == "realtime":
+            verdict = realtime_verdict(stamp_ns, self._lock.t_ns, run.tick_ns, run.command_max_age)
+            if verdict != "accepted":
+                self._intake[verdict] += 1
+                return
             self._cmd[name] = angle
             self._last_cmd_wall = time.monotonic()
             self._seen.add(name)
             return
         if self.state != "running":
             return
-        if mode == "paced":
+        if run.time_mode == "paced":
             if math.isfinite(angle):  # a NaN still answers the tick; the core rejects and holds
                 self._latest[name] = angle
             offered = self._lock.offer_any(name, angle)
@@ -114,6 +139,46 @@ class SimNode(Node):
             offered = self._lock.offer(name, stamp_ns, angle)
         if offered == "accepted" and self._lock.ready():
             self._step_lockstep()
+
+    def _attributed(self, name: str) -> bool:
+        """Whether a command on ``name``'s topic comes from its source node.
+
+        rclpy 7.1 hands a callback no publisher identity (no publisher_gid in the message info,
+        and EventsExecutor fails on (msg, info) callbacks), so attribution is per topic: every
+        publisher matched on it must be the source. A publisher whose node is not discovered yet
+        is refused (counted, the tick is re-sent); a known other node is a fault.
+        """
+        source = getattr(self._run.current, f"{name}_source")
+        if not source:
+            return True
+        matched = self._subs[name].handle.get_publisher_count()
+        if matched != self._matched[name] or self._verdict[name] == "unknown":
+            self._matched[name] = matched
+            self._verdict[name] = self._publisher_verdict(name, source, matched)
+        verdict = self._verdict[name]
+        if verdict == "ok":
+            return True
+        self._intake["rejected_foreign"] += 1
+        if verdict != "unknown":
+            topic = self._subs[name].topic_name
+            self._fault(
+                f"{topic} has publisher(s) {verdict} besides {name}_source = {source!r}: "
+                "its commands cannot be attributed"
+            )
+        return False
+
+    def _publisher_verdict(self, name: str, source: str, matched: int) -> str:
+        infos = self.get_publishers_info_by_topic(self._subs[name].topic_name)
+        foreign = sorted(
+            f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+            for i in infos
+            if i.node_name != UNKNOWN_NODE
+            and not source_matches(source, i.node_name, i.node_namespace)
+        )
+        if foreign:
+            return ", ".join(foreign)
+        known = sum(1 for i in infos if i.node_name != UNKNOWN_NODE)
+        return "ok" if known >= matched else "unknown"
 
     def _step_lockstep(self) -> None:
         while self.state == "running" and self._lock.ready():
@@ -126,6 +191,13 @@ class SimNode(Node):
         run = self._run.current
         t_ns = self._lock.t_ns - run.tick_ns
         applied = self._sim.advance(run.tick_period, self._cmd["rudder"], self._cmd["stern"])
+        bad = self._sim.nonfinite()
+        if bad:
+            self._fault(
+                f"non-finite state at tick {self._lock.tick} (t = {self._lock.t_ns * 1e-9:.3f} s): "
+                f"{', '.join(bad)} (check the vehicle file and the physics parameters)"
+            )
+            return
         self._held_from_core()
         self._fin_msg = convert.fin_state(
             applied.rudder, applied.stern, convert.time_msg(t_ns), out=self._fin_msg
@@ -165,10 +237,15 @@ class SimNode(Node):
         subs = (
             self._pub[ODOM].get_subscription_count() + self._pub[ODOM_NED].get_subscription_count()
         )
-        topics = {"rudder": RUDDER_CMD.name, "stern": STERN_CMD.name}
         return subs >= self._run.current.min_subscribers and all(
-            self.count_publishers(topics[n]) > 0 for n in self._lock.every
+            self._source_present(n) for n in self._lock.every
         )
+
+    def _source_present(self, name: str) -> bool:
+        """A publisher of ``name``'s command from its source node (any node if no source)."""
+        source = getattr(self._run.current, f"{name}_source")
+        infos = self.get_publishers_info_by_topic(self._subs[name].topic_name)
+        return any(source_matches(source, i.node_name, i.node_namespace) for i in infos)
 
     def _watchdog(self) -> None:
         if not self.context.ok():
@@ -269,7 +346,10 @@ class SimNode(Node):
             "timeouts": self.timeouts,
             "protocol_errors": self._lock.protocol_errors,
             "paced_holds": self._lock.holds,
+            **self._intake,
         }
+        values["stale"] += self._lock.stale
+        values["future"] += self._lock.protocol_errors
         self._pub[SIM_STATUS].publish(convert.status(level, message, values, name=self.get_name()))
 
     def close(self) -> None:

@@ -21,6 +21,9 @@ from auv_contract.interface import (
 )
 from auv_contract.ros.qos import msg_class, qos_profile
 
+RESPONDER_SOURCES = {"rudder_source": "responder", "stern_source": "responder"}
+"""Simulator parameters that accept the Responder's commands (its node name is ``responder``)."""
+
 
 class Responder(Node):
     """Answers every odometry tick with fixed fin commands (a trivial lockstep controller).

@@ -91,6 +91,7 @@ def test_paced_mode_never_deadlocks_and_counts_holds(ros_context):
             Parameter("pace_timeout", value=0.05),
             Parameter("end_time", value=2.0),
             Parameter("min_subscribers", value=0),
+            Parameter("rudder_source", value="slow_foreign"),
         ],
     )
     foreign = EveryOtherTick(context=ros_context)

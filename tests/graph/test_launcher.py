@@ -55,7 +55,12 @@ def _graph(
             "auv_sim": {
                 "class": "auv_sim_node.ros.node:SimNode",
                 "module": "auv_sim_node",
-                "parameters": {**sim_params, **(sim or {})},
+                "parameters": {
+                    "rudder_source": "responder",
+                    "stern_source": "responder",
+                    **sim_params,
+                    **(sim or {}),
+                },
                 "ends_graph": True,
             },
             "guidance": {"class": "guidance_node.ros.node:GuidanceNode", "module": "guidance_node"},

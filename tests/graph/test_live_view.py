@@ -16,7 +16,7 @@ import time
 
 import pytest
 from foxglove_client import SUBPROTOCOL, FoxgloveClient, protobuf_fields
-from graph_helpers import Responder, odom_state, spin_until
+from graph_helpers import RESPONDER_SOURCES, Responder, odom_state, spin_until
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 
@@ -147,6 +147,7 @@ def test_every_channel_during_a_run_of_the_simulator_graph(ros_context):
         parameter_overrides=[
             Parameter("end_time", value=3.0),
             Parameter("min_subscribers", value=4),  # responder (odom, odom_ned), guidance, view
+            *(Parameter(k, value=v) for k, v in RESPONDER_SOURCES.items()),
         ],
     )
     resp = Responder(rudder=RUDDER, stern=STERN, context=ctx)

@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 import yaml
 from builtin_interfaces.msg import Time
-from graph_helpers import Responder, odom_state, spin_until, wait_for_line
+from graph_helpers import RESPONDER_SOURCES, Responder, odom_state, spin_until, wait_for_line
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -58,7 +58,7 @@ class Graph:
         responder: dict | None = None,
         **sim: object,
     ) -> None:
-        sim = {"initial": "cruise", "min_subscribers": subscribers, **sim}
+        sim = {"initial": "cruise", "min_subscribers": subscribers, **RESPONDER_SOURCES, **sim}
         self.sim = SimNode(context=ctx, parameter_overrides=_p(**sim))
         self.nodes: list[Any] = [self.sim, GuidanceNode(context=ctx)]
         self.resp = Responder(context=ctx, **(responder or {}))

@@ -11,7 +11,14 @@ import time
 from pathlib import Path
 
 import pytest
-from graph_helpers import Responder, finite, odom_state, spin_until, wait_for_line
+from graph_helpers import (
+    RESPONDER_SOURCES,
+    Responder,
+    finite,
+    odom_state,
+    spin_until,
+    wait_for_line,
+)
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 
@@ -22,6 +29,7 @@ pytestmark = pytest.mark.graph
 
 
 def _sim(ctx: object, **params: object) -> SimNode:
+    params = {**RESPONDER_SOURCES, **params}
     overrides = [Parameter(k, value=v) for k, v in params.items()]
     return SimNode(context=ctx, parameter_overrides=overrides)
 

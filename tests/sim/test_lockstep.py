@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import pytest
 
+from auv_contract.convert import decode_fin_command, fin_command, fin_command_value, time_msg
 from auv_contract.errors import ConfigError
-from auv_sim_node.lockstep import Lockstep, SimRunConfig
+from auv_sim_node.lockstep import (
+    UNKNOWN_NODE,
+    Lockstep,
+    SimRunConfig,
+    realtime_verdict,
+    source_matches,
+)
 
 
 def test_tick_waits_for_every_required_input():
@@ -76,3 +83,70 @@ def test_paced_answers_take_any_stamp_and_holds_keep_the_last_command():
     assert lock.take() == {"rudder": 0.1, "stern": -0.3}
     assert lock.required() == ("rudder",)  # stern only every other tick
     assert lock.offer_any("stern", 0.5) == "unexpected"
+
+
+def test_stale_answers_are_counted():
+    lock = Lockstep(SimRunConfig(tick_period=0.05))
+    lock.offer("rudder", 0, 0.0)
+    assert lock.offer("rudder", 0, 1.0) == "stale"  # a second answer of the tick
+    lock.offer("stern", 0, 0.0)
+    lock.take()
+    assert lock.offer("stern", 0, 0.0) == "stale"
+    assert lock.stale == 2
+
+
+@pytest.mark.parametrize(
+    ("stamp_ticks", "verdict"),
+    [(20, "accepted"), (16, "accepted"), (15, "stale"), (0, "stale"), (21, "future")],
+)
+def test_realtime_verdict_against_sim_time(stamp_ticks, verdict):
+    tick = 50_000_000
+    assert realtime_verdict(stamp_ticks * tick, 20 * tick, tick, 4) == verdict
+
+
+def test_realtime_accepts_stamp_zero_only_within_the_age_of_the_run():
+    tick = 50_000_000
+    assert realtime_verdict(0, 4 * tick, tick, 4) == "accepted"
+    assert realtime_verdict(0, 5 * tick, tick, 4) == "stale"
+
+
+@pytest.mark.parametrize(
+    ("source", "name", "namespace", "ok"),
+    [
+        ("heading_controller", "heading_controller", "/", True),
+        ("heading_controller", "heading_controller", "/remus", True),
+        ("heading_controller", "rogue", "/", False),
+        ("/remus/heading_controller", "heading_controller", "/remus", True),
+        ("/remus/heading_controller", "heading_controller", "/", False),
+        ("/heading_controller", "heading_controller", "/", True),
+        ("", "anyone", "/x", True),
+        ("heading_controller", UNKNOWN_NODE, "/", False),
+    ],
+)
+def test_source_matches_by_node_name(source, name, namespace, ok):
+    assert source_matches(source, name, namespace) is ok
+
+
+@pytest.mark.parametrize(
+    ("names", "positions", "expected"),
+    [
+        (["rudder"], [0.1], (7, 0.1)),
+        (["stern_plane", "rudder"], [0.2, 0.1], (7, 0.1)),
+        ([], [], "empty"),
+        (["rudder_typo"], [0.1], "joint"),
+        ([], [0.1], "joint"),  # the contract names the joint
+        (["rudder"], [0.1, 0.2], "length"),
+        (["rudder", "stern_plane"], [0.1], "length"),
+    ],
+)
+def test_fin_command_value_names_each_fault(names, positions, expected):
+    assert fin_command_value(7, names, positions, "rudder") == expected
+
+
+def test_decode_fin_command_refuses_bytes_that_are_not_cdr():
+    from rclpy.serialization import serialize_message
+
+    good = serialize_message(fin_command("rudder", 0.25, time_msg(50_000_000)))
+    assert decode_fin_command(good, "rudder") == (50_000_000, 0.25)
+    assert decode_fin_command(good[:10], "rudder") == "cdr"
+    assert decode_fin_command(b"\x07\x07" + good[2:], "rudder") == "cdr"

@@ -234,3 +234,14 @@ def test_rudder_step_turns_to_port(vehicle: VehicleParams):
     assert sim.state[I["r"]] < 0.0
     assert sim.state[I["psi"]] < 0.0
     assert sim.state[I["y"]] < 0.0  # heading north, drifting west = to port
+
+
+def test_nonfinite_names_the_components_that_blew_up(vehicle: VehicleParams):
+    sim = VehicleSimulator(vehicle, PhysicsConfig())
+    assert sim.nonfinite() == ()
+    sim.advance(0.05, 0.0, 0.0)
+    assert sim.nonfinite() == () and sim.finite
+    # a finite but absurd pitch damping (the loader refuses it through the file's bounds)
+    absurd = VehicleSimulator(dataclasses.replace(vehicle, Mqq=1e308), PhysicsConfig())
+    absurd.advance(0.05, 0.0, 0.1)
+    assert "q" in absurd.nonfinite() and not absurd.finite
