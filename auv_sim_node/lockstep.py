@@ -17,6 +17,10 @@ protocol (an ordinary node with a ``use_sim_time`` timer and its own stamps): at
 input is required, any finite command received after the tick was published answers it, whatever
 its stamp; an input that does not answer within ``pace_timeout`` (wall time) keeps its last
 command for that tick (counted as a hold) and the simulation goes on, so it never deadlocks.
+
+In every mode only the configured source node may answer (``rudder_source``, ``stern_source``; see
+:func:`source_matches`), and real time checks each stamp against sim time
+(:func:`realtime_verdict`); the node applies both before the handshake sees a command.
 """
 
 from __future__ import annotations

@@ -264,7 +264,8 @@ class SimNode(Node):
                     self._step_lockstep()
             elif now - self._started > run.discovery_timeout:
                 self._fault(
-                    f"no command publishers/odometry subscribers after "
+                    "no command publishers (from rudder_source/stern_source)/odometry "
+                    "subscribers after "
                     f"{run.discovery_timeout} s (discovery)"
                 )
         elif self.state == "running":
@@ -289,7 +290,8 @@ class SimNode(Node):
             if not self._discovered():  # as in lockstep: every reader sees the first tick
                 if time.monotonic() - self._started > run.discovery_timeout:
                     self._fault(
-                        f"no command publishers/odometry subscribers after "
+                        "no command publishers (from rudder_source/stern_source)/odometry "
+                        "subscribers after "
                         f"{run.discovery_timeout} s (discovery)"
                     )
                 return
@@ -379,8 +381,9 @@ def usage(_: str | None = None) -> str:
                 param_group("physics (PhysicsConfig)", PhysicsConfig),
             ),
             notes=(
-                "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters, "
-                f"{EXIT_FAULT} fault (command timeout) with exit_on_finish.",
+                "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters or "
+                f"vehicle file, {EXIT_FAULT} fault (command timeout, another node on a command "
+                "topic, non-finite state) with exit_on_finish.",
             ),
             examples=(
                 "auv-sim --ros-args --params-file my_sim.yaml -p end_time:=60.0",
