@@ -132,8 +132,14 @@ SIM_STATUS = Topic(
     "diagnostic_msgs/msg/DiagnosticStatus",
     LATCHED,
     "auv_sim",
-    "Run status: level OK while running/finished, ERROR on a fault (message says which); values "
-    "carry tick, sim time, rejected and saturated command counts, and timeouts.",
+    "Run status: level OK while running/finished, ERROR on a fault (message says which: a "
+    "command timeout, another node publishing on a command topic, a non-finite state). Values: "
+    "state, tick, t [s]; command counts rejected (NaN/inf, held), saturated, timeouts, "
+    "paced_holds, stale (older than the tick; realtime: than command_max_age ticks), future "
+    "(after the tick; protocol_errors: the lockstep share), rejected_foreign (arrived while the "
+    "topic had a publisher other than rudder_source/stern_source), malformed_empty, "
+    "malformed_joint (fin's joint not named), malformed_length (position not as long as name), "
+    "malformed_cdr.",
 )
 CLOCK = Topic(
     "/clock",

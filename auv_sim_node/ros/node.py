@@ -251,6 +251,7 @@ class SimNode(Node):
         if not self.context.ok():
             return
         now, run = time.monotonic(), self._run.current
+        self._matched = {"rudder": -1, "stern": -1}  # look at the graph again (a publisher swap)
         if now - self._status_at > 1.0:
             self._publish_status("ok" if self.state != "fault" else "error", self.state)
         if run.time_mode == "realtime":
