@@ -58,9 +58,11 @@ def flood(domain: int, rate: float) -> None:
     ex.add_node(node)
     data = serialize_message(convert.fin_command(FIN_RUDDER, 0.2, convert.time_msg(0)))
     batch, sent, t0 = 10, 0, time.monotonic()
-    pub.publish(data)
     print("flooding", flush=True)  # the caller starts the graph now
     try:
+        while pub.get_subscription_count() == 0:  # the simulator's reader: flood from then on
+            ex.spin_once(timeout_sec=0.001)
+        t0 = time.monotonic()
         while True:
             for _ in range(batch):
                 pub.publish(data)
