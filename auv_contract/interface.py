@@ -101,7 +101,8 @@ FIN_STATE = Topic(
     RELIABLE,
     "auv_sim",
     "Fin angles actually applied during the tick that starts at the stamp (after NaN rejection, "
-    "saturation and optional fin dynamics): names [rudder, stern_plane], position [rad].",
+    "saturation and optional fin dynamics): names [rudder, stern_plane], position [rad]. "
+    "After a fault, one last message with the centred fins, stamped at the faulted tick.",
 )
 RUDDER_CMD = Topic(
     "fins/rudder_cmd",
@@ -132,8 +133,14 @@ SIM_STATUS = Topic(
     "diagnostic_msgs/msg/DiagnosticStatus",
     LATCHED,
     "auv_sim",
-    "Run status: level OK while running/finished, ERROR on a fault (message says which); values "
-    "carry tick, sim time, rejected and saturated command counts, and timeouts.",
+    "Run status: level OK while running/finished, ERROR on a fault (message says which: a "
+    "command timeout, another node publishing on a command topic, a non-finite state). Values: "
+    "state, tick, t [s]; command counts rejected (NaN/inf, held), saturated, timeouts, "
+    "paced_holds, stale (older than the tick; realtime: than command_max_age ticks), future "
+    "(after the tick; protocol_errors: the lockstep share), rejected_foreign (arrived while the "
+    "topic had a publisher other than rudder_source/stern_source), malformed_empty, "
+    "malformed_joint (fin's joint not named), malformed_length (position not as long as name), "
+    "malformed_cdr.",
 )
 CLOCK = Topic(
     "/clock",

@@ -37,11 +37,24 @@ from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_command_line
-from auv_sim_node.lockstep import Lockstep, SimRunConfig
+from auv_sim_node.lockstep import (
+    UNKNOWN_NODE,
+    Lockstep,
+    SimRunConfig,
+    realtime_verdict,
+    source_matches,
+)
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
 EXIT_FAULT = 3
+INTAKE_COUNTS = (
+    "rejected_foreign",
+    "stale",
+    "future",
+    *(f"malformed_{kind}" for kind in convert.FIN_COMMAND_FAULTS),
+)
+"""Command rejections counted by the node (``sim/status`` values; see SIM_STATUS)."""
 _WATCHDOG_PERIOD = 0.02  # wall [s]
 
 
@@ -68,18 +81,23 @@ class SimNode(Node):
             t: self.create_publisher(msg_class(t), t.name, qos_profile(t))
             for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)
         }
-        self.create_subscription(
-            msg_class(RUDDER_CMD),
-            RUDDER_CMD.name,
-            lambda m: self._on_cmd("rudder", FIN_RUDDER, m),
-            qos_profile(RUDDER_CMD),
-        )
-        self.create_subscription(
-            msg_class(STERN_CMD),
-            STERN_CMD.name,
-            lambda m: self._on_cmd("stern", FIN_STERN, m),
-            qos_profile(STERN_CMD),
-        )
+        # Raw subscriptions: a command is decoded from its CDR bytes (cheap to refuse in a flood).
+        self._subs = {
+            name: self.create_subscription(
+                msg_class(topic),
+                topic.name,
+                lambda m, n=name, j=joint: self._on_cmd(n, j, m),
+                qos_profile(topic),
+                raw=True,
+            )
+            for name, joint, topic in (
+                ("rudder", FIN_RUDDER, RUDDER_CMD),
+                ("stern", FIN_STERN, STERN_CMD),
+            )
+        }
+        self._intake = dict.fromkeys(INTAKE_COUNTS, 0)  # rejections by kind (sim/status values)
+        self._matched = {"rudder": -1, "stern": -1}  # publishers matched at the last graph look
+        self._verdict = {"rudder": "ok", "stern": "ok"}  # ok | unknown | foreign nodes
         self._acked_ns = -1  # wait_recorder: latest tick stamp the recorder acknowledged [ns]
         if run.wait_recorder:
             self.create_subscription(
@@ -98,21 +116,28 @@ class SimNode(Node):
             f"{', '.join(self._lock.every) or 'no'} command(s)"
         )
 
-    # -- lockstep ------------------------------------------------------------------------------
-    def _on_cmd(self, name: str, joint: str, msg: Any) -> None:
-        parsed = convert.parse_fin_command(msg, joint)
-        if parsed is None:
+    # -- commands ------------------------------------------------------------------------------
+    def _on_cmd(self, name: str, joint: str, data: bytes) -> None:
+        if self.state in ("finished", "fault") or not self._attributed(name):
+            return
+        parsed = convert.decode_fin_command(data, joint)
+        if isinstance(parsed, str):
+            self._intake[f"malformed_{parsed}"] += 1
             return
         stamp_ns, angle = parsed
-        mode = self._run.current.time_mode
-        if mode == "realtime":
+        run = self._run.current
+        if run.time_mode == "realtime":
+            verdict = realtime_verdict(stamp_ns, self._lock.t_ns, run.tick_ns, run.command_max_age)
+            if verdict != "accepted":
+                self._intake[verdict] += 1
+                return
             self._cmd[name] = angle
             self._last_cmd_wall = time.monotonic()
             self._seen.add(name)
             return
         if self.state != "running":
             return
-        if mode == "paced":
+        if run.time_mode == "paced":
             if math.isfinite(angle):  # a NaN still answers the tick; the core rejects and holds
                 self._latest[name] = angle
             offered = self._lock.offer_any(name, angle)
@@ -135,6 +160,46 @@ class SimNode(Node):
             or (self._acked_ns >= self._lock.t_ns)
         )
 
+    def _attributed(self, name: str) -> bool:
+        """Whether a command on ``name``'s topic comes from its source node.
+
+        rclpy 7.1 hands a callback no publisher identity (no publisher_gid in the message info,
+        and EventsExecutor fails on (msg, info) callbacks), so attribution is per topic: every
+        publisher matched on it must be the source. A publisher whose node is not discovered yet
+        is refused (counted, the tick is re-sent); a known other node is a fault.
+        """
+        source = getattr(self._run.current, f"{name}_source")
+        if not source:
+            return True
+        matched = self._subs[name].handle.get_publisher_count()
+        if matched != self._matched[name] or self._verdict[name] == "unknown":
+            self._matched[name] = matched
+            self._verdict[name] = self._publisher_verdict(name, source, matched)
+        verdict = self._verdict[name]
+        if verdict == "ok":
+            return True
+        self._intake["rejected_foreign"] += 1
+        if verdict != "unknown":
+            topic = self._subs[name].topic_name
+            self._fault(
+                f"{topic} has publisher(s) {verdict} besides {name}_source = {source!r}: "
+                "its commands cannot be attributed"
+            )
+        return False
+
+    def _publisher_verdict(self, name: str, source: str, matched: int) -> str:
+        infos = self.get_publishers_info_by_topic(self._subs[name].topic_name)
+        foreign = sorted(
+            f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+            for i in infos
+            if i.node_name != UNKNOWN_NODE
+            and not source_matches(source, i.node_name, i.node_namespace)
+        )
+        if foreign:
+            return ", ".join(foreign)
+        known = sum(1 for i in infos if i.node_name != UNKNOWN_NODE)
+        return "ok" if known >= matched else "unknown"
+
     def _step_lockstep(self) -> None:
         while self.state == "running" and self._lock.ready() and self._recorded():
             self._cmd.update(self._lock.take())
@@ -146,6 +211,13 @@ class SimNode(Node):
         run = self._run.current
         t_ns = self._lock.t_ns - run.tick_ns
         applied = self._sim.advance(run.tick_period, self._cmd["rudder"], self._cmd["stern"])
+        bad = self._sim.nonfinite()
+        if bad:
+            self._fault(
+                f"non-finite state at tick {self._lock.tick} (t = {self._lock.t_ns * 1e-9:.3f} s): "
+                f"{', '.join(bad)} (check the vehicle file and the physics parameters)"
+            )
+            return
         self._held_from_core()
         self._fin_msg = convert.fin_state(
             applied.rudder, applied.stern, convert.time_msg(t_ns), out=self._fin_msg
@@ -181,15 +253,15 @@ class SimNode(Node):
         self._run.take_pending()
 
     def _undiscovered(self) -> list[str]:
-        """What the first tick still waits for (empty: start): command publishers, the recorder's
-        ack publisher, odometry readers (matched readers of our own publishers, not the graph
-        cache: tick 0 reaches them)."""
+        """What the first tick still waits for (empty: start): each waited input's source
+        publishing its command, the recorder's ack publisher, odometry readers (matched readers of
+        our own publishers, not the graph cache: tick 0 reaches them)."""
         run = self._run.current
-        topics = {"rudder": RUDDER_CMD.name, "stern": STERN_CMD.name}
         missing = [
-            f"a {topics[n]} publisher" for n in self._lock.every
-            if self.count_publishers(topics[n]) == 0
-        ]  # fmt: skip
+            f"{getattr(run, f'{n}_source') or 'any node'} publishing {self._subs[n].topic_name}"
+            for n in self._lock.every
+            if not self._source_present(n)
+        ]
         if run.wait_recorder and self.count_publishers(RECORDER_ACK.name) == 0:
             missing.append(f"a {RECORDER_ACK.name} publisher (wait_recorder: true)")
         subs = sum(self._pub[t].get_subscription_count() for t in (ODOM, ODOM_NED))
@@ -200,10 +272,17 @@ class SimNode(Node):
     def _discovered(self) -> bool:
         return not self._undiscovered()
 
+    def _source_present(self, name: str) -> bool:
+        """A publisher of ``name``'s command from its source node (any node if no source)."""
+        source = getattr(self._run.current, f"{name}_source")
+        infos = self.get_publishers_info_by_topic(self._subs[name].topic_name)
+        return any(source_matches(source, i.node_name, i.node_namespace) for i in infos)
+
     def _watchdog(self) -> None:
         if not self.context.ok():
             return
         now, run = time.monotonic(), self._run.current
+        self._matched = {"rudder": -1, "stern": -1}  # look at the graph again (a publisher swap)
         if now - self._status_at > 1.0:
             self._publish_status("ok" if self.state != "fault" else "error", self.state)
         if run.time_mode == "realtime":
@@ -236,10 +315,13 @@ class SimNode(Node):
                 self._step_lockstep()
             elif now - self._waiting_since > run.command_timeout:
                 self.timeouts += 1
+                missing = ", ".join(
+                    f"{n} command from {getattr(run, f'{n}_source') or 'any node'}"
+                    for n in self._lock.missing()
+                )
                 self._fault(
-                    f"timeout: no {', '.join(self._lock.missing())} command for tick "
-                    f"{self._lock.tick} (t = {self._lock.t_ns * 1e-9:.3f} s) within "
-                    f"{run.command_timeout} s"
+                    f"timeout: no {missing} for tick {self._lock.tick} "
+                    f"(t = {self._lock.t_ns * 1e-9:.3f} s) within {run.command_timeout} s"
                 )
             elif now - self._sent_at > run.resend_after:
                 self._resend_tick()
@@ -300,6 +382,12 @@ class SimNode(Node):
     def _fault(self, reason: str) -> None:
         self.get_logger().error(reason + "; fins centred, run ended")
         self._cmd = {"rudder": 0.0, "stern": 0.0}
+        if self.state in ("running", "starting") and self.context.ok():
+            # fins/state says so too: centred from the faulted tick on (nothing integrates after)
+            self._fin_msg = convert.fin_state(
+                0.0, 0.0, convert.time_msg(self._lock.t_ns), out=self._fin_msg
+            )
+            self._pub[FIN_STATE].publish(self._fin_msg)
         self._finish("fault", "error", reason)
         self.exit_code = EXIT_FAULT
 
@@ -320,7 +408,10 @@ class SimNode(Node):
             "timeouts": self.timeouts,
             "protocol_errors": self._lock.protocol_errors,
             "paced_holds": self._lock.holds,
+            **self._intake,
         }
+        values["stale"] += self._lock.stale
+        values["future"] += self._lock.protocol_errors
         self._pub[SIM_STATUS].publish(convert.status(level, message, values, name=self.get_name()))
 
     def close(self) -> None:
@@ -350,8 +441,9 @@ def usage(_: str | None = None) -> str:
                 param_group("physics (PhysicsConfig)", PhysicsConfig),
             ),
             notes=(
-                "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters, "
-                f"{EXIT_FAULT} fault (command timeout) with exit_on_finish.",
+                "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters or "
+                f"vehicle file, {EXIT_FAULT} fault (command timeout, another node on a command "
+                "topic, non-finite state) with exit_on_finish.",
             ),
             examples=(
                 "auv-sim --ros-args --params-file my_sim.yaml -p end_time:=60.0",

@@ -319,6 +319,8 @@ def test_score_flags_a_faulted_run(tmp_path: Path):
         "auv_sim.end_time": 60.0,
         "auv_sim.command_timeout": 0.5,
         "auv_sim.min_subscribers": 3,
+        "auv_sim.rudder_source": "quitter",  # the one node that answers
+        "auv_sim.stern_source": "quitter",
     }
     result = launch(desc, overrides=overrides, run_dir=tmp_path, timeout=120)
     assert result.status is GraphStatus.FAULT, result.message

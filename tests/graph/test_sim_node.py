@@ -11,7 +11,14 @@ import time
 from pathlib import Path
 
 import pytest
-from graph_helpers import Responder, finite, odom_state, spin_until, wait_for_line
+from graph_helpers import (
+    RESPONDER_SOURCES,
+    Responder,
+    finite,
+    odom_state,
+    spin_until,
+    wait_for_line,
+)
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
 
@@ -22,6 +29,7 @@ pytestmark = pytest.mark.graph
 
 
 def _sim(ctx: object, **params: object) -> SimNode:
+    params = {**RESPONDER_SOURCES, **params}
     overrides = [Parameter(k, value=v) for k, v in params.items()]
     return SimNode(context=ctx, parameter_overrides=overrides)
 
@@ -113,6 +121,27 @@ def test_missing_command_faults_with_status(ros_context):
     status = resp.last_status()
     assert status["level"] == 2
     assert "stern" in status["message"]
+
+
+def test_a_mid_run_timeout_names_the_source_and_centres_the_fins_in_fins_state(ros_context):
+    sim = _sim(ros_context, command_timeout=0.3, end_time=10.0)
+    resp = Responder(context=ros_context, rudder=0.05, stern=0.02)
+    ex = EventsExecutor(context=ros_context)
+    for node in (sim, resp):
+        ex.add_node(node)
+    spin_until(ex, lambda: len(resp.odom_ned) >= 10, 20.0)
+    resp.stern = None  # the depth controller goes silent
+    spin_until(ex, lambda: sim.state == "fault", 20.0)
+    spin_until(ex, lambda: False, 0.1)
+    ex.shutdown(timeout_sec=0.1)
+    assert sim.state == "fault" and sim.exit_code == EXIT_FAULT
+    message = resp.last_status()["message"]
+    assert "no stern command from responder for tick" in message  # the node, not just the input
+    last = resp.fins[-1]
+    assert tuple(last.position) == (0.0, 0.0)  # "fins centred", on the topic too
+    fault_tick = last.header.stamp.sec * 10**9 + last.header.stamp.nanosec
+    assert fault_tick == sim._lock.t_ns  # stamped at the tick that faulted
+    assert tuple(resp.fins[-2].position) == pytest.approx((0.05, 0.02))
 
 
 def test_nan_rejected_and_out_of_range_saturated(ros_context):
