@@ -274,13 +274,16 @@ def _recovered_odom(path: Path) -> list[int]:
             return []
 
 
-def test_sigkill_leaves_a_truncated_bag_up_to_the_last_flush(ros_context, tmp_path):
-    out, end = tmp_path / "killed.mcap", 3.0
-    proc = _start_recorder(f"output:={out}", "flush_period:=1.0")
-    g = Graph(ros_context, subscribers=5, end_time=end)
+def _kill_after_the_last_flush(
+    g: Graph, proc: subprocess.Popen, out: Path, end: float, first: Any = None
+) -> None:
+    """Run the graph to its end, SIGKILL the recorder process once its file holds odometry up to
+    ``end - 1`` s (the recorder flushes before the first message at or past each whole second),
+    then tear the graph down. ``first``: a condition to assert before the run is awaited."""
     try:
+        if first is not None:
+            assert first()
         assert g.spin_until(lambda: g.sim.state == "finished")
-        # the recorder flushes before the first message at or past t = 2 s (then 3 s)
         assert g.spin_until(lambda: (_recovered_odom(out) or [0])[-1] >= round((end - 1.0) * 1e9))
         proc.kill()
         proc.wait(timeout=10)
@@ -289,6 +292,13 @@ def test_sigkill_leaves_a_truncated_bag_up_to_the_last_flush(ros_context, tmp_pa
         if proc.poll() is None:
             proc.kill()
     proc.communicate(timeout=10)
+
+
+def test_sigkill_leaves_a_truncated_bag_up_to_the_last_flush(ros_context, tmp_path):
+    out, end = tmp_path / "killed.mcap", 3.0
+    proc = _start_recorder(f"output:={out}", "flush_period:=1.0")
+    g = Graph(ros_context, subscribers=5, end_time=end)
+    _kill_after_the_last_flush(g, proc, out, end)
     with pytest.warns(TruncatedBagWarning, match="no footer"):
         bag = open_bag(out)
     assert bag.truncated
@@ -507,17 +517,9 @@ def test_a_far_future_stamp_neither_stretches_the_bag_nor_stops_the_flushing(ros
     stamper = FutureStamper(context=ros_context)  # once the simulator is up (its status at t = 0)
     g.ex.add_node(stamper)
     g.nodes.append(stamper)
-    try:
-        assert wait_for_line(proc, "recording future (", timeout=30.0)
-        assert g.spin_until(lambda: g.sim.state == "finished")
-        assert g.spin_until(lambda: (_recovered_odom(out) or [0])[-1] >= round((end - 1.0) * 1e9))
-        proc.kill()
-        proc.wait(timeout=10)
-    finally:
-        g.shutdown()
-        if proc.poll() is None:
-            proc.kill()
-    proc.communicate(timeout=10)
+    _kill_after_the_last_flush(
+        g, proc, out, end, first=lambda: wait_for_line(proc, "recording future (", timeout=30.0)
+    )
     with pytest.warns(TruncatedBagWarning):
         bag = open_bag(out)
     odom = [m.log_time_ns for m in bag.messages("/odom_ned")]
