@@ -40,7 +40,7 @@ from typing import IO
 
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, NodeSpec
-from auv_launch.result import GraphResult, GraphStatus, NodeResult
+from auv_launch.result import GraphResult, GraphStatus, NodeResult, interim_result
 
 POLL_PERIOD = 0.02  # wall [s]
 EXIT_FAULT = 3  # the simulator's exit code for a fault
@@ -243,13 +243,8 @@ class ProcessGraph:
     def _result(
         self, status: GraphStatus, message: str, *, failed: str | None = None
     ) -> GraphResult:
-        return GraphResult(
-            status=status,
-            message=message,
-            wall_time=0.0,
-            domain_id=self.domain_id,
-            mode="process",
-            failed_node=failed,
+        return interim_result(
+            status, message, domain_id=self.domain_id, mode="process", failed=failed
         )
 
     def wait_for_drains(self, wait: float, stop: StopRequest) -> None:

@@ -130,3 +130,17 @@ class GraphResult:
     def to_json(self) -> str:
         """:meth:`to_dict` as one JSON line."""
         return json.dumps(self.to_dict())
+
+
+def interim_result(
+    status: GraphStatus, message: str, *, domain_id: int, mode: str, failed: str | None = None
+) -> GraphResult:
+    """A runner's outcome before the launcher adds the wall time and the run folder."""
+    return GraphResult(
+        status=status,
+        message=message,
+        wall_time=0.0,
+        domain_id=domain_id,
+        mode=mode,
+        failed_node=failed,
+    )

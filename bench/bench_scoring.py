@@ -1,8 +1,8 @@
 """Scoring a bag at raw speed: load_run + Eq. 12 summary vs a rosbags decode pass, side by side.
 
 Run: ``.venv/bin/python bench/bench_scoring.py BAG [--repeat 3]`` (make a 300 s bag with
-``auv-tuner run --mode composed --name benchbag --out /tmp/bags --no-plots``; BAG is then
-``/tmp/bags/benchbag/spiral_dive.mcap``). Timed, in turn and R times (interleaved, so load drifts
+``auv-tuner run --mode composed --name benchbag --no-plots``; BAG is then
+``bags/benchbag/spiral_dive.mcap``). Timed, in turn and R times (interleaved, so load drifts
 of a shared machine hit all), best of R kept:
 
 * ``scoring``: :func:`tuner.scoring.bagdata.load_run` (fixed-layout field decoding) and

@@ -49,7 +49,7 @@ from auv_contract.ros.spin import spin_nodes
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, NodeSpec
 from auv_launch.processes import discovery_env
-from auv_launch.result import GraphResult, GraphStatus, NodeResult
+from auv_launch.result import GraphResult, GraphStatus, NodeResult, interim_result
 
 GUARD_PERIOD = 0.05  # wall [s]
 END_STATES = ("finished", "fault")
@@ -273,13 +273,8 @@ class ComposedGraph:
     def _result(
         self, status: GraphStatus, message: str, *, failed: str | None = None
     ) -> GraphResult:
-        return GraphResult(
-            status=status,
-            message=message,
-            wall_time=0.0,
-            domain_id=self.domain_id,
-            mode="composed",
-            failed_node=failed,
+        return interim_result(
+            status, message, domain_id=self.domain_id, mode="composed", failed=failed
         )
 
     def _teardown(self, ctx: Context, guard: _Guard | None) -> None:
