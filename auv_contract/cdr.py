@@ -86,6 +86,79 @@ class OdometryCodec:
         )
 
 
+class JointStateCodec:
+    """Encoder for ``sensor_msgs/JointState`` messages with fixed joint names and frame id.
+
+    Every array (``position``, ``velocity``, ``effort``) has one value per name, as the project
+    publishes them (an empty trailing array is serialized with alignment bytes that some readers
+    reject). The bytes equal ``rclpy.serialization.serialize_message`` of the same message
+    (tests check it).
+
+    Args:
+        names: The joint names, e.g. ``("rudder",)``.
+        frame_id: ``header.frame_id``.
+    """
+
+    def __init__(self, names: Sequence[str], frame_id: str = "") -> None:
+        n = len(names)
+        if not n:
+            raise ValueError("JointStateCodec needs at least one joint name")
+        fixed, off = _string(frame_id, 8)  # after the stamp
+        pad = (-off) % 4
+        fixed += b"\x00" * pad + struct.pack("<I", n)
+        off += pad + 4
+        for name in names:
+            text, off = _string(name, off)
+            fixed += text
+        self._fixed, self.size = fixed, n
+        fmt = f"<iI{len(fixed)}s"
+        for _ in range(3):  # position, velocity, effort: uint32 length, then 8-aligned doubles
+            pad = (-off) % 4
+            fmt += f"{pad}xI"
+            off += pad + 4
+            pad = (-off) % 8
+            fmt += f"{pad}x{n}d"
+            off += pad + 8 * n
+        self._struct = struct.Struct(fmt)
+        self._zeros = (0.0,) * n
+
+    def encode(
+        self,
+        t_ns: int,
+        position: Sequence[float],
+        velocity: Sequence[float] | None = None,
+        effort: Sequence[float] | None = None,
+    ) -> bytes:
+        """Serialized JointState stamped ``t_ns`` [ns >= 0]; ``velocity``/``effort`` default to
+        zeros (one per name)."""
+        sec, nanosec = divmod(t_ns, 1_000_000_000)
+        n = self.size
+        return _HEAD + self._struct.pack(
+            sec, nanosec, self._fixed,
+            n, *position, n, *(velocity or self._zeros), n, *(effort or self._zeros),
+        )  # fmt: skip
+
+
+_TIME = struct.Struct("<iI")
+
+
+def time_bytes(t_ns: int) -> bytes:
+    """A serialized ``builtin_interfaces/Time`` (or ``rosgraph_msgs/Clock``, the same bytes) for
+    ``t_ns`` [ns >= 0]."""
+    return _HEAD + _TIME.pack(*divmod(t_ns, 1_000_000_000))
+
+
+def decode_time(data: bytes | memoryview) -> int | None:
+    """The ``builtin_interfaces/Time`` (or ``Clock``) in serialized CDR [ns], or ``None`` for
+    bytes that are not one."""
+    try:
+        e = _endian(data)
+        sec, nanosec = struct.unpack_from(e + "iI", data, 4)
+    except (ValueError, struct.error):
+        return None
+    return sec * 1_000_000_000 + nanosec if sec >= 0 and nanosec < 1_000_000_000 else None
+
+
 def _endian(data: bytes | memoryview) -> str:
     """``"<"`` or ``">"`` from the encapsulation header (plain CDR only; XCDR2 aligns differently).
 
@@ -178,3 +251,23 @@ def decode_joint_state(
     e, at, names, count = joint_state_layout(data)
     sec, nanosec = struct.unpack_from(e + "iI", data, 4)
     return sec * 1_000_000_000 + nanosec, names, struct.unpack_from(f"{e}{count}d", data, at)
+
+
+def decode_joint_state_rates(
+    data: bytes | memoryview,
+) -> tuple[int, tuple[str, ...], tuple[float, ...], tuple[float, ...]]:
+    """``(stamp [ns], names, positions, velocities)`` of a serialized ``JointState`` (as
+    :func:`decode_joint_state`, plus the ``velocity`` array).
+
+    Raises:
+        ValueError: Not plain CDR, or a name is not UTF-8. struct.error: The bytes are too short.
+    """
+    e, at, names, count = joint_state_layout(data)
+    sec, nanosec = struct.unpack_from(e + "iI", data, 4)
+    positions = struct.unpack_from(f"{e}{count}d", data, at)
+    off = at + 8 * count
+    off += (-off) % 4
+    (n,) = struct.unpack_from(e + "I", data, off)
+    off += 4
+    velocities = struct.unpack_from(f"{e}{n}d", data, _align8(off) if n else off)
+    return sec * 1_000_000_000 + nanosec, names, positions, velocities

@@ -18,10 +18,13 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from auv_contract.cdr import (
+    JointStateCodec,
     OdometryCodec,
     decode_joint_state,
+    decode_joint_state_rates,
     decode_odometry,
     diagonal_covariance,
+    time_bytes,
 )
 from auv_contract.frames import euler_from_quat, quat_from_euler, state_to_enu
 from auv_contract.interface import (
@@ -248,3 +251,49 @@ def parse_reference(msg: JointState) -> tuple[int, dict[str, tuple[float, float]
             rate = float(msg.velocity[i]) if i < len(msg.velocity) else 0.0
             values[name] = (float(msg.position[i]), rate)
     return stamp_to_ns(msg.header.stamp.sec, msg.header.stamp.nanosec), values
+
+
+# -- the same messages as raw CDR (the per-tick hot path: no message objects) -------------------
+
+
+@functools.cache
+def _codec(names: tuple[str, ...]) -> JointStateCodec:
+    return JointStateCodec(names)
+
+
+def fin_state_bytes(rudder: float, stern: float, t_ns: int) -> bytes:
+    """:func:`fin_state` serialized (CDR) for a stamp [ns]."""
+    return _codec((FIN_RUDDER, FIN_STERN)).encode(t_ns, (float(rudder), float(stern)))
+
+
+def fin_command_bytes(name: str, angle: float, t_ns: int) -> bytes:
+    """:func:`fin_command` serialized (CDR) for a stamp [ns]."""
+    return _codec((name,)).encode(t_ns, (float(angle),))
+
+
+def reference_bytes(
+    depth: float, yaw: float, depth_rate: float, yaw_rate: float, t_ns: int
+) -> bytes:
+    """:func:`reference` serialized (CDR) for a stamp [ns]."""
+    return _codec((REF_DEPTH, REF_YAW)).encode(
+        t_ns, (float(depth), float(yaw)), (float(depth_rate), float(yaw_rate))
+    )
+
+
+def clock_bytes(t_ns: int) -> bytes:
+    """:func:`clock` serialized (CDR) for a stamp [ns] (the bytes of a ``Time`` as well)."""
+    return time_bytes(t_ns)
+
+
+def decode_reference(data: bytes) -> tuple[int, dict[str, tuple[float, float]]]:
+    """:func:`parse_reference` of a serialized reference (raw subscription).
+
+    Raises:
+        ValueError: Not plain CDR. struct.error: The bytes are too short.
+    """
+    stamp, names, positions, rates = decode_joint_state_rates(data)
+    values = {}
+    for i, name in enumerate(names):
+        if i < len(positions):
+            values[name] = (float(positions[i]), float(rates[i]) if i < len(rates) else 0.0)
+    return stamp, values

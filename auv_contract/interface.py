@@ -138,7 +138,9 @@ SIM_STATUS = Topic(
     "state, tick, t [s]; command counts rejected (NaN/inf, held), saturated, timeouts, "
     "paced_holds, stale (older than the tick; realtime: than command_max_age ticks), future "
     "(after the tick; protocol_errors: the lockstep share), rejected_foreign (arrived while the "
-    "topic had a publisher other than rudder_source/stern_source), malformed_empty, "
+    "topic had a publisher other than rudder_source/stern_source; in a composed graph: a command "
+    "from another node on the bus), foreign_publishers (composed graph: publishers outside the "
+    "graph on a command topic whose source is on the bus, ignored unread), malformed_empty, "
     "malformed_joint (fin's joint not named), malformed_length (position not as long as name), "
     "malformed_cdr.",
 )

@@ -83,6 +83,7 @@ def launch(
     sigint_timeout: float = 1.0,
     sigterm_timeout: float = 1.0,
     local_only: bool | None = None,
+    bus: bool = True,
 ) -> GraphResult:
     """Run a graph until its end node finishes, a required node dies, or it is stopped.
 
@@ -104,6 +105,9 @@ def launch(
             on 127.0.0.1, :data:`auv_launch.processes.LOCAL_ONLY_PROFILE`); ``None``: the
             description's ``local_only`` (default true). Composed mode sets it in this process's
             environment, which Fast DDS reads when the process creates its first participant.
+        bus: Composed mode: the nodes exchange messages on an in-process bus (DDS only for
+            outside subscribers and foreign publishers, :mod:`auv_contract.ros.bus`); ``False``:
+            every message through DDS.
 
     Returns:
         The :class:`GraphResult`. SIGINT/SIGTERM during the call (main thread) stop the graph
@@ -148,7 +152,7 @@ def launch(
 
                 result = run_composed(
                     desc, domain_id=domain, stop=request, timeout=timeout, log=log,
-                    local_only=local,
+                    local_only=local, bus=bus,
                 )  # fmt: skip
             else:
                 from auv_launch.processes import run_processes
@@ -236,6 +240,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="use this ROS_DOMAIN_ID (0-232) so outside nodes can join; default: a free one",
     )
     p.add_argument("--timeout", type=float, help="wall-clock limit [s]")
+    p.add_argument(
+        "--no-bus",
+        dest="bus",
+        action="store_false",
+        help="composed mode: every message through DDS (default: the in-process bus)",
+    )
     p.add_argument("--json", action="store_true", help="print the result as one JSON line")
     return p
 
@@ -252,6 +262,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             run_dir=args.run_dir,
             timeout=args.timeout,
             domain_id=args.domain_id,
+            bus=args.bus,
         )
     except (GraphError, NoFreeDomainError) as err:
         print(f"error: {err}", file=sys.stderr)

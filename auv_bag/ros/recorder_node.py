@@ -8,6 +8,9 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   least ``READER_DEPTH`` deep (a recorder in its own process that falls behind the lockstep graph
   must not drop samples from a depth-1 queue); the bag stores the publishers' QoS from the
   interface, unchanged. Bag topic names are the resolved names (``/odom``, ``/remus/odom``).
+  In a composed graph the subscriptions are inlets of its bus (:mod:`auv_contract.ros.bus`):
+  each message is recorded inside its publisher's ``publish`` call, in publish order, and DDS is
+  subscribed only for publishers outside the bus.
 * **Any topic**: contract topics are subscribed at once with their QoS; any other topic (any
   installed type) once a publisher appears, with the type and a QoS compatible with its
   publishers (best effort if any publisher is, transient local if all are).
@@ -71,6 +74,7 @@ from auv_bag.recorder_config import (
     select_topics,
 )
 from auv_bag.writer import BagWriter
+from auv_contract.cdr import time_bytes
 from auv_contract.errors import ConfigError
 from auv_contract.interface import (
     CLOCK,
@@ -81,11 +85,11 @@ from auv_contract.interface import (
     SIM_STATUS,
     Qos,
     Topic,
-    ns_to_stamp,
     stamp_to_ns,
 )
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.paramspec import ParamInfo
+from auv_contract.ros.bus import Inlet, Outlet
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_command_line
@@ -185,6 +189,10 @@ class _Channel:
     min_step: int = 0  # smallest positive step between successive stamps [ns]
     recent: deque[tuple[int, bytes]] = field(default_factory=lambda: deque(maxlen=_RECENT))
     sub: Any = None
+    # What the topic is, looked up once (the per-message path compares no Topic dataclasses):
+    status: bool = False  # sim/status
+    odometry: bool = False  # odom or odom_ned
+    acked: bool = False  # can complete a tick for recorder/ack
 
 
 class RecorderNode(Node):
@@ -210,13 +218,8 @@ class RecorderNode(Node):
         self._sim_clock_ns: int | None = None
         self._status_ns, self._tick_ns = -1, 0  # latest sim/status time; tick period from it
         self._acked = -1  # latest tick stamp acknowledged on recorder/ack [ns]
-        self._ack_pub = (
-            self.create_publisher(
-                msg_class(RECORDER_ACK), RECORDER_ACK.name, qos_profile(RECORDER_ACK)
-            )
-            if self._cfg.ack
-            else None
-        )
+        self._ack_inputs: tuple[list[_Channel], ...] | None = None
+        self._ack_pub = Outlet(self, RECORDER_ACK) if self._cfg.ack else None
         self._writer = self._open_bag()
         try:
             selected, foreign = select_topics(self._cfg.topics)
@@ -277,8 +280,15 @@ class RecorderNode(Node):
         profile.depth = max(profile.depth, READER_DEPTH)
         clock = topic in _CLOCK_TOPICS
         ch = _Channel(topic, "", starts_with_stamp(topic.msg_type), record, clock)
-        sub = self.create_subscription(
-            msg_class(topic), topic.name, lambda data: self._on_message(ch, data), profile, raw=True
+        ch.status, ch.odometry, ch.acked = (
+            topic is SIM_STATUS,
+            topic in (ODOM, ODOM_NED),
+            topic in _ACKED,
+        )
+        self._ack_inputs = None  # the channels _acked_tick reads, found again
+        # On a composed graph's bus: called inside each publisher's publish (publish order).
+        sub = Inlet(
+            self, topic, lambda data: self._on_message(ch, data), qos=profile, immediate=True
         )
         ch.name, ch.sub = sub.topic_name, sub
         if record:
@@ -337,7 +347,7 @@ class RecorderNode(Node):
         if self._writer.closed:
             return
         self._last_msg_wall = time.monotonic()
-        report = _status_report(data) if ch.topic is SIM_STATUS else None
+        report = _status_report(data) if ch.status else None
         stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
         stamp = self._log_time(ch, stamp)
         if ch.last_ns >= 0 and stamp > ch.last_ns:
@@ -347,8 +357,8 @@ class RecorderNode(Node):
         ch.last_ns = max(ch.last_ns, stamp)
         if ch.record:
             self._record(ch, stamp, data)
-        if ch.topic in _ACKED:
-            self._ack(repeat=ch.topic in (ODOM, ODOM_NED) and stamp <= self._acked)
+        if ch.acked and self._ack_pub is not None:
+            self._ack(repeat=ch.odometry and stamp <= self._acked)
         if report is not None:
             self._status_seen(*report, stamp)
 
@@ -363,16 +373,22 @@ class RecorderNode(Node):
     def _acked_tick(self) -> int:
         """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
         topics), ``/clock`` and the fin state of the interval before it (each once seen)."""
-        odometry = [c for c in self._channels if c.topic in (ODOM, ODOM_NED)]
-        done = min((c.last_ns for c in odometry), default=-1)
-        step = min((c.min_step for c in odometry if c.min_step), default=0)
-        for c in self._channels:
-            if not c.record or c.last_ns < 0:
-                continue
-            if c.topic is CLOCK:
+        if self._ack_inputs is None:
+            self._ack_inputs = (
+                [c for c in self._channels if c.odometry],
+                [c for c in self._channels if c.record and c.topic is CLOCK],
+                [c for c in self._channels if c.record and c.topic is FIN_STATE],
+            )
+        odometry, clocks, fins = self._ack_inputs
+        done = min([c.last_ns for c in odometry], default=-1)
+        step = min([c.min_step for c in odometry if c.min_step], default=0)
+        for c in clocks:
+            if c.last_ns >= 0:
                 done = min(done, c.last_ns)
-            elif c.topic is FIN_STATE and step:  # stamped at the start of the interval
-                done = min(done, c.last_ns + step)
+        if step:
+            for c in fins:  # stamped at the start of the interval
+                if c.last_ns >= 0:
+                    done = min(done, c.last_ns + step)
         return done
 
     def _ack(self, *, repeat: bool) -> None:
@@ -384,8 +400,7 @@ class RecorderNode(Node):
         if done < 0 or (done <= self._acked and not repeat):
             return
         self._acked = max(self._acked, done)
-        sec, nanosec = ns_to_stamp(done)
-        self._ack_pub.publish(msg_class(RECORDER_ACK)(sec=sec, nanosec=nanosec))
+        self._ack_pub.publish(time_bytes(done))
 
     def _record(self, ch: _Channel, stamp: int, data: bytes) -> None:
         if self._cfg.skip_repeats and (stamp, data) in ch.recent:

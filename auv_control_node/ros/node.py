@@ -52,8 +52,8 @@ from auv_contract.interface import (
     STERN_CMD,
 )
 from auv_contract.nodecli import NodeUsage, command_line, param_group, render_usage
+from auv_contract.ros.bus import Inlet, Outlet
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
-from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_nodes
 from auv_control_node.aids import IntegralConfig
 from auv_control_node.axis import (
@@ -105,7 +105,7 @@ class ControllerNode(Node):
         topic, self._joint = (
             (RUDDER_CMD, FIN_RUDDER) if axis == "heading" else (STERN_CMD, FIN_STERN)
         )
-        self._pub = self.create_publisher(msg_class(topic), topic.name, qos_profile(topic))
+        self._pub = Outlet(self, topic)  # raw CDR (on the composed graph's bus)
         self._odom: dict[int, Measurement] = {}
         self._refs: dict[int, tuple[float, float, float, float]] = {}
         self._answered: tuple[int, float] | None = None
@@ -114,20 +114,15 @@ class ControllerNode(Node):
         self.done, self.exit_code = False, 0
         self.commands = 0
         self.swaps: list[tuple[int, str, str]] = []  # (stamp [ns], from, to) of applied swaps
-        self._msg: Any = None  # reused for every command
-        self.create_subscription(
-            msg_class(ODOM_NED), ODOM_NED.name, self._on_odom, qos_profile(ODOM_NED), raw=True
-        )  # raw: decoded by auv_contract.convert (the per-tick hot path)
-        self.create_subscription(
-            msg_class(REFERENCE), REFERENCE.name, self._on_ref, qos_profile(REFERENCE)
-        )
+        # raw CDR in, decoded by auv_contract.convert (the per-tick hot path)
+        self._inlets = (Inlet(self, ODOM_NED, self._on_odom), Inlet(self, REFERENCE, self._on_ref))
         self.get_logger().info(
             f"{axis}: {self.law.active_type}, period {self._axis_cfg.current.control_period} s"
         )
 
     # -- inputs --------------------------------------------------------------------------------
-    def _on_odom(self, msg: Any) -> None:
-        stamp, meas = measurement(msg)
+    def _on_odom(self, data: bytes) -> None:
+        stamp, meas = measurement(data)
         if not self._tick_ok and (self.done or not self._check_tick(stamp)):
             return
         if stamp % self._period_ns:
@@ -155,8 +150,8 @@ class ControllerNode(Node):
         self.done, self.exit_code, self._tick_ok = True, 2, False
         return False
 
-    def _on_ref(self, msg: Any) -> None:
-        stamp, values = convert.parse_reference(msg)
+    def _on_ref(self, data: bytes) -> None:
+        stamp, values = convert.decode_reference(data)
         ref = (  # positions and rates (the rates feed the optional feed-forward)
             *values.get(REF_DEPTH, (float("nan"), 0.0)),
             *values.get(REF_YAW, (float("nan"), 0.0)),
@@ -183,10 +178,7 @@ class ControllerNode(Node):
 
     def _publish(self, stamp_ns: int, angle: float) -> None:
         self.commands += 1
-        self._msg = convert.fin_command(
-            self._joint, angle, convert.time_msg(stamp_ns), out=self._msg
-        )
-        self._pub.publish(self._msg)
+        self._pub.publish(convert.fin_command_bytes(self._joint, angle, stamp_ns))
 
     # -- parameters ----------------------------------------------------------------------------
     def _watch_loaded(self) -> None:

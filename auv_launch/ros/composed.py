@@ -1,6 +1,10 @@
 """Composed mode: the whole graph in this process, one rclpy Context, one EventsExecutor.
 
-The fast mode for the tuner's many short runs: no interpreter start per node, one DDS participant.
+The fast mode for the tuner's many short runs: no interpreter start per node, one DDS participant,
+and (default) an in-process bus: the nodes' outlets and inlets (:mod:`auv_contract.ros.bus`) hand
+raw CDR to each other without DDS and without an executor wake-up per message; DDS carries a topic
+only to outside subscribers and from foreign publishers. ``bus=False`` runs every message through
+DDS (the reference path the tests compare the bus with).
 A private :class:`rclpy.context.Context` is initialised with the allocated domain id and without
 signal handlers (the launcher handles signals; the caller's own rclpy use is untouched). Each node
 class is imported from its ``"module:Class"`` string (from the node's ``script`` file if the
@@ -45,6 +49,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from auv_contract.errors import ConfigError
+from auv_contract.ros.bus import LocalBus, attach_bus, detach_bus
 from auv_contract.ros.spin import spin_nodes
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, NodeSpec
@@ -92,14 +97,19 @@ def _exec_script(name: str, path: Path) -> ModuleType:
 
 
 class _Guard(Node):
-    """Hidden node whose wall timer decides when the graph ends (sets ``done``)."""
+    """Hidden node whose wall timer decides when the graph ends (sets ``done``); it hosts the
+    graph's bus (resumes its drains, refreshes its view of the DDS graph every tick)."""
 
-    def __init__(self, check: Callable[[], bool], **node_kwargs: Any) -> None:
+    def __init__(self, check: Callable[[], bool], bus: LocalBus | None, **node_kwargs: Any) -> None:
         super().__init__("_graph_launcher", **node_kwargs)
-        self._check, self.done = check, False
+        self._check, self._bus, self.done = check, bus, False
+        if bus is not None:
+            bus.host(self)
         self.create_timer(GUARD_PERIOD, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _tick(self) -> None:
+        if self._bus is not None:
+            self._bus.refresh()
         if self._check():
             self.done = True
 
@@ -116,9 +126,11 @@ class ComposedGraph:
         timeout: float | None,
         log: Callable[[str], None],
         local_only: bool = True,
+        bus: bool = True,
     ) -> None:
         self.desc, self.domain_id, self.stop, self._log = desc, domain_id, stop, log
         self.local_only = local_only
+        self.bus = LocalBus() if bus else None
         self.deadline = None if timeout is None else time.monotonic() + timeout
         self._drain_deadline: float | None = None
         self._reported: set[str] = set()
@@ -159,10 +171,12 @@ class ComposedGraph:
             context=ctx, domain_id=self.domain_id, signal_handler_options=SignalHandlerOptions.NO
         )
         guard: _Guard | None = None
+        if self.bus is not None:
+            attach_bus(ctx, self.bus)
         try:
             try:
                 self._build(ctx)
-                guard = _Guard(lambda: self._ended() or self._quit_early(), context=ctx)
+                guard = _Guard(lambda: self._ended() or self._quit_early(), self.bus, context=ctx)
                 self._spin(ctx, guard)
                 result = self._outcome(ctx)
             except _NodeFailedError as fail:
@@ -252,15 +266,16 @@ class ComposedGraph:
         return self._result(GraphStatus.INTERRUPTED, f"stopped: {reason}")
 
     def _culprit(self, err: BaseException) -> str:
-        """The node whose method raised ``err`` (outermost frame with ``self`` one of ours)."""
+        """The node whose method raised ``err``: the innermost frame with ``self`` one of ours
+        (on the bus one node's callback runs inside another's ``publish``)."""
         ours = {id(n): name for name, n in self.nodes.items()}
-        tb = err.__traceback__
+        tb, name = err.__traceback__, "<launcher>"
         while tb is not None:
             owner = tb.tb_frame.f_locals.get("self")
             if id(owner) in ours:
-                return ours[id(owner)]
+                name = ours[id(owner)]
             tb = tb.tb_next
-        return "<launcher>"
+        return name
 
     def _failed(self, name: str, code: int, msg: str, err: BaseException | None) -> GraphResult:
         """Status node_died for ``name`` with exit ``code``; ``err``'s traceback tail appended."""
@@ -288,6 +303,7 @@ class ComposedGraph:
             node.destroy_node()
         if guard is not None:
             guard.destroy_node()
+        detach_bus(ctx)
         rclpy.try_shutdown(context=ctx)
 
 
@@ -299,11 +315,15 @@ def run_composed(
     timeout: float | None,
     log: Callable[[str], None],
     local_only: bool = True,
+    bus: bool = True,
 ) -> GraphResult:
-    """Run ``desc`` in this process until it ends (see the module docstring)."""
+    """Run ``desc`` in this process until it ends (see the module docstring); ``bus``: the
+    nodes exchange messages on an in-process :class:`auv_contract.ros.bus.LocalBus` (DDS only
+    for outside subscribers and foreign publishers), else all through DDS."""
     graph = ComposedGraph(
-        desc, domain_id=domain_id, stop=stop, timeout=timeout, log=log, local_only=local_only
-    )
+        desc, domain_id=domain_id, stop=stop, timeout=timeout, log=log, local_only=local_only,
+        bus=bus,
+    )  # fmt: skip
     result = graph.run()
     log(f"end: {result.status.value}: {result.message.splitlines()[0]}")
     return result

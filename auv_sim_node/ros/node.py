@@ -21,6 +21,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from auv_contract import convert
+from auv_contract.cdr import decode_time
 from auv_contract.interface import (
     CLOCK,
     FIN_RUDDER,
@@ -34,8 +35,8 @@ from auv_contract.interface import (
     STERN_CMD,
 )
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
+from auv_contract.ros.bus import Inlet, Outlet, Source
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
-from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_command_line
 from auv_sim_node.lockstep import (
     UNKNOWN_NODE,
@@ -76,19 +77,18 @@ class SimNode(Node):
         self._frames = {"frame_prefix": run.frame_prefix, "variance": run.odom_variance}
         self.state, self.exit_code, self.done = "discovering", 0, False
         self.timeouts = 0
-        self._fin_msg: Any = None  # reused every tick
-        self._pub = {
-            t: self.create_publisher(msg_class(t), t.name, qos_profile(t))
-            for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)
-        }
-        # Raw subscriptions: a command is decoded from its CDR bytes (cheap to refuse in a flood).
+        self._fin_bytes: bytes | None = None  # the latest fins/state (re-sent with a tick)
+        self._pub = {t: Outlet(self, t) for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)}
+        # Raw CDR: a command is decoded from its bytes (cheap to refuse in a flood). On a composed
+        # graph's bus each command names its publisher; DDS commands are then taken only while
+        # the source node is not on the bus (else they are foreign: never subscribed, counted).
         self._subs = {
-            name: self.create_subscription(
-                msg_class(topic),
-                topic.name,
-                lambda m, n=name, j=joint: self._on_cmd(n, j, m),
-                qos_profile(topic),
-                raw=True,
+            name: Inlet(
+                self,
+                topic,
+                lambda d, src, n=name, j=joint: self._on_cmd(n, j, d, src),
+                sourced=True,
+                foreign=lambda n=name: not self._source_on_bus(n),
             )
             for name, joint, topic in (
                 ("rudder", FIN_RUDDER, RUDDER_CMD),
@@ -100,9 +100,7 @@ class SimNode(Node):
         self._verdict = {"rudder": "ok", "stern": "ok"}  # ok | unknown | foreign nodes
         self._acked_ns = -1  # wait_recorder: latest tick stamp the recorder acknowledged [ns]
         if run.wait_recorder:
-            self.create_subscription(
-                msg_class(RECORDER_ACK), RECORDER_ACK.name, self._on_ack, qos_profile(RECORDER_ACK)
-            )
+            self._ack = Inlet(self, RECORDER_ACK, self._on_ack)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._started = self._waiting_since = self._sent_at = self._status_at = time.monotonic()
         self.create_timer(_WATCHDOG_PERIOD, self._watchdog, clock=wall)
@@ -117,8 +115,8 @@ class SimNode(Node):
         )
 
     # -- commands ------------------------------------------------------------------------------
-    def _on_cmd(self, name: str, joint: str, data: bytes) -> None:
-        if self.state in ("finished", "fault") or not self._attributed(name):
+    def _on_cmd(self, name: str, joint: str, data: bytes, source: Source | None) -> None:
+        if self.state in ("finished", "fault") or not self._attributed(name, source):
             return
         parsed = convert.decode_fin_command(data, joint)
         if isinstance(parsed, str):
@@ -146,8 +144,11 @@ class SimNode(Node):
         if offered == "accepted" and self._lock.ready():
             self._step_lockstep()
 
-    def _on_ack(self, msg: Any) -> None:
-        self._acked_ns = max(self._acked_ns, msg.sec * 1_000_000_000 + msg.nanosec)
+    def _on_ack(self, data: bytes) -> None:
+        stamp = decode_time(data)
+        if stamp is None:
+            return
+        self._acked_ns = max(self._acked_ns, stamp)
         if self.state == "running" and self._lock.ready():
             self._step_lockstep()
 
@@ -160,18 +161,33 @@ class SimNode(Node):
             or (self._acked_ns >= self._lock.t_ns)
         )
 
-    def _attributed(self, name: str) -> bool:
+    def _source_on_bus(self, name: str) -> bool:
+        """Whether ``name``'s source node publishes its command on this process's bus."""
+        source = getattr(self._run.current, f"{name}_source")
+        return bool(source) and any(
+            source_matches(source, node, ns) for node, ns in self._subs[name].bus_sources()
+        )
+
+    def _attributed(self, name: str, origin: Source | None) -> bool:
         """Whether a command on ``name``'s topic comes from its source node.
 
-        rclpy 7.1 hands a callback no publisher identity (no publisher_gid in the message info,
-        and EventsExecutor fails on (msg, info) callbacks), so attribution is per topic: every
-        publisher matched on it must be the source. A publisher whose node is not discovered yet
-        is refused (counted, the tick is re-sent); a known other node is a fault.
+        From the bus (``origin`` given) the publisher is known per message: another node's
+        command is counted (``rejected_foreign``) and ignored. From DDS while the source is on
+        the bus, the command is foreign too. Otherwise rclpy 7.1 hands a callback no publisher
+        identity (no publisher_gid in the message info, and EventsExecutor fails on (msg, info)
+        callbacks), so attribution is per topic: every publisher matched on it must be the
+        source. A publisher whose node is not discovered yet is refused (counted, the tick is
+        re-sent); a known other node is a fault.
         """
         source = getattr(self._run.current, f"{name}_source")
         if not source:
             return True
-        matched = self._subs[name].handle.get_publisher_count()
+        if origin is not None or self._source_on_bus(name):
+            if origin is not None and source_matches(source, *origin):
+                return True
+            self._intake["rejected_foreign"] += 1
+            return False
+        matched = self._subs[name].get_publisher_count()
         if matched != self._matched[name] or self._verdict[name] == "unknown":
             self._matched[name] = matched
             self._verdict[name] = self._publisher_verdict(name, source, matched)
@@ -219,10 +235,8 @@ class SimNode(Node):
             )
             return
         self._held_from_core()
-        self._fin_msg = convert.fin_state(
-            applied.rudder, applied.stern, convert.time_msg(t_ns), out=self._fin_msg
-        )
-        self._pub[FIN_STATE].publish(self._fin_msg)
+        self._fin_bytes = convert.fin_state_bytes(applied.rudder, applied.stern, t_ns)
+        self._pub[FIN_STATE].publish(self._fin_bytes)
         self._apply_pending()
         if run.end_time > 0.0 and self._lock.t_ns >= round(run.end_time * 1e9):
             self._publish_tick()
@@ -235,9 +249,8 @@ class SimNode(Node):
                 self._cmd[name] = self._sim.last_command(name)
 
     def _publish_tick(self) -> None:
-        stamp = convert.time_msg(self._lock.t_ns)
         if self._run.current.publish_clock:
-            self._pub[CLOCK].publish(convert.clock(stamp))
+            self._pub[CLOCK].publish(convert.clock_bytes(self._lock.t_ns))
         self._publish_odometry()
         self._waiting_since = self._sent_at = time.monotonic()
 
@@ -275,6 +288,8 @@ class SimNode(Node):
     def _source_present(self, name: str) -> bool:
         """A publisher of ``name``'s command from its source node (any node if no source)."""
         source = getattr(self._run.current, f"{name}_source")
+        if self._source_on_bus(name):
+            return True
         infos = self.get_publishers_info_by_topic(self._subs[name].topic_name)
         return any(source_matches(source, i.node_name, i.node_namespace) for i in infos)
 
@@ -333,9 +348,9 @@ class SimNode(Node):
         # odometry, which every waited input answers.
         if not self._recorded():
             if self._run.current.publish_clock:
-                self._pub[CLOCK].publish(convert.clock(convert.time_msg(self._lock.t_ns)))
-            if self._fin_msg is not None:
-                self._pub[FIN_STATE].publish(self._fin_msg)
+                self._pub[CLOCK].publish(convert.clock_bytes(self._lock.t_ns))
+            if self._fin_bytes is not None:
+                self._pub[FIN_STATE].publish(self._fin_bytes)
         self._publish_odometry()
 
     # -- real time -----------------------------------------------------------------------------
@@ -384,10 +399,8 @@ class SimNode(Node):
         self._cmd = {"rudder": 0.0, "stern": 0.0}
         if self.state in ("running", "starting") and self.context.ok():
             # fins/state says so too: centred from the faulted tick on (nothing integrates after)
-            self._fin_msg = convert.fin_state(
-                0.0, 0.0, convert.time_msg(self._lock.t_ns), out=self._fin_msg
-            )
-            self._pub[FIN_STATE].publish(self._fin_msg)
+            self._fin_bytes = convert.fin_state_bytes(0.0, 0.0, self._lock.t_ns)
+            self._pub[FIN_STATE].publish(self._fin_bytes)
         self._finish("fault", "error", reason)
         self.exit_code = EXIT_FAULT
 
@@ -409,6 +422,9 @@ class SimNode(Node):
             "protocol_errors": self._lock.protocol_errors,
             "paced_holds": self._lock.holds,
             **self._intake,
+            "foreign_publishers": sum(
+                self._subs[n].foreign_publishers() for n in self._subs if self._source_on_bus(n)
+            ),
         }
         values["stale"] += self._lock.stale
         values["future"] += self._lock.protocol_errors

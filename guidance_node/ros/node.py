@@ -20,8 +20,8 @@ from rclpy.node import Node
 from auv_contract import convert
 from auv_contract.interface import ODOM_NED, REFERENCE
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
+from auv_contract.ros.bus import Inlet, Outlet
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
-from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_command_line
 from guidance_node.profiles import GuidanceConfig, SpiralReference
 
@@ -34,25 +34,19 @@ class GuidanceNode(Node):
         self._cfg = ConfigParameters(self, GuidanceConfig)
         warn_undeclared_overrides(self)
         self._ref = SpiralReference(self._cfg.current)
-        self._pub = self.create_publisher(
-            msg_class(REFERENCE), REFERENCE.name, qos_profile(REFERENCE)
-        )
+        self._pub = Outlet(self, REFERENCE)  # raw CDR (on the composed graph's bus)
         self._last_tick = self._ahead = -1
-        self._msg: Any = None  # reused for every reference
-        self.create_subscription(
-            msg_class(ODOM_NED), ODOM_NED.name, self._on_tick, qos_profile(ODOM_NED), raw=True
-        )
+        self._odom = Inlet(self, ODOM_NED, self._on_tick)
 
     def _publish(self, t_ns: int) -> None:
         ref = self._ref.at(t_ns * 1e-9)
-        self._msg = convert.reference(
-            ref.depth, ref.yaw, ref.depth_rate, ref.yaw_rate, convert.time_msg(t_ns), out=self._msg
+        self._pub.publish(
+            convert.reference_bytes(ref.depth, ref.yaw, ref.depth_rate, ref.yaw_rate, t_ns)
         )
-        self._pub.publish(self._msg)
 
-    def _on_tick(self, msg: Any) -> None:
+    def _on_tick(self, data: bytes) -> None:
         self._retune()
-        t_ns = convert.ned_pose_bytes(msg)[0]
+        t_ns = convert.ned_pose_bytes(data)[0]
         repeat = t_ns == self._last_tick  # the first answers may have been lost: send again
         if repeat or t_ns != self._ahead:
             self._publish(t_ns)
