@@ -1,6 +1,7 @@
 """Write rosbag2-compatible (Jazzy, metadata version 9) MCAP bags from serialized CDR messages.
 
-What is written, per record (rosbag2 ``mcap_storage.cpp`` is the model):
+What is written, per record (rosbag2 ``mcap_storage.cpp`` is the model; the records are packed by
+:mod:`auv_bag.chunk_writer`, byte for byte what ``mcap.writer.Writer`` would write):
 
 * Header: profile ``ros2`` (rosbags refuses anything else), library ``remus-spiral-autopilot/<v>``.
 * Schema per message type: name ``pkg/msg/Type``, encoding ``ros2msg``, the full dependency closure
@@ -27,8 +28,8 @@ from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, Literal
 
 import yaml
-from mcap.writer import CompressionType, Writer
 
+from auv_bag.chunk_writer import COMPRESSIONS, ChunkedMcapWriter, McapChannel
 from auv_bag.errors import BagError
 from auv_bag.schema import SCHEMA_ENCODING, message_definition, normalize_type, type_hash
 from auv_contract.interface import Qos
@@ -41,14 +42,10 @@ __all__ = ["BagWriter", "bag_metadata", "qos_profile", "qos_profiles_yaml", "yam
 
 INFINITE_DURATION = {"sec": 9223372036, "nsec": 854775807}
 """``RMW_DURATION_INFINITE`` as rosbag2 writes it (deadline, lifespan, lease) [s, ns]."""
-_COMPRESSION = {
-    "zstd": CompressionType.ZSTD,
-    "lz4": CompressionType.LZ4,
-    "none": CompressionType.NONE,
-}
 _RELIABILITY = ("reliable", "best_effort")
 _DURABILITY = ("volatile", "transient_local")
 _MAX_TIME_NS = 2**63 - 1  # rosbag2 stores int64 time points
+_NO_FLUSH = 2**64  # above every log time: flushing disabled
 
 
 @functools.cache
@@ -188,9 +185,9 @@ class BagWriter:
         overwrite: bool = False,
     ) -> None:
         self.path = Path(path)
-        if compression not in _COMPRESSION:
+        if compression not in COMPRESSIONS:
             raise BagError(
-                f"{self.path}: compression {compression!r} is not one of {list(_COMPRESSION)}"
+                f"{self.path}: compression {compression!r} is not one of {list(COMPRESSIONS)}"
             )
         if layout not in ("file", "directory"):
             raise BagError(f"{self.path}: layout {layout!r} is not 'file' or 'directory'")
@@ -216,18 +213,21 @@ class BagWriter:
             self._stream: IO[bytes] = self.data_path.open("wb")
         except OSError as err:
             raise BagError(f"{self.data_path}: cannot create bag file: {err}") from err
-        self._writer = Writer(
-            self._stream, chunk_size=chunk_size, compression=_COMPRESSION[compression]
+        self._writer = ChunkedMcapWriter(
+            self._stream,
+            profile="ros2",
+            library=library or _default_library(),
+            compression=compression,
+            chunk_size=chunk_size,
         )
-        self._writer.start(profile="ros2", library=library or _default_library())
         self._stream.flush()  # a writer killed before its first flush still leaves a valid header
         self._flush_every = flush_every_ns or 0
         self._next_flush: int | None = None
+        # write() takes its slow path (_flush_clock) unless low <= log time < high [ns]
+        self._flush_low, self._flush_high = (-1, -1) if self._flush_every else (-1, _NO_FLUSH)
         self._schemas: dict[str, int] = {}
-        self._topics: dict[str, tuple[int, str, Qos]] = {}  # name -> (channel id, type, qos)
-        self._counts: dict[str, int] = {}
-        self._start: int | None = None
-        self._end = 0
+        self._topics: dict[str, tuple[str, Qos]] = {}  # name -> (type, qos)
+        self._channels: dict[str, McapChannel] = {}  # name -> channel (count = messages)
         self._records: dict[str, dict[str, str]] = {}
         self.closed = False
 
@@ -255,12 +255,11 @@ class BagWriter:
         }
         if msg_type not in self._schemas:
             text = message_definition(msg_type)
-            self._schemas[msg_type] = self._writer.register_schema(
+            self._schemas[msg_type] = self._writer.add_schema(
                 msg_type, SCHEMA_ENCODING, text.encode("utf-8")
             )
-        channel = self._writer.register_channel(name, "cdr", self._schemas[msg_type], metadata)
-        self._topics[name] = (channel, msg_type, qos)
-        self._counts[name] = 0
+        channel = self._writer.add_channel(name, "cdr", self._schemas[msg_type], metadata)
+        self._topics[name], self._channels[name] = (msg_type, qos), channel
 
     def write(
         self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int | None = None
@@ -276,26 +275,33 @@ class BagWriter:
         Raises:
             BagError: Writer closed, unknown topic or a time outside ``[0, 2**63)`` ns.
         """
-        self._check_open()
-        if topic not in self._topics:
+        channel = self._channels.get(topic)  # the one lookup; then fast paths for int times
+        if channel is None or self.closed:
+            self._check_open()
             raise BagError(f"{self.data_path}: topic {topic!r} was not added (add_topic first)")
-        log_time = self._time(log_time_ns, "log_time_ns")
-        publish_time = (
-            log_time if publish_time_ns is None else self._time(publish_time_ns, "publish_time_ns")
-        )
-        if self._flush_every:  # flush *before* the first message past the period: whole ticks
-            if self._next_flush is None:
-                self._next_flush = log_time + self._flush_every
-            elif log_time >= self._next_flush:
-                self.flush()
-                self._next_flush = log_time + self._flush_every
-            elif log_time < self._next_flush - 2 * self._flush_every:  # the clock went back:
-                self._next_flush = log_time + self._flush_every  # flush on the new clock
-        channel = self._topics[topic][0]
-        self._writer.add_message(channel, log_time, bytes(data), publish_time, self._counts[topic])
-        self._counts[topic] += 1
-        self._start = log_time if self._start is None else min(self._start, log_time)
-        self._end = max(self._end, log_time)
+        if type(log_time_ns) is not int or not 0 <= log_time_ns <= _MAX_TIME_NS:
+            log_time_ns = self._time(log_time_ns, "log_time_ns")
+        if publish_time_ns is None:
+            publish_time_ns = log_time_ns
+        elif type(publish_time_ns) is not int or not 0 <= publish_time_ns <= _MAX_TIME_NS:
+            publish_time_ns = self._time(publish_time_ns, "publish_time_ns")
+        if not self._flush_low <= log_time_ns < self._flush_high:
+            self._flush_clock(log_time_ns)
+        if type(data) is not bytes:
+            data = bytes(data)
+        self._writer.add_message(channel, log_time_ns, publish_time_ns, channel.count, data)
+
+    def _flush_clock(self, log_time: int) -> None:
+        """The flush rule, for a log time [ns] outside the fast path's window: flush *before* the
+        first message past the period (whole ticks per chunk); a clock that went back more than
+        two periods restarts the period on the new clock."""
+        if not self._flush_every:
+            return
+        if self._next_flush is not None and log_time >= self._next_flush:
+            self.flush()
+        self._next_flush = log_time + self._flush_every
+        self._flush_low = self._next_flush - 2 * self._flush_every
+        self._flush_high = self._next_flush
 
     def add_metadata(self, name: str, data: Mapping[str, str]) -> None:
         """Store an MCAP ``Metadata`` record (string pairs), written on :meth:`close` before the
@@ -319,22 +325,21 @@ class BagWriter:
     @property
     def message_count(self) -> int:
         """Messages written so far, all topics."""
-        return sum(self._counts.values())
+        return self._writer.message_count
 
     @property
     def topic_counts(self) -> dict[str, int]:
         """Messages written so far per topic (a copy)."""
-        return dict(self._counts)
+        return {name: channel.count for name, channel in self._channels.items()}
 
     def metadata(self) -> dict[str, Any]:
         """The v9 ``BagMetadata`` dict for what has been written so far."""
-        topics = [(n, t, q, self._counts[n]) for n, (_, t, q) in self._topics.items()]
-        start = self._start if self._start is not None else 0
-        end = self._end if self._start is not None else 0
+        topics = [(n, t, q, self._channels[n].count) for n, (t, q) in self._topics.items()]
+        start = self._writer.message_start
         return bag_metadata(
             topics=topics,
-            start_ns=start,
-            end_ns=end,
+            start_ns=start or 0,
+            end_ns=self._writer.message_end if start is not None else 0,
             file_name=self.data_path.name,
             custom_data=self._custom,
         )
