@@ -120,6 +120,7 @@ class JointStateCodec:
             fmt += f"{pad}x{n}d"
             off += pad + 8 * n
         self._struct = struct.Struct(fmt)
+        self._reader = struct.Struct(fmt.replace(f"{len(fixed)}s", f"{len(fixed)}x", 1))
         self._zeros = (0.0,) * n
 
     def encode(
@@ -137,6 +138,25 @@ class JointStateCodec:
             sec, nanosec, self._fixed,
             n, *position, n, *(velocity or self._zeros), n, *(effort or self._zeros),
         )  # fmt: skip
+
+    def decode(
+        self, data: bytes
+    ) -> tuple[int, tuple[float, ...], tuple[float, ...], tuple[float, ...]] | None:
+        """``(stamp [ns], position, velocity, effort)`` of bytes laid out exactly as this codec
+        writes them (little endian, these names and frame id, one value per name in each
+        array), else ``None`` (decode those with :func:`decode_joint_state`)."""
+        if (
+            len(data) != self._struct.size + 4
+            or not data.startswith(_HEAD)
+            or not data.startswith(self._fixed, 12)
+        ):
+            return None
+        values = self._reader.unpack_from(data, 4)
+        n = self.size
+        if values[2] != n or values[3 + n] != n or values[4 + 2 * n] != n:
+            return None
+        stamp = values[0] * 1_000_000_000 + values[1]
+        return stamp, values[3 : 3 + n], values[4 + n : 4 + 2 * n], values[5 + 2 * n :]
 
 
 _TIME = struct.Struct("<iI")
@@ -183,6 +203,12 @@ def _align8(off: int) -> int:
     which starts after the 4-byte encapsulation header."""
     return off + (4 - off) % 8
 
+
+_LAST_ODOMETRY: list = [
+    b"",
+    0,
+]  # (bytes between stamp and pose, pose offset) of the last LE odometry
+_POSE, _TWIST = struct.Struct("<7d"), struct.Struct("<6d")
 
 Layout = tuple[str, int, tuple[str, ...], int]
 """Byte order, offset of the first value read, joint names, length of ``position``."""
@@ -233,10 +259,20 @@ def decode_odometry(
     Raises:
         ValueError: Not plain CDR. struct.error: The bytes are too short.
     """
-    e, at, _, _ = odometry_layout(data)
-    sec, nanosec = struct.unpack_from(e + "iI", data, 4)
-    pose = struct.unpack_from(e + "7d", data, at)
-    return sec * 1_000_000_000 + nanosec, pose, struct.unpack_from(e + "6d", data, at + 344)
+    strings, at = _LAST_ODOMETRY  # a stream repeats its frame ids: reuse the last layout
+    if not (at and data.startswith(_HEAD) and data.startswith(strings, 12)):
+        e, at, _, _ = odometry_layout(data)
+        if e != "<":
+            sec, nanosec = struct.unpack_from(">iI", data, 4)
+            pose = struct.unpack_from(">7d", data, at)
+            return sec * 1_000_000_000 + nanosec, pose, struct.unpack_from(">6d", data, at + 344)
+        _LAST_ODOMETRY[:] = bytes(data[12:at]), at
+    sec, nanosec = _TIME.unpack_from(data, 4)
+    return (
+        sec * 1_000_000_000 + nanosec,
+        _POSE.unpack_from(data, at),
+        _TWIST.unpack_from(data, at + 344),
+    )
 
 
 def decode_joint_state(

@@ -195,6 +195,9 @@ def parse_fin_command(msg: JointState, name: str) -> tuple[int, float] | str:
 def decode_fin_command(data: bytes, name: str) -> tuple[int, float] | str:
     """:func:`fin_command_value` of a serialized ``JointState`` (raw subscription); ``"cdr"``
     if the bytes do not decode."""
+    fast = _codec((name,)).decode(data)  # the project's own layout: no parsing of names
+    if fast is not None:
+        return fast[0], fast[1][0]
     try:
         stamp, names, positions = decode_joint_state(data)
     except (ValueError, struct.error):
@@ -291,6 +294,10 @@ def decode_reference(data: bytes) -> tuple[int, dict[str, tuple[float, float]]]:
     Raises:
         ValueError: Not plain CDR. struct.error: The bytes are too short.
     """
+    fast = _codec((REF_DEPTH, REF_YAW)).decode(data)  # the guidance node's own layout
+    if fast is not None:
+        stamp, (depth, yaw), (depth_rate, yaw_rate), _ = fast
+        return stamp, {REF_DEPTH: (depth, depth_rate), REF_YAW: (yaw, yaw_rate)}
     stamp, names, positions, rates = decode_joint_state_rates(data)
     values = {}
     for i, name in enumerate(names):

@@ -228,6 +228,7 @@ class Lockstep:
         if cfg.wait_stern:
             self.every["stern"] = _every(cfg.stern_period, cfg.tick_period)
         self.tick = 0
+        self._required: tuple[int, tuple[str, ...]] = (-1, ())  # (tick, its required inputs)
         self._answers: dict[str, float] = {}
         self.protocol_errors = 0
         """Answers stamped after the current tick (lockstep: ignored)."""
@@ -243,8 +244,11 @@ class Lockstep:
         return self.tick * self.tick_ns
 
     def required(self) -> tuple[str, ...]:
-        """Inputs that must answer the current tick."""
-        return tuple(n for n, every in self.every.items() if self.tick % every == 0)
+        """Inputs that must answer the current tick (worked out once per tick)."""
+        if self._required[0] != self.tick:
+            now = tuple(n for n, every in self.every.items() if self.tick % every == 0)
+            self._required = (self.tick, now)
+        return self._required[1]
 
     def missing(self) -> tuple[str, ...]:
         """Required inputs that have not answered the current tick yet."""
@@ -283,7 +287,8 @@ class Lockstep:
 
     def ready(self) -> bool:
         """All required answers for the current tick are in."""
-        return not self.missing()
+        answers = self._answers
+        return all(n in answers for n in self.required())
 
     def take(self) -> dict[str, float]:
         """The answers of the current tick, and move on to the next tick."""

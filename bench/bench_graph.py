@@ -1,21 +1,27 @@
 """Wall time of the 300 s spiral-dive mission three ways, side by side in one run.
 
 1. the pure cores in a plain Python loop (``tuner.mission.run_mission``: the limit),
-2. the composed graph (all five nodes in one process, one EventsExecutor), with recording,
-3. the multi-process graph (one process per node, as in a real stack), with recording,
+2. the composed graph (all five nodes in one process, one EventsExecutor), with recording, on its
+   in-process bus (``auv_contract.ros.bus``: DDS only for outside subscribers),
+3. the same composed graph with every message through DDS (``bus=False``, the reference path),
+4. the multi-process graph (one process per node, as in a real stack), with recording,
 
 with the SIFOFLC working cascade set (the default graph's), at 20 Hz control (tick 0.05 s) and
 at other tick rates given with ``--rates``. Wall times of the
 graphs are measured by the launcher (from the first process start to the last exit, including
 start-up and discovery); ticks/s is computed on the run's wall time and, separately, without the
-start-up (``--startup`` measures a 0.05 s mission to estimate it).
+start-up (a one-tick mission of the same way estimates it); the ratio to the plain loop is taken
+without start-up. The rounds are interleaved (plain, each way, again), the best of each counts,
+and the load average is printed before and after (the machines are shared).
 
-    python bench/bench_graph.py [--end-time 300] [--rates 20,50] [--repeat 1]
+    python bench/bench_graph.py [--end-time 300] [--rates 20,50] [--repeat 3]
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -43,7 +49,7 @@ def _plain(end_time: float, period: float) -> float:
     return time.perf_counter() - t0
 
 
-def _graph(mode: str, end_time: float, period: float) -> float:
+def _graph(way: str, end_time: float, period: float) -> float:
     overrides = {
         "auv_sim.end_time": end_time,
         "auv_sim.tick_period": period,
@@ -51,50 +57,64 @@ def _graph(mode: str, end_time: float, period: float) -> float:
         "heading_controller.control_period": period,
         "depth_controller.control_period": period,
     }
+    mode, bus = WAYS[way]
     with tempfile.TemporaryDirectory() as tmp:
-        result = launch(load_description(GRAPH), mode=mode, overrides=overrides, run_dir=tmp)
+        result = launch(
+            load_description(GRAPH), mode=mode, overrides=overrides, run_dir=tmp, bus=bus
+        )
         if not result.ok:
-            raise SystemExit(f"{mode} graph failed: {result.message}")
+            raise SystemExit(f"{way} graph failed: {result.message}")
         return result.wall_time
+
+
+WAYS = {
+    "composed graph + bag (bus)": ("composed", True),
+    "composed graph + bag (DDS)": ("composed", False),
+    "5 processes + bag": ("process", True),
+}
+"""Label -> (launch mode, in-process bus)."""
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--end-time", type=float, default=300.0)
     ap.add_argument("--rates", default="20", help="comma-separated tick/control rates [Hz]")
-    ap.add_argument("--repeat", type=int, default=1, help="runs per cell; the best is shown")
+    ap.add_argument("--repeat", type=int, default=3, help="rounds (interleaved); best counts")
+    ap.add_argument("--ways", default=",".join(WAYS), help="comma-separated labels to run")
     args = ap.parse_args()
+    ways = [w for w in WAYS if w in args.ways.split(",")]
+    load = os.getloadavg()
     print(
-        f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC working cascade set, "
-        f"best of {args.repeat}"
+        f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC working cascade set, best of "
+        f"{args.repeat} interleaved rounds; 1/5/15-min load average before: "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} CPUs"
     )
     print(
-        f"{'rate':>6} {'way':>22} {'wall [s]':>9} {'ticks/s':>9} {'x real time':>11}"
-        f" {'ticks/s w/o start-up':>21}"
+        f"{'rate':>6} {'way':>28} {'wall [s]':>9} {'ticks/s':>9} {'x real time':>11}"
+        f" {'ticks/s w/o start-up':>21} {'ratio to plain':>15}"
     )
     for hz in (float(r) for r in args.rates.split(",")):
         period = 1.0 / hz
         ticks = round(args.end_time / period)
-        startup = {
-            m: min(_graph(m, period, period) for _ in range(args.repeat))
-            for m in ("composed", "process")
-        }
-        rows = [
-            (
-                "plain loop (cores)",
-                min(_plain(args.end_time, period) for _ in range(args.repeat)),
-                0.0,
+        best: dict[str, float] = {}
+        startup: dict[str, float] = {}
+        for _ in range(args.repeat):  # interleaved: a load drift hits every way
+            best["plain loop (cores)"] = min(
+                best.get("plain loop (cores)", math.inf), _plain(args.end_time, period)
             )
-        ]
-        for mode, label in (("composed", "composed graph + bag"), ("process", "5 processes + bag")):
-            wall = min(_graph(mode, args.end_time, period) for _ in range(args.repeat))
-            rows.append((label, wall, startup[mode]))
-        for label, wall, start in rows:
-            net = wall - start
+            for way in ways:
+                best[way] = min(best.get(way, math.inf), _graph(way, args.end_time, period))
+                startup[way] = min(startup.get(way, math.inf), _graph(way, period, period))
+        plain_net = best["plain loop (cores)"]
+        for label, wall in best.items():
+            net = wall - startup.get(label, 0.0)
+            rate = ticks / net if net > 0 else float("nan")
             print(
-                f"{hz:6.0f} {label:>22} {wall:9.2f} {ticks / wall:9.0f} "
-                f"{args.end_time / wall:11.1f} {ticks / net if net > 0 else float('nan'):21.0f}"
+                f"{hz:6.0f} {label:>28} {wall:9.2f} {ticks / wall:9.0f} "
+                f"{args.end_time / wall:11.1f} {rate:21.0f} {plain_net / net:14.2f}x"
             )
+    load = os.getloadavg()
+    print(f"load average after: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
 
 
 if __name__ == "__main__":

@@ -123,6 +123,7 @@ _CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
 """Topics whose stamps are the simulator's clock."""
 _DISCOVERY_POLL = 0.05  # wall [s]: how often topics without a publisher yet are looked up
 _STAMP_FIRST = ("std_msgs/Header", "builtin_interfaces/Time")
+_STAMP_LE, _STAMP_BE = struct.Struct("<iI"), struct.Struct(">iI")
 
 
 def cdr_stamp_ns(data: bytes) -> int | None:
@@ -133,9 +134,9 @@ def cdr_stamp_ns(data: bytes) -> int | None:
     the stamp) holds ``int32 sec`` at offset 4 and ``uint32 nanosec`` at offset 8.
     ``None`` for another encapsulation, a short buffer or a negative or malformed stamp.
     """
-    if len(data) < 12 or data[0] != 0 or data[1] not in (0, 1):
+    if len(data) < 12 or data[0] != 0 or data[1] > 1:
         return None
-    sec, nanosec = struct.unpack_from("<iI" if data[1] else ">iI", data, 4)
+    sec, nanosec = (_STAMP_LE if data[1] else _STAMP_BE).unpack_from(data, 4)
     if sec < 0 or nanosec >= 1_000_000_000:
         return None
     return stamp_to_ns(sec, nanosec)
@@ -209,6 +210,7 @@ class RecorderNode(Node):
         topics = self._declare_topics()
         warn_undeclared_overrides(self)
         self._cfg = dataclasses.replace(self._params.current, topics=topics)
+        self._tolerance_ns = self._cfg.stamp_tolerance * 1e9
         self.done, self.exit_code = False, 0
         self.repeats = 0
         self.final_time_ns: int | None = None
@@ -338,7 +340,7 @@ class RecorderNode(Node):
         if clock is None:  # a simulator that has not ticked yet is at 0; without one: own clock
             simulator = any(c.clock and c.sub.get_publisher_count() for c in self._channels)
             clock = 0 if simulator else max(0, self.get_clock().now().nanoseconds)
-        if stamp is not None and abs(stamp - clock) <= self._cfg.stamp_tolerance * 1e9:
+        if stamp is not None and abs(stamp - clock) <= self._tolerance_ns:
             return stamp
         ch.retimed += 1
         return clock
@@ -350,11 +352,13 @@ class RecorderNode(Node):
         report = _status_report(data) if ch.status else None
         stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
         stamp = self._log_time(ch, stamp)
-        if ch.last_ns >= 0 and stamp > ch.last_ns:
-            step = stamp - ch.last_ns
-            ch.min_step = min(ch.min_step or step, step)
-        ch.first_ns = stamp if ch.first_ns < 0 else min(ch.first_ns, stamp)
-        ch.last_ns = max(ch.last_ns, stamp)
+        last = ch.last_ns  # the per-message path: plain comparisons, no min()/max() calls
+        if stamp > last:
+            if last >= 0 and (not ch.min_step or stamp - last < ch.min_step):
+                ch.min_step = stamp - last
+            ch.last_ns = stamp
+        if ch.first_ns < 0 or stamp < ch.first_ns:
+            ch.first_ns = stamp
         if ch.record:
             self._record(ch, stamp, data)
         if ch.acked and self._ack_pub is not None:
@@ -460,6 +464,7 @@ class RecorderNode(Node):
         pending = self._params.take_pending()  # runtime sets of drain_timeout, drain_quiet
         if pending is not None:
             self._cfg = dataclasses.replace(pending, topics=self._cfg.topics)
+            self._tolerance_ns = self._cfg.stamp_tolerance * 1e9
 
     # -- state and closing ----------------------------------------------------------------------
     @property

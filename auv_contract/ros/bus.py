@@ -18,9 +18,9 @@ never a message object on the hot path.
 Delivery on the bus: an ``immediate`` inlet (the recorder) is called inside ``publish``, so it
 sees every publisher's messages in publish order; the others are queued and called in FIFO
 order by the first ``publish`` that finds the bus idle (no recursion: a callback that publishes
-only queues). That drain yields back to the executor after ``budget`` wall seconds (the rest is
-resumed from a timer of the bus's host node), so timers, parameter services and stop
-requests are served during a run that never leaves the bus.
+only queues). That drain yields back to the executor after ``budget`` wall seconds (the spin loop
+drains the rest between executor turns), so timers, parameter services and stop requests are
+served during a run that never leaves the bus.
 """
 
 from __future__ import annotations
@@ -30,7 +30,6 @@ from collections import deque
 from collections.abc import Callable
 from typing import Any
 
-from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -46,7 +45,6 @@ SourcedCallback = Callable[[bytes, Source | None], None]
 
 DRAIN_BUDGET = 0.02
 """Longest uninterrupted drain of the bus queue [s wall] before the executor gets a turn."""
-_RESUME_PERIOD = 1e-6  # [s wall]
 _ECHOES = 64  # recent DDS-published payloads per topic remembered to drop their echoes
 
 
@@ -71,20 +69,14 @@ class LocalBus:
         self._echo: dict[str, deque[bytes]] = {}
         self._queue: deque[tuple[list[_Subscriber], bytes, Source]] = deque()
         self._draining = False
-        self._wake: Any = None
+        self._resumable = False
 
     # -- registration ---------------------------------------------------------------------------
-    def host(self, node: Node) -> None:
-        """Resume interrupted drains from a timer of ``node`` (rclpy 7.1's EventsExecutor has no
-        guard conditions): a 1 us steady timer, cancelled while the bus is idle."""
-        self._wake = node.create_timer(
-            _RESUME_PERIOD, self._resume, clock=Clock(clock_type=ClockType.STEADY_TIME)
-        )
-        self._wake.cancel()
-
-    def _resume(self) -> None:
-        self._wake.cancel()
-        self.drain()
+    def resumed_by_loop(self) -> None:
+        """The spin loop calls :meth:`drain` between executor turns while :attr:`pending`: from
+        now on a drain stops after its budget. (Not a timer or guard condition: rclpy 7.1's
+        EventsExecutor has no guard conditions, and its timer thread wakes up late.)"""
+        self._resumable = True
 
     def add_outlet(self, outlet: Outlet) -> None:
         self._outlets.setdefault(outlet.topic_name, []).append(outlet)
@@ -138,7 +130,7 @@ class LocalBus:
 
     def drain(self) -> None:
         """Deliver queued messages in FIFO order until the queue is empty or the budget is spent
-        (then resume later from the host's guard condition)."""
+        (with a spin loop that resumes it, see :meth:`resumed_by_loop`)."""
         if self._draining:
             return
         self._draining = True
@@ -152,8 +144,7 @@ class LocalBus:
                         callback(data, source)
                     else:
                         callback(data)
-                if time.monotonic() > deadline and queue and self._wake is not None:
-                    self._wake.reset()
+                if self._resumable and queue and time.monotonic() > deadline:
                     break
         finally:
             self._draining = False

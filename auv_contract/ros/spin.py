@@ -38,11 +38,14 @@ def spin_nodes(
     stop: StopRequest | None = None,
     until: Callable[[], bool] | None = None,
     stop_on_done: bool = True,
+    between: Callable[[], bool] | None = None,
 ) -> None:
     """Spin until ``stop`` is requested, the context ends, ``until()``, or (with
     ``stop_on_done``) a node sets ``done``; without ``stop_on_done`` a node that sets ``done`` is
     taken off the executor (as if its process had ended) and the others go on. One executor for
-    the whole call: messages in flight are never dropped by a change of executor."""
+    the whole call: messages in flight are never dropped by a change of executor. ``between``
+    runs between executor turns (an in-process bus's drain) and says whether work is left; then
+    the next turn only takes what is ready instead of waiting."""
     executor = EventsExecutor(context=context) if context is not None else EventsExecutor()
     attached = list(nodes)
     for node in attached:
@@ -58,7 +61,8 @@ def spin_nodes(
                     attached.remove(node)
             if until is not None and until():
                 break
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+            busy = between is not None and between()
+            executor.spin_once(timeout_sec=0.0 if busy else SPIN_TIMEOUT)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RCLError:

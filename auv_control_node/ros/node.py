@@ -187,6 +187,7 @@ class ControllerNode(Node):
         self._loaded = {  # names given by a file or an override (not code defaults)
             name for name in (getattr(self, "_parameter_overrides", {}) or {}) if "." in name
         }
+        self._changed = False  # a parameter was set since the last _apply_pending
         self.add_on_set_parameters_callback(self._check_swap)
         self.add_post_set_parameters_callback(self._note_loaded)
         missing = missing_stages(self.law.stages, self.law.active_type, self._loaded)
@@ -209,8 +210,12 @@ class ControllerNode(Node):
 
     def _note_loaded(self, params: list[Parameter]) -> None:
         self._loaded.update(p.name for p in params if "." in p.name)
+        self._changed = True  # after the bindings' own callbacks: their pending configs are set
 
     def _apply_pending(self, stamp: int) -> None:
+        if not self._changed:  # the per-tick path: nothing was set since the last tick
+            return
+        self._changed = False
         cfg = self._axis_cfg.take_pending()
         if cfg is not None:
             old = self.law.active_type

@@ -98,13 +98,11 @@ def _exec_script(name: str, path: Path) -> ModuleType:
 
 class _Guard(Node):
     """Hidden node whose wall timer decides when the graph ends (sets ``done``); it hosts the
-    graph's bus (resumes its drains, refreshes its view of the DDS graph every tick)."""
+    graph's bus (refreshes its view of the DDS graph every tick)."""
 
     def __init__(self, check: Callable[[], bool], bus: LocalBus | None, **node_kwargs: Any) -> None:
         super().__init__("_graph_launcher", **node_kwargs)
         self._check, self._bus, self.done = check, bus, False
-        if bus is not None:
-            bus.host(self)
         self.create_timer(GUARD_PERIOD, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _tick(self) -> None:
@@ -215,9 +213,19 @@ class ComposedGraph:
     def _spin(self, ctx: Context, guard: _Guard) -> None:
         """Spin on one executor until the guard ends the graph (its 50 ms wall timer checks
         :meth:`_ended` and :meth:`_quit_early`, so the hot loop only reads one attribute)."""
+        bus = self.bus
+        if bus is not None:
+            bus.resumed_by_loop()
+
+        def between() -> bool:
+            if bus is None or not bus.pending:
+                return False
+            bus.drain()
+            return bus.pending > 0
+
         spin_nodes(
             [*self.nodes.values(), guard], context=ctx, until=lambda: guard.done,
-            stop_on_done=False,
+            stop_on_done=False, between=between,
         )  # fmt: skip
 
     def _quit_early(self) -> bool:

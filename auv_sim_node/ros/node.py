@@ -95,6 +95,7 @@ class SimNode(Node):
                 ("stern", FIN_STERN, STERN_CMD),
             )
         }
+        self._on_bus: dict[str, tuple[Any, bool]] = {}  # name -> ((bus epoch, config), found)
         self._intake = dict.fromkeys(INTAKE_COUNTS, 0)  # rejections by kind (sim/status values)
         self._matched = {"rudder": -1, "stern": -1}  # publishers matched at the last graph look
         self._verdict = {"rudder": "ok", "stern": "ok"}  # ok | unknown | foreign nodes
@@ -162,11 +163,21 @@ class SimNode(Node):
         )
 
     def _source_on_bus(self, name: str) -> bool:
-        """Whether ``name``'s source node publishes its command on this process's bus."""
+        """Whether ``name``'s source node publishes its command on this process's bus (looked
+        up again at each refresh of the bus and after a parameter change)."""
+        inlet = self._subs[name]
+        if inlet.bus is None:
+            return False
+        key = (inlet.bus.epoch, self._run.current)
+        cached = self._on_bus.get(name)
+        if cached is not None and cached[0] == key:
+            return cached[1]
         source = getattr(self._run.current, f"{name}_source")
-        return bool(source) and any(
-            source_matches(source, node, ns) for node, ns in self._subs[name].bus_sources()
+        found = bool(source) and any(
+            source_matches(source, node, ns) for node, ns in inlet.bus_sources()
         )
+        self._on_bus[name] = (key, found)
+        return found
 
     def _attributed(self, name: str, origin: Source | None) -> bool:
         """Whether a command on ``name``'s topic comes from its source node.

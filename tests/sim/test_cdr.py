@@ -140,3 +140,23 @@ def test_the_fixed_layouts_are_the_installed_definitions():
         "string child_frame_id", "string child_frame_id\nuint8 quality"
     )
     assert flat_fields(other, "nav_msgs/msg/Odometry") != ODOMETRY_FIELDS
+
+
+def test_joint_state_codec_matches_rclpy_and_reads_only_its_own_layout():
+    from rclpy.serialization import deserialize_message
+    from sensor_msgs.msg import JointState
+
+    from auv_contract.cdr import JointStateCodec, decode_joint_state_rates, time_bytes
+
+    codec = JointStateCodec(("depth", "yaw"))
+    data = codec.encode(12_000_000_345, (1.5, -2.0), (0.25, 0.5))
+    msg = deserialize_message(data, JointState)  # rclpy reads every field back
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (12, 345)
+    assert list(msg.name) == ["depth", "yaw"] and list(msg.position) == [1.5, -2.0]
+    assert list(msg.velocity) == [0.25, 0.5] and list(msg.effort) == [0.0, 0.0]
+    assert codec.decode(data) == (12_000_000_345, (1.5, -2.0), (0.25, 0.5), (0.0, 0.0))
+    assert decode_joint_state_rates(data) == (12_000_000_345, ("depth", "yaw"), (1.5, -2.0),
+                                              (0.25, 0.5))  # fmt: skip
+    assert JointStateCodec(("depth", "roll")).decode(data) is None  # other names: generic path
+    assert codec.decode(data[:-8]) is None and codec.decode(b"\x00\x00" + data[2:]) is None
+    assert time_bytes(5_000_000_001)[4:] == b"\x05\x00\x00\x00\x01\x00\x00\x00"
