@@ -9,13 +9,16 @@ mission of ``--end-time`` s of sim time three ways, side by side in one run:
   (``rudder_source:=''``), i.e. the stale commands reach the intake (a misbehaving source, or an
   open configuration): they must change nothing and cost little;
 * ``flood, default sources``: the same flooder against the default ``rudder_source``: the
-  simulator refuses to run with a publisher it cannot attribute (fault, exit 3).
+  simulator refuses to run with a publisher it cannot attribute (fault, exit 3); with
+  ``--mode composed`` the source publishes on the graph's in-process bus, so every DDS publisher
+  on the topic is foreign: the simulator never subscribes on DDS, counts the flooder in
+  ``foreign_publishers`` and the mission runs as if quiet.
 
 Prints the wall time, the ratio to ``quiet``, the exit code and the simulator's final status line.
 Run it with another tree on ``PYTHONPATH`` for a before/after comparison (an older simulator
 ignores the source parameter with a warning).
 
-    python bench/bench_flood.py [--end-time 60] [--rate 10000]
+    python bench/bench_flood.py [--end-time 60] [--rate 10000] [--mode process|composed]
 """
 
 from __future__ import annotations
@@ -60,7 +63,9 @@ def flood(domain: int, rate: float) -> None:
     batch, sent, t0 = 10, 0, time.monotonic()
     print("flooding", flush=True)  # the caller starts the graph now
     try:
-        while pub.get_subscription_count() == 0:  # the simulator's reader: flood from then on
+        # the simulator's reader (process mode) or, in a composed graph whose simulator does not
+        # read a command topic its source publishes on the bus, the source's publisher
+        while pub.get_subscription_count() == 0 and node.count_publishers(RUDDER_CMD.name) < 2:
             ex.spin_once(timeout_sec=0.001)
         t0 = time.monotonic()
         while True:
@@ -77,10 +82,11 @@ def flood(domain: int, rate: float) -> None:
     print(json.dumps({"sent": sent, **last}), flush=True)
 
 
-def mission(domain: int, end_time: float, *extra: str) -> tuple[float, int, str]:
+def mission(domain: int, end_time: float, mode: str, *extra: str) -> tuple[float, int, str]:
     """Run the graph once; ``(wall [s], exit code, sim status message)``."""
     cmd = [
         sys.executable, "-m", "auv_launch", str(GRAPH), "--json", "--domain-id", str(domain),
+        "--mode", mode,
         "--without", "recorder", "-p", f"auv_sim.end_time:={end_time}",
         "-p", "auv_sim.min_subscribers:=3", "-p", "auv_sim.command_timeout:=60.0", *extra,
     ]  # fmt: skip
@@ -96,9 +102,12 @@ def main() -> None:
     ap.add_argument("--end-time", type=float, default=60.0, help="mission length [s sim time]")
     ap.add_argument("--rate", type=float, default=10_000.0, help="flood rate [msg/s]")
     ap.add_argument("--domain-id", type=int, default=93, help="first of three domains")
+    ap.add_argument("--mode", default="process", choices=("process", "composed"))
     args = ap.parse_args()
     where = os.environ.get("PYTHONPATH", "")
-    print(f"PYTHONPATH={where}  mission {args.end_time} s, flood {args.rate:.0f}/s")
+    print(
+        f"PYTHONPATH={where}  {args.mode} mode, mission {args.end_time} s, flood {args.rate:.0f}/s"
+    )
     base = None
     cases = (
         ("quiet", False, ()),
@@ -118,14 +127,21 @@ def main() -> None:
             )
             assert flooder.stdout is not None and flooder.stdout.readline() == "flooding\n"
         try:
-            wall, code, message = mission(domain, args.end_time, *extra)
+            wall, code, message = mission(domain, args.end_time, args.mode, *extra)
         finally:
             counts = ""
             if flooder is not None:
                 flooder.terminate()
                 out, _ = flooder.communicate(timeout=20)
                 status = json.loads(out.strip().splitlines()[-1]) if out.strip() else {}
-                keys = ("sent", "tick", "stale", "rejected_foreign", "rejected")
+                keys = (
+                    "sent",
+                    "tick",
+                    "stale",
+                    "rejected_foreign",
+                    "foreign_publishers",
+                    "rejected",
+                )
                 counts = " ".join(f"{k}={status[k]}" for k in keys if k in status)
         base = base or wall
         print(f"{label:24s} {wall:7.2f} s wall  x{wall / base:5.2f}  exit {code}  {message}")

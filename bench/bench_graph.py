@@ -57,22 +57,28 @@ def _graph(way: str, end_time: float, period: float) -> float:
         "heading_controller.control_period": period,
         "depth_controller.control_period": period,
     }
-    mode, bus = WAYS[way]
+    mode, bus, without = WAYS[way]
+    if without:
+        overrides["auv_sim.wait_recorder"] = False
+        overrides["auv_sim.min_subscribers"] = 3
     with tempfile.TemporaryDirectory() as tmp:
         result = launch(
-            load_description(GRAPH), mode=mode, overrides=overrides, run_dir=tmp, bus=bus
-        )
+            load_description(GRAPH), mode=mode, overrides=overrides, run_dir=tmp, bus=bus,
+            without=without,
+        )  # fmt: skip
         if not result.ok:
             raise SystemExit(f"{way} graph failed: {result.message}")
         return result.wall_time
 
 
 WAYS = {
-    "composed graph + bag (bus)": ("composed", True),
-    "composed graph + bag (DDS)": ("composed", False),
-    "5 processes + bag": ("process", True),
+    "composed graph + bag (bus)": ("composed", True, ()),
+    "composed, no recorder (bus)": ("composed", True, ("recorder",)),
+    "composed graph + bag (DDS)": ("composed", False, ()),
+    "5 processes + bag": ("process", True, ()),
 }
-"""Label -> (launch mode, in-process bus)."""
+"""Label -> (launch mode, in-process bus, nodes left out). The graph without its recorder is the
+probe that isolates what recording costs per tick."""
 
 
 def main() -> None:
