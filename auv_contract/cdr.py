@@ -260,7 +260,7 @@ def decode_odometry(
         ValueError: Not plain CDR. struct.error: The bytes are too short.
     """
     strings, at = _LAST_ODOMETRY  # a stream repeats its frame ids: reuse the last layout
-    if not (at and data.startswith(_HEAD) and data.startswith(strings, 12)):
+    if not (at and data[:4] == _HEAD and data[12:at] == strings):
         e, at, _, _ = odometry_layout(data)
         if e != "<":
             sec, nanosec = struct.unpack_from(">iI", data, 4)

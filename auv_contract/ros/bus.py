@@ -282,13 +282,15 @@ class Inlet:
             return
         if not (self.foreign() if callable(self.foreign) else self.foreign):
             return
-        if self.foreign_publishers() > 0:
+        counted = self.node.count_publishers(self.topic_name)  # cheap, every refresh
+        if counted > len(self.bus.outlets(self.topic_name)) and self.foreign_publishers() > 0:
             self.dds = self._subscribe_dds(self._from_dds_beside_bus)
 
     def foreign_publishers(self) -> int:
-        """DDS publishers of this topic that are not outlets of this process's bus."""
-        count = self.node.count_publishers(self.topic_name)
-        return count - (len(self.bus.outlets(self.topic_name)) if self.bus is not None else 0)
+        """DDS publishers of this topic whose node has no outlet on it on this process's bus."""
+        ours = set(self.bus_sources())
+        infos = self.node.get_publishers_info_by_topic(self.topic_name)
+        return sum(1 for i in infos if (i.node_name, i.node_namespace) not in ours)
 
     def get_publisher_count(self) -> int:
         """Publishers of this topic: matched on DDS, or on a bus all publishers the DDS graph

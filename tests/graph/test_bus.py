@@ -22,7 +22,7 @@ from rclpy.serialization import deserialize_message
 
 from auv_bag import open_bag
 from auv_contract import convert
-from auv_contract.interface import FIN_RUDDER, ODOM, RUDDER_CMD
+from auv_contract.interface import FIN_RUDDER, ODOM, RUDDER_CMD, SIM_STATUS
 from auv_contract.ros.bus import LocalBus
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_launch import GraphStatus, launch, load_description
@@ -51,10 +51,17 @@ def _status(run_dir: Path) -> dict[str, str]:
 
 
 def _run(
-    tmp: Path, name: str, *, bus: bool = True, desc: Any = None, readers: int = 5, **kw: Any
+    tmp: Path,
+    name: str,
+    *,
+    bus: bool = True,
+    desc: Any = None,
+    readers: int = 5,
+    end: float = END,
+    **kw: Any,
 ) -> Path:
     run_dir = tmp / name
-    overrides = {"auv_sim.end_time": END, "auv_sim.min_subscribers": readers}
+    overrides = {"auv_sim.end_time": end, "auv_sim.min_subscribers": readers}
     result = launch(
         desc or load_description(GRAPH), mode="composed", bus=bus, run_dir=run_dir,
         overrides=overrides, timeout=120, **kw,
@@ -97,7 +104,12 @@ class _Outside(Node):
     def __init__(self, **kw: Any) -> None:
         super().__init__("outside", **kw)
         self.stamps: list[int] = []
+        self.last_status: dict[str, str] = {}
+        self.last_message = ""
         self.create_subscription(msg_class(ODOM), ODOM.name, self._on_odom, qos_profile(ODOM))
+        self.create_subscription(
+            msg_class(SIM_STATUS), SIM_STATUS.name, self._on_status, qos_profile(SIM_STATUS)
+        )
         self._pub = self.create_publisher(
             msg_class(RUDDER_CMD), RUDDER_CMD.name, qos_profile(RUDDER_CMD)
         )
@@ -106,36 +118,48 @@ class _Outside(Node):
         stamp = msg.header.stamp
         self.stamps.append(stamp.sec * 1_000_000_000 + stamp.nanosec)
 
+    def _on_status(self, msg: Any) -> None:
+        self.last_status = {kv.key: kv.value for kv in msg.values}
+        self.last_message = msg.message
+
     def flood(self) -> None:
-        for t_ns in range(0, round(END * 1e9), 50_000_000):  # a command for every tick
+        for t_ns in range(0, round(60e9), 50_000_000):  # a command for every tick
             self._pub.publish(convert.fin_command(FIN_RUDDER, 0.2, convert.time_msg(t_ns)))
 
 
 def test_outside_nodes_see_the_stream_and_cannot_steer(ros_context, ros_domain, tmp_path: Path):
-    clean = _bag(_run(tmp_path, "clean", domain_id=ros_domain))
+    # 60 s of sim time (about 0.4 s wall on the bus): long enough for the graph to discover the
+    # outside node's publisher too before the final status counts it
+    clean = _bag(_run(tmp_path, "clean", end=60.0, domain_id=ros_domain))
     outside = _Outside(context=ros_context)
     executor = EventsExecutor(context=ros_context)
     executor.add_node(outside)
     box: dict[str, Path] = {}
     graph = threading.Thread(
         # the simulator waits for the outside reader too (a sixth odometry subscription)
-        target=lambda: box.update(run=_run(tmp_path, "watched", readers=6, domain_id=ros_domain))
+        target=lambda: box.update(
+            run=_run(tmp_path, "watched", readers=6, end=60.0, domain_id=ros_domain)
+        )
     )
     graph.start()
     try:
         while graph.is_alive():
             outside.flood()
             spin_until(executor, lambda: False, timeout=0.05)
+        spin_until(executor, lambda: "stopped" in outside.last_message, timeout=5.0)
     finally:
         graph.join()
         executor.shutdown()
         outside.destroy_node()
     watched = _bag(box["run"])
     assert watched["/odom_ned"] == clean["/odom_ned"]  # the flood steered nothing
-    status = _status(box["run"])
-    assert int(status["foreign_publishers"]) == 1 and int(status["rejected_foreign"]) == 0
+    assert int(_status(box["run"])["rejected_foreign"]) == 0  # not one flood message was read
+    # the simulator's last word (its close(), after the bag): the flooder counted, by then surely
+    # discovered (the recorded status may come before the graph has seen the flooder's writer)
+    assert outside.last_status.get("foreign_publishers") == "1", outside.last_status
     seen, recorded = set(outside.stamps), {t for t, _ in watched["/odom"]}
-    assert seen <= recorded and len(seen) >= TICKS // 2  # the bus's stream, on DDS
+    # the bus's stream on DDS (a busy reader of a keep_last(10) writer may miss some)
+    assert seen <= recorded and len(seen) >= 200
 
 
 class _FakeInlet:
@@ -171,21 +195,15 @@ def test_bus_delivers_in_publish_order_without_recursion():
 
 
 def test_bus_yields_to_the_executor_after_its_budget():
-    class _Wake:
-        resets = 0
-
-        def reset(self) -> None:
-            self.resets += 1
-
     bus, seen = LocalBus(budget=0.0), []
-    bus._wake = wake = _Wake()  # the host's resume timer
+    bus.resumed_by_loop()  # the spin loop drains again between executor turns
     bus.add_inlet(_FakeInlet("/a"), seen.append, sourced=False)
     bus._draining = True  # queue three messages as if published from a callback
     for i in range(3):
         bus.publish("/a", bytes([i]), ("n", "/"), to_dds=False)
     bus._draining = False
     bus.drain()
-    assert seen == [b"\x00"] and wake.resets == 1 and bus.pending == 2  # one, then yield
+    assert seen == [b"\x00"] and bus.pending == 2  # one message, then back to the executor
     bus.drain()
     bus.drain()
     assert seen == [b"\x00", b"\x01", b"\x02"] and bus.pending == 0
