@@ -61,9 +61,9 @@ class OdometryCodec:
         s2, off = _string(child_frame_id, off)
         pad = (-off) % 8
         self._strings = s1 + s2 + b"\x00" * pad
-        self._cov = diagonal_covariance(variance)
-        self._pose = struct.Struct("<7d36d")
-        self._twist = struct.Struct("<6d36d")
+        self._cov = struct.pack("<36d", *diagonal_covariance(variance))  # packed once
+        self._pose = struct.Struct("<7d")
+        self._twist = struct.Struct("<6d")
         self._stamp = struct.Struct("<iI")
 
     def encode(
@@ -80,8 +80,10 @@ class OdometryCodec:
                 _HEAD,
                 self._stamp.pack(sec, nanosec),
                 self._strings,
-                self._pose.pack(*pos, *quat, *self._cov),
-                self._twist.pack(*twist, *self._cov),
+                self._pose.pack(*pos, *quat),
+                self._cov,
+                self._twist.pack(*twist),
+                self._cov,
             )
         )
 

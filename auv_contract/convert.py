@@ -26,7 +26,14 @@ from auv_contract.cdr import (
     diagonal_covariance,
     time_bytes,
 )
-from auv_contract.frames import euler_from_quat, quat_from_euler, state_to_enu
+from auv_contract.frames import (
+    euler_from_quat,
+    fsd_to_flu,
+    ned_to_enu_orientation,
+    ned_to_enu_position,
+    quat_from_euler,
+    state_to_enu,
+)
 from auv_contract.interface import (
     FIN_RUDDER,
     FIN_STERN,
@@ -123,6 +130,24 @@ def odometry_enu_bytes(
     """:func:`odometry_enu` serialized (CDR), without building the Python message."""
     sec, nanosec = ns_to_stamp(t_ns)
     return odometry_codecs(frame_prefix, variance)[1].encode(sec, nanosec, *state_to_enu(state))
+
+
+def odometry_pair_bytes(
+    state: Sequence[float], t_ns: int, *, frame_prefix: str = "", variance: float = 0.0
+) -> tuple[bytes, bytes]:
+    """``(odometry_ned_bytes, odometry_enu_bytes)`` of one state, the quaternion computed once
+    (the simulator's per-tick path)."""
+    sec, nanosec = ns_to_stamp(t_ns)
+    x, y, z, phi, theta, psi, u, v, w, p, q, r = state
+    quat = quat_from_euler(phi, theta, psi)
+    ned, enu = odometry_codecs(frame_prefix, variance)
+    return (
+        ned.encode(sec, nanosec, (x, y, z), quat, (u, v, w, p, q, r)),
+        enu.encode(
+            sec, nanosec, ned_to_enu_position(x, y, z), ned_to_enu_orientation(quat),
+            (*fsd_to_flu(u, v, w), *fsd_to_flu(p, q, r)),
+        ),
+    )  # fmt: skip
 
 
 def ned_pose_bytes(
@@ -272,6 +297,12 @@ def fin_state_bytes(rudder: float, stern: float, t_ns: int) -> bytes:
 def fin_command_bytes(name: str, angle: float, t_ns: int) -> bytes:
     """:func:`fin_command` serialized (CDR) for a stamp [ns]."""
     return _codec((name,)).encode(t_ns, (float(angle),))
+
+
+def fin_command_codec(name: str) -> JointStateCodec:
+    """The encoder of :func:`fin_command_bytes` for one fin (``encode(t_ns, (angle,))``), for a
+    node that publishes it every tick."""
+    return _codec((name,))
 
 
 def reference_bytes(

@@ -155,6 +155,8 @@ class VehicleSimulator:
     def nonfinite(self) -> tuple[str, ...]:
         """Names (:data:`auv_sim_node.dynamics.STATE_NAMES` order) of the state components
         that are NaN or infinite; empty while the state is sound."""
+        if math.isfinite(sum(self._x)):  # the per-tick check (a huge sum only looks closer)
+            return ()
         return tuple(n for n, v in zip(STATE_NAMES, self._x, strict=True) if not math.isfinite(v))
 
     # -- control --------------------------------------------------------------------------------

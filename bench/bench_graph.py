@@ -57,7 +57,7 @@ def _graph(way: str, end_time: float, period: float) -> float:
         "heading_controller.control_period": period,
         "depth_controller.control_period": period,
     }
-    mode, bus, without = WAYS[way]
+    _, mode, bus, without = WAYS[way]
     if without:
         overrides["auv_sim.wait_recorder"] = False
         overrides["auv_sim.min_subscribers"] = 3
@@ -67,18 +67,18 @@ def _graph(way: str, end_time: float, period: float) -> float:
             without=without,
         )  # fmt: skip
         if not result.ok:
-            raise SystemExit(f"{way} graph failed: {result.message}")
+            raise SystemExit(f"{WAYS[way][0]} graph failed: {result.message}")
         return result.wall_time
 
 
 WAYS = {
-    "composed graph + bag (bus)": ("composed", True, ()),
-    "composed, no recorder (bus)": ("composed", True, ("recorder",)),
-    "composed graph + bag (DDS)": ("composed", False, ()),
-    "5 processes + bag": ("process", True, ()),
+    "bus": ("composed graph + bag (bus)", "composed", True, ()),
+    "bus-norec": ("composed, no recorder (bus)", "composed", True, ("recorder",)),
+    "dds": ("composed graph + bag (DDS)", "composed", False, ()),
+    "process": ("5 processes + bag", "process", True, ()),
 }
-"""Label -> (launch mode, in-process bus, nodes left out). The graph without its recorder is the
-probe that isolates what recording costs per tick."""
+"""Key -> (label, launch mode, in-process bus, nodes left out). The graph without its recorder
+is the probe that isolates what recording costs per tick."""
 
 
 def main() -> None:
@@ -86,7 +86,7 @@ def main() -> None:
     ap.add_argument("--end-time", type=float, default=300.0)
     ap.add_argument("--rates", default="20", help="comma-separated tick/control rates [Hz]")
     ap.add_argument("--repeat", type=int, default=3, help="rounds (interleaved); best counts")
-    ap.add_argument("--ways", default=",".join(WAYS), help="comma-separated labels to run")
+    ap.add_argument("--ways", default=",".join(WAYS), help=f"comma-separated, of {list(WAYS)}")
     args = ap.parse_args()
     ways = [w for w in WAYS if w in args.ways.split(",")]
     load = os.getloadavg()
@@ -105,15 +105,14 @@ def main() -> None:
         best: dict[str, float] = {}
         startup: dict[str, float] = {}
         for _ in range(args.repeat):  # interleaved: a load drift hits every way
-            best["plain loop (cores)"] = min(
-                best.get("plain loop (cores)", math.inf), _plain(args.end_time, period)
-            )
+            best["plain"] = min(best.get("plain", math.inf), _plain(args.end_time, period))
             for way in ways:
                 best[way] = min(best.get(way, math.inf), _graph(way, args.end_time, period))
                 startup[way] = min(startup.get(way, math.inf), _graph(way, period, period))
-        plain_net = best["plain loop (cores)"]
-        for label, wall in best.items():
-            net = wall - startup.get(label, 0.0)
+        plain_net = best["plain"]
+        for way, wall in best.items():
+            label = WAYS[way][0] if way in WAYS else "plain loop (cores)"
+            net = wall - startup.get(way, 0.0)
             rate = ticks / net if net > 0 else float("nan")
             print(
                 f"{hz:6.0f} {label:>28} {wall:9.2f} {ticks / wall:9.0f} "

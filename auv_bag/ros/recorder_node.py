@@ -55,6 +55,7 @@ import sys
 import time
 from collections import deque
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -124,6 +125,7 @@ _CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
 _DISCOVERY_POLL = 0.05  # wall [s]: how often topics without a publisher yet are looked up
 _STAMP_FIRST = ("std_msgs/Header", "builtin_interfaces/Time")
 _STAMP_LE, _STAMP_BE = struct.Struct("<iI"), struct.Struct(">iI")
+_LE_HEAD = b"\x00\x01\x00\x00"  # plain CDR, little endian
 
 
 def cdr_stamp_ns(data: bytes) -> int | None:
@@ -282,17 +284,14 @@ class RecorderNode(Node):
         profile.depth = max(profile.depth, READER_DEPTH)
         clock = topic in _CLOCK_TOPICS
         ch = _Channel(topic, "", starts_with_stamp(topic.msg_type), record, clock)
-        ch.status, ch.odometry, ch.acked = (
-            topic is SIM_STATUS,
-            topic in (ODOM, ODOM_NED),
-            topic in _ACKED,
-        )
+        ch.status, ch.odometry = topic is SIM_STATUS, topic in (ODOM, ODOM_NED)
+        ch.acked = topic in _ACKED
         self._ack_inputs = None  # the channels _acked_tick reads, found again
         # On a composed graph's bus: called inside each publisher's publish (publish order).
-        sub = Inlet(
-            self, topic, lambda data: self._on_message(ch, data), qos=profile, immediate=True
-        )
+        sub = Inlet(self, topic, partial(self._on_message, ch), qos=profile, immediate=True)
         ch.name, ch.sub = sub.topic_name, sub
+        if sub.bus is not None:  # on a bus messages come in publish order: a tick's odometry is
+            ch.acked = ch.odometry  # its last message, so only odometry can complete a tick
         if record:
             self._writer.add_topic(ch.name, topic.msg_type, topic.qos)
         return ch
@@ -350,10 +349,20 @@ class RecorderNode(Node):
             return
         self._last_msg_wall = time.monotonic()
         report = _status_report(data) if ch.status else None
-        stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
-        stamp = self._log_time(ch, stamp)
+        if ch.clock and ch.stamped and data[:4] == _LE_HEAD and len(data) >= 12:
+            # the per-tick path (the simulator's own stamps): cdr_stamp_ns and _log_time inline
+            sec, nanosec = _STAMP_LE.unpack_from(data, 4)
+            stamp = sec * 1_000_000_000 + nanosec
+            if sec < 0 or nanosec >= 1_000_000_000:
+                stamp = self._log_time(ch, None)
+            elif self._sim_clock_ns is None or stamp > self._sim_clock_ns:
+                self._sim_clock_ns = stamp
+        else:
+            stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
+            stamp = self._log_time(ch, stamp)
         last = ch.last_ns  # the per-message path: plain comparisons, no min()/max() calls
-        if stamp > last:
+        advanced = stamp > last
+        if advanced:
             if last >= 0 and (not ch.min_step or stamp - last < ch.min_step):
                 ch.min_step = stamp - last
             ch.last_ns = stamp
@@ -362,7 +371,9 @@ class RecorderNode(Node):
         if ch.record:
             self._record(ch, stamp, data)
         if ch.acked and self._ack_pub is not None:
-            self._ack(repeat=ch.odometry and stamp <= self._acked)
+            repeat = ch.odometry and stamp <= self._acked
+            if advanced or repeat:  # else the acknowledged tick cannot have moved
+                self._ack(repeat=repeat)
         if report is not None:
             self._status_seen(*report, stamp)
 
@@ -384,15 +395,21 @@ class RecorderNode(Node):
                 [c for c in self._channels if c.record and c.topic is FIN_STATE],
             )
         odometry, clocks, fins = self._ack_inputs
-        done = min([c.last_ns for c in odometry], default=-1)
-        step = min([c.min_step for c in odometry if c.min_step], default=0)
+        if not odometry:
+            return -1
+        done, step = odometry[0].last_ns, 0
+        for c in odometry:  # four messages per tick come here: comparisons, no min() calls
+            if c.last_ns < done:
+                done = c.last_ns
+            if c.min_step and (not step or c.min_step < step):
+                step = c.min_step
         for c in clocks:
-            if c.last_ns >= 0:
-                done = min(done, c.last_ns)
+            if 0 <= c.last_ns < done:
+                done = c.last_ns
         if step:
             for c in fins:  # stamped at the start of the interval
-                if c.last_ns >= 0:
-                    done = min(done, c.last_ns + step)
+                if c.last_ns >= 0 and c.last_ns + step < done:
+                    done = c.last_ns + step
         return done
 
     def _ack(self, *, repeat: bool) -> None:

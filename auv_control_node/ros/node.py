@@ -106,6 +106,7 @@ class ControllerNode(Node):
             (RUDDER_CMD, FIN_RUDDER) if axis == "heading" else (STERN_CMD, FIN_STERN)
         )
         self._pub = Outlet(self, topic)  # raw CDR (on the composed graph's bus)
+        self._encoder = convert.fin_command_codec(self._joint)
         self._odom: dict[int, Measurement] = {}
         self._refs: dict[int, tuple[float, float, float, float]] = {}
         self._answered: tuple[int, float] | None = None
@@ -173,12 +174,13 @@ class ControllerNode(Node):
 
     def _prune(self, stamp: int) -> None:
         for buf in (self._odom, self._refs):
-            for old in [k for k in buf if k < stamp]:
-                del buf[old]
+            if buf:  # usually empty or the next tick's references only
+                for old in [k for k in buf if k < stamp]:
+                    del buf[old]
 
     def _publish(self, stamp_ns: int, angle: float) -> None:
         self.commands += 1
-        self._pub.publish(convert.fin_command_bytes(self._joint, angle, stamp_ns))
+        self._pub.publish(self._encoder.encode(stamp_ns, (float(angle),)))
 
     # -- parameters ----------------------------------------------------------------------------
     def _watch_loaded(self) -> None:

@@ -266,9 +266,9 @@ class SimNode(Node):
         self._waiting_since = self._sent_at = time.monotonic()
 
     def _publish_odometry(self) -> None:
-        state, t_ns = self._sim.state, self._lock.t_ns
-        self._pub[ODOM_NED].publish(convert.odometry_ned_bytes(state, t_ns, **self._frames))
-        self._pub[ODOM].publish(convert.odometry_enu_bytes(state, t_ns, **self._frames))
+        ned, enu = convert.odometry_pair_bytes(self._sim.state, self._lock.t_ns, **self._frames)
+        self._pub[ODOM_NED].publish(ned)
+        self._pub[ODOM].publish(enu)
 
     def _apply_pending(self) -> None:
         phys = self._phys.take_pending()
