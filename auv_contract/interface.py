@@ -83,7 +83,8 @@ ODOM = Topic(
     RELIABLE,
     "auv_sim",
     "REP-105 odometry: pose of base_link (FLU) in odom (ENU) [m, quaternion]; twist in base_link "
-    "[m/s, rad/s]. One message per tick. Ground truth: covariances diagonal odom_variance "
+    "[m/s, rad/s]. One message per tick. Ground truth (the measured state while the simulator's "
+    "sensor model is on, see odom/truth): covariances diagonal odom_variance "
     "(default 1e-9); frame ids after the simulator's frame_prefix.",
 )
 ODOM_NED = Topic(
@@ -94,6 +95,23 @@ ODOM_NED = Topic(
     "Marine twin (REP-156 draft): pose of base_link_fsd in odom_ned (NED) [m, quaternion]; twist "
     "(u, v, w, p, q, r) in base_link_fsd [m/s, rad/s]; position.z is depth, positive down. "
     "Covariances and frame prefix as odom.",
+)
+ODOM_TRUTH = Topic(
+    "odom/truth",
+    "nav_msgs/msg/Odometry",
+    RELIABLE,
+    "auv_sim",
+    "The true state as odom (same frames, stamps and covariances) while the simulator's sensor "
+    "model is on (a sensors.* option other than the seed non-zero: odom and odom_ned then carry "
+    "the measured state); nothing is published on it otherwise (odom is the truth then). Scoring "
+    "reads the truth when a bag has it.",
+)
+ODOM_NED_TRUTH = Topic(
+    "odom_ned/truth",
+    "nav_msgs/msg/Odometry",
+    RELIABLE,
+    "auv_sim",
+    "The true state as odom_ned, published as odom/truth (only while the sensor model is on).",
 )
 FIN_STATE = Topic(
     "fins/state",
@@ -164,6 +182,8 @@ RECORDER_ACK = Topic(
 TOPICS: tuple[Topic, ...] = (
     ODOM,
     ODOM_NED,
+    ODOM_TRUTH,
+    ODOM_NED_TRUTH,
     FIN_STATE,
     RUDDER_CMD,
     STERN_CMD,

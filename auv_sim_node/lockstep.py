@@ -161,7 +161,8 @@ class SimRunConfig:
         1e-9,
         "Diagonal of the odometry pose and twist covariances (units squared of each "
         "component). The odometry is the simulation's ground truth: the default says 'exact' "
-        "without the all-zero matrix that many consumers read as 'unknown'",
+        "without the all-zero matrix that many consumers read as 'unknown' (with sensors.* "
+        "noise on, the odometry is measured: set this to the noise variance it should claim)",
         lo=0.0,
         hi=1e6,
         read_only=True,

@@ -8,6 +8,11 @@ Tick order, identical to the lockstep graph: at tick k (t_k = k * tick_period) t
 is measured (yaw and pitch go through the odometry quaternion, as in the nodes), the guidance gives
 the references at t_k, every controller whose period divides t_k computes its fin command, and the
 simulator integrates [t_k, t_k+1] with the latest commands (held between controller ticks).
+
+Sensors (``MissionSpec.sensors``, :mod:`auv_sim_node.sensors`): the controllers see the measured
+state of each tick (what the simulator node publishes on the odometry topics), the record keeps
+the true state (what it publishes on ``odom/truth``, and what scoring uses); the measured one is
+in :attr:`MissionRecord.measured`. Off (``None`` or all options at 0), the loop is unchanged.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import numpy as np
 from auv_contract.frames import euler_from_quat, quat_from_euler
 from auv_control_node.axis import AxisConfig, AxisController, Measurement
 from auv_control_node.paramfile import load_param_file
+from auv_sim_node.sensors import SensorConfig, SensorModel
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 from guidance_node.profiles import GuidanceConfig, SpiralReference
@@ -68,6 +74,8 @@ class MissionSpec:
     end_time: float = 300.0
     vehicle: VehicleParams | None = None
     """Vehicle parameters; ``None`` = the packaged Prestero file."""
+    sensors: SensorConfig | None = None
+    """What the controllers' odometry gets wrong; ``None`` = the true state (as all options 0)."""
 
 
 @dataclass
@@ -85,6 +93,8 @@ class MissionRecord:
     diverged: bool = False
     current_ned: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """The constant ocean current of the run (north, east, down) [m/s]."""
+    measured: np.ndarray | None = None
+    """(N+1, 12): the state the controllers saw (sensors on), else ``None`` (the truth)."""
 
     @property
     def speed(self) -> np.ndarray:
@@ -127,6 +137,9 @@ def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionR
     """Run the mission; stops early (``diverged``) on a non-finite state or absurd excursion."""
     vehicle = spec.vehicle if spec.vehicle is not None else load_vehicle()
     sim = VehicleSimulator(vehicle, spec.physics)
+    sensors = SensorModel(spec.sensors) if spec.sensors is not None else None
+    if sensors is not None and not sensors.enabled:
+        sensors = None
     guide = SpiralReference(spec.guidance)
     laws = {
         "heading": AxisController("heading", spec.heading.cfg, spec.heading.params),
@@ -139,6 +152,7 @@ def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionR
     states = np.full((n + 1, 12), np.nan)
     fins = np.full((n + 1, 2), np.nan)
     refs = np.full((n + 1, 3), np.nan)
+    seen = np.full((n + 1, 12), np.nan) if sensors is not None else None
     cmd = {"heading": 0.0, "depth": 0.0}
     diverged = False
     last = n
@@ -148,6 +162,9 @@ def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionR
         states[k] = state
         ref = guide.at(t_ns * 1e-9)
         refs[k, 0], refs[k, 1] = ref.depth, ref.yaw
+        if sensors is not None:  # one measurement per published tick, the last one included
+            state = sensors.measure(state)
+            seen[k] = state
         if k == n:
             break
         meas = measure(state)
@@ -168,5 +185,5 @@ def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionR
     return MissionRecord(
         t=t[sl], state=states[sl], rudder=fins[sl, 0], stern=fins[sl, 1],
         depth_ref=refs[sl, 0], yaw_ref=refs[sl, 1], pitch_cmd=refs[sl, 2], diverged=diverged,
-        current_ned=spec.physics.current_ned,
+        current_ned=spec.physics.current_ned, measured=None if seen is None else seen[sl],
     )  # fmt: skip

@@ -28,6 +28,8 @@ from auv_contract.interface import (
     FIN_STERN,
     ODOM,
     ODOM_NED,
+    ODOM_NED_TRUTH,
+    ODOM_TRUTH,
     RECORDER_ACK,
     RUDDER_CMD,
     SIM_STATUS,
@@ -44,6 +46,7 @@ from auv_sim_node.lockstep import (
     realtime_verdict,
     source_matches,
 )
+from auv_sim_node.sensors import SENSOR_PREFIX, SensorConfig, SensorModel
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
@@ -65,6 +68,10 @@ class SimNode(Node):
         super().__init__("auv_sim", **node_kwargs)
         self._run = ConfigParameters(self, SimRunConfig)
         self._phys = ConfigParameters(self, PhysicsConfig)
+        self._sensors = SensorModel(
+            ConfigParameters(self, SensorConfig, prefix=SENSOR_PREFIX).current
+        )
+        self._measured: tuple[int, Sequence[float]] = (-1, ())  # (tick, measured state) published
         warn_undeclared_overrides(self)
         run = self._run.current
         vehicle = load_vehicle(run.vehicle_file or None)
@@ -79,8 +86,8 @@ class SimNode(Node):
         self._fin_msg: Any = None  # reused every tick
         self._pub = {
             t: self.create_publisher(msg_class(t), t.name, qos_profile(t))
-            for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)
-        }
+            for t in (ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK)
+        }  # the truth publishers always exist (a recorder waits for every topic's publisher)
         # Raw subscriptions: a command is decoded from its CDR bytes (cheap to refuse in a flood).
         self._subs = {
             name: self.create_subscription(
@@ -243,6 +250,14 @@ class SimNode(Node):
 
     def _publish_odometry(self) -> None:
         state, t_ns = self._sim.state, self._lock.t_ns
+        if self._sensors.enabled:  # truth first, then what the sensors say (once per tick)
+            self._pub[ODOM_NED_TRUTH].publish(
+                convert.odometry_ned_bytes(state, t_ns, **self._frames)
+            )
+            self._pub[ODOM_TRUTH].publish(convert.odometry_enu_bytes(state, t_ns, **self._frames))
+            if self._measured[0] != self._lock.tick:  # a re-sent tick repeats its measurement
+                self._measured = (self._lock.tick, self._sensors.measure(state))
+            state = self._measured[1]
         self._pub[ODOM_NED].publish(convert.odometry_ned_bytes(state, t_ns, **self._frames))
         self._pub[ODOM].publish(convert.odometry_enu_bytes(state, t_ns, **self._frames))
 
@@ -434,11 +449,12 @@ def usage(_: str | None = None) -> str:
             "tick k+1 is computed once every required command stamped t_k is in; paced: any "
             "command received after tick k answers it (stacks that do not echo stamps), held "
             "after pace_timeout; realtime: free-running, last command held.",
-            publishes=(ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK),
+            publishes=(ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK),
             subscribes=(RUDDER_CMD, STERN_CMD),
             groups=(
                 param_group("run settings (SimRunConfig)", SimRunConfig),
                 param_group("physics (PhysicsConfig)", PhysicsConfig),
+                param_group("sensors (SensorConfig)", SensorConfig, prefix=SENSOR_PREFIX),
             ),
             notes=(
                 "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters or "

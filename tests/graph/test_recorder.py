@@ -162,6 +162,8 @@ def test_whole_run_recorded_with_sim_time_and_the_final_tick(
     assert {t.name: t.message_count for t in bag.topics} == {
         **counts,
         "/sim/status": len(msgs["/sim/status"]),
+        "/odom/truth": 0,  # published only while the simulator's sensor model is on
+        "/odom_ned/truth": 0,
     }
     assert all(m.publish_time_ns == m.log_time_ns for m in bag.messages())
     assert "best_effort" in bag.topic("/clock").offered_qos_profiles

@@ -1,9 +1,14 @@
 """A recorded spiral-dive run as arrays: state, references and fins from any rosbag2 bag.
 
 Odometry may be the marine twin (``odom_ned``: NED world, FSD body) or REP-105 (``odom``: ENU/FLU);
-ENU is converted to NED here. References come from a reference topic (``guidance/reference``: our
-guidance, or any ``JointState`` with names ``depth`` and ``yaw``, at any rate: linearly
-interpolated onto the odometry stamps when its stamps differ) or, for a bag without them, from a
+ENU is converted to NED here. A run is scored on the truth: when the bag has messages on the
+odometry topic's truth twin (``<odometry topic>/truth``, e.g. ``/odom_ned/truth``: what the
+simulator publishes while its sensor model makes the odometry lie, :mod:`auv_sim_node.sensors`),
+that topic is read instead (:attr:`RunData.odom_topic` says which).
+
+References come from a reference topic (``guidance/reference``: our guidance, or any
+``JointState`` with names ``depth`` and ``yaw``, at any rate: linearly interpolated onto the
+odometry stamps when its stamps differ) or, for a bag without them, from a
 :class:`~guidance_node.profiles.GuidanceConfig` profile evaluated at the odometry times.
 
 Time: ``RunData.t`` is relative to the first odometry stamp (``t_origin_ns``), so bags stamped
@@ -62,6 +67,9 @@ _Q_FLU_FSD = (1.0, 0.0, 0.0, 0.0)
 _LAYOUTS = {ODOMETRY: ODOMETRY_FIELDS, JOINT_STATE: JOINT_STATE_FIELDS}
 EXPECTED_RECORD = "auv_bag/expected"
 """The recorder's metadata record of what the bag should hold (``auv_bag.ros.recorder_node``)."""
+TRUTH_SUFFIX = "/truth"
+"""The truth twin of an odometry topic is named ``<topic>/truth``
+(:data:`auv_contract.interface.ODOM_TRUTH`, :data:`~auv_contract.interface.ODOM_NED_TRUTH`)."""
 GAP_FACTOR = 1.5
 """Successive stamps more than this many tick periods apart are a gap [1]."""
 
@@ -155,6 +163,8 @@ class RunData:
     """Header stamp of the first odometry message [ns]: the bag time of ``t = 0``."""
     gaps: tuple[Gap, ...] = ()
     """Odometry ticks the bag lacks (see the module docstring); empty for a complete run."""
+    odom_topic: str = ""
+    """The odometry topic the state was read from (the truth twin when the bag has it)."""
 
     @property
     def speed(self) -> np.ndarray:
@@ -289,6 +299,7 @@ def load_run(
     fins_topic: str | None = "/fins/state",
     absolute_time: bool = False,
     generic: bool = False,
+    truth: bool = True,
 ) -> RunData:
     """Read a run from a bag.
 
@@ -304,6 +315,9 @@ def load_run(
         fins_topic: Applied fins (``sensor_msgs/msg/JointState``), optional.
         absolute_time: Evaluate the profile on the bag's clock (stamps [s]).
         generic: Decode every message with the bag's schema (the slow path; for checks).
+        truth: Read ``<odom_topic>/truth`` instead when the bag has messages on it (the true
+            state of a run whose odometry came from the simulator's sensor model); ``False``:
+            ``odom_topic`` as given (what the controllers saw).
 
     Raises:
         BagError: missing topic, wrong type, no odometry, undecodable message, bad frame name.
@@ -312,6 +326,9 @@ def load_run(
         raise BagError(f"frame = {frame!r}: expected 'ned' or 'enu'")
     bag = open_bag(path)
     names = {t.name: t for t in bag.topics}
+    twin = names.get(f"{odom_topic}{TRUTH_SUFFIX}")
+    if truth and twin is not None and twin.message_count:
+        odom_topic = twin.name
     info = names.get(odom_topic)
     if info is None:
         raise BagError(f"{path}: no topic {odom_topic!r}; topics: {', '.join(sorted(names))}")
@@ -363,7 +380,7 @@ def load_run(
         fin[hit] = values[pos[hit]]
     return RunData(
         Path(path), t, state, ref[:, 0], ref[:, 1], fin[:, 0], fin[:, 1], bag.truncated, source,
-        note, origin, gaps,
+        note, origin, gaps, odom_topic,
     )  # fmt: skip
 
 

@@ -10,7 +10,8 @@ Engines (``EvaluationOptions.engine``):
 * ``mission``: the same mission in :func:`tuner.mission.run_mission` (plain loop, no ROS, no
   bag; about 1 s per 300 s mission) with the controller settings the graph description gives its
   ``heading_controller`` and ``depth_controller`` (parameter files, inline parameters, then the
-  overrides) - for fast tests of the search, not for tuning results.
+  overrides) and the simulator's ``sensors.*`` options (the same sources) - for fast tests of the
+  search, not for tuning results.
 
 Failures never stop the search. A run that does not give a fitness gets ``penalty`` (default
 1000): the Eq. 12 fitness of any finished 300 s run is bounded by about 60 (settling times
@@ -152,6 +153,7 @@ def _graph_path(options: EvaluationOptions) -> str:
 def _run_mission(task: EvaluationTask) -> tuple[str, str, RunData | None, str | None]:
     """The graph's mission in the plain loop (controller files, inline parameters, overrides)."""
     from auv_launch import load_description
+    from auv_sim_node.sensors import sensor_config_from_files
     from tuner.mission import (
         AXIS_RUN_KEYS,
         AxisSetup,
@@ -176,8 +178,12 @@ def _run_mission(task: EvaluationTask) -> tuple[str, str, RunData | None, str | 
                 stage, type_name, name = key.split(".")
                 params.setdefault(stage, {}).setdefault(type_name, {})[name] = value
         setups[node] = AxisSetup(setup.cfg, params)
+    sim = desc.end_node  # the simulator: its sensors.* options (files, inline, overrides)
+    sim_given = {**sim.parameters, **{k.partition(".")[2]: v for k, v in task.overrides.items()
+                                      if k.partition(".")[0] == sim.name}}  # fmt: skip
     spec = MissionSpec(heading=setups["heading_controller"], depth=setups["depth_controller"],
-                       end_time=task.options.end_time)  # fmt: skip
+                       end_time=task.options.end_time,
+                       sensors=sensor_config_from_files(sim.param_files, sim_given))  # fmt: skip
     rec = run_mission(spec, divergence_depth=task.options.max_depth_error + 100.0)
     state = rec.state.copy()
     state[:, 5] = np.unwrap(state[:, 5]) if np.all(np.isfinite(state[:, 5])) else state[:, 5]

@@ -5,6 +5,8 @@
   loops, gain sweeps and describing-function predictions.
 * :mod:`tuner.study.closed_loop`: nonlinear closed-loop missions (:func:`tuner.mission.run_mission`)
   and their metrics for the paper's Table 3 sets and for the working sets.
+* :mod:`tuner.study.sensors`: the same missions on measured odometry (noise, bias, quantization,
+  latency: :mod:`auv_sim_node.sensors`), scored on the truth (``bench/study_sensors.py``).
 
 See ``docs/stability.md`` for the findings and ``bench/study_stability.py`` /
 ``bench/study_control_rate.py`` for the commands that print them.
