@@ -23,15 +23,16 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   flushing). ``publish_time = log_time`` (deterministic bags).
 * **Lockstep acknowledgement**: the recorder publishes ``recorder/ack``
   (``builtin_interfaces/msg/Time``, ``ack``, default on): the latest tick whose messages are all
-  written: both odometry topics, ``/clock`` and the fin state of the interval before it (each of
-  those recorded and seen once). A re-sent tick is acknowledged again, in case the first ack
-  went out before the simulator's subscription matched; a simulator waiting for the ack re-sends
-  the whole tick (``/clock`` and fin state too), so a best-effort ``/clock`` sample lost while
-  the recorder was stopped comes again. A simulator with
-  ``wait_recorder`` publishes tick k+1 only after the ack of tick k, so a stalled recorder (a
-  scheduling stall, SIGSTOP) stalls the run and loses nothing. Without it ticks are lost at the
-  publishers, not here: a reliable ``keep_last(10)`` writer overwrites what a stopped reader has
-  not acknowledged, however deep this node's queue (``READER_DEPTH``) is.
+  written: both odometry topics, ``/clock``, the truth topics (sensor options on) and the fin state
+  of the interval before it (each of those recorded and seen once). A re-sent tick is acknowledged
+  again, in case the first ack went out before the simulator's subscription matched; a simulator
+  waiting for the ack re-sends the whole tick (``/clock`` and fin state too), so a best-effort
+  ``/clock`` sample lost while the recorder was stopped comes again. On a composed graph's bus
+  messages arrive in publish order and only odometry (a tick's last message) triggers the
+  acknowledgement. A simulator with ``wait_recorder`` publishes tick k+1 only after the ack of tick
+  k, so a stalled recorder (a scheduling stall, SIGSTOP) stalls the run and loses nothing. Without
+  it ticks are lost at the publishers, not here: a reliable ``keep_last(10)`` writer overwrites what
+  a stopped reader has not acknowledged, however deep this node's queue (``READER_DEPTH``) is.
 * **What the bag should hold**: on finishing, an MCAP metadata record ``auv_bag/expected``
   (:meth:`RecorderNode.expected`: tick period, the run's span from ``sim/status`` or the
   odometry stamps, ticks per one-message-per-tick topic); fewer ticks written is logged as an
@@ -82,6 +83,8 @@ from auv_contract.interface import (
     FIN_STATE,
     ODOM,
     ODOM_NED,
+    ODOM_NED_TRUTH,
+    ODOM_TRUTH,
     RECORDER_ACK,
     SIM_STATUS,
     Qos,
@@ -118,7 +121,9 @@ READY_TIMEOUT = (
     5.0  # wall [s]: longest wait for the other topics' publishers (see _subscribe_odometry)
 )
 _ODOMETRY = (ODOM.name, ODOM_NED.name)
-_ACKED = (ODOM, ODOM_NED, CLOCK, FIN_STATE)
+_TRUTH = (ODOM_TRUTH, ODOM_NED_TRUTH)
+"""The true state when the simulator's sensor options are on (a tick's message like /clock)."""
+_ACKED = (ODOM, ODOM_NED, CLOCK, FIN_STATE, *_TRUTH)
 """Topics whose messages can complete a tick for ``recorder/ack``."""
 _CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
 """Topics whose stamps are the simulator's clock."""
@@ -387,11 +392,12 @@ class RecorderNode(Node):
 
     def _acked_tick(self) -> int:
         """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
-        topics), ``/clock`` and the fin state of the interval before it (each once seen)."""
+        topics), ``/clock``, the truth topics and the fin state of the interval before it (each
+        once seen)."""
         if self._ack_inputs is None:
             self._ack_inputs = (
                 [c for c in self._channels if c.odometry],
-                [c for c in self._channels if c.record and c.topic is CLOCK],
+                [c for c in self._channels if c.record and (c.topic is CLOCK or c.topic in _TRUTH)],
                 [c for c in self._channels if c.record and c.topic is FIN_STATE],
             )
         odometry, clocks, fins = self._ack_inputs
@@ -508,7 +514,9 @@ class RecorderNode(Node):
         recorded); one entry per recorded one-message-per-tick topic (odometry, ``/clock``) with
         the number of ticks in that span; ``source`` says where the numbers come from.
         """
-        ticked = [c for c in self._channels if c.record and c.topic in (ODOM, ODOM_NED, CLOCK)]
+        ticked = [
+            c for c in self._channels if c.record and c.topic in (ODOM, ODOM_NED, CLOCK, *_TRUTH)
+        ]
         seen = [c for c in ticked if c.last_ns >= 0]
         tick = self._tick_ns or min((c.min_step for c in seen if c.min_step), default=0)
         if self._status_ns >= 0:
@@ -522,7 +530,7 @@ class RecorderNode(Node):
         out = {"tick_ns": str(tick), "start_ns": str(start), "end_ns": str(end), "source": source}
         if tick > 0:
             for c in ticked:
-                if c.topic is not CLOCK or c.last_ns >= 0:  # /clock may be switched off
+                if c.odometry or c.last_ns >= 0:  # /clock may be off, truth only with sensors
                     out[c.name] = str((end - start) // tick + 1)
         return out
 

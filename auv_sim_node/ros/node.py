@@ -29,6 +29,8 @@ from auv_contract.interface import (
     FIN_STERN,
     ODOM,
     ODOM_NED,
+    ODOM_NED_TRUTH,
+    ODOM_TRUTH,
     RECORDER_ACK,
     RUDDER_CMD,
     SIM_STATUS,
@@ -45,6 +47,7 @@ from auv_sim_node.lockstep import (
     realtime_verdict,
     source_matches,
 )
+from auv_sim_node.sensors import SENSOR_PREFIX, SensorConfig, SensorModel
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
@@ -66,6 +69,10 @@ class SimNode(Node):
         super().__init__("auv_sim", **node_kwargs)
         self._run = ConfigParameters(self, SimRunConfig)
         self._phys = ConfigParameters(self, PhysicsConfig)
+        self._sensors = SensorModel(
+            ConfigParameters(self, SensorConfig, prefix=SENSOR_PREFIX).current
+        )
+        self._measured: tuple[int, Sequence[float]] = (-1, ())  # (tick, measured state) published
         warn_undeclared_overrides(self)
         run = self._run.current
         vehicle = load_vehicle(run.vehicle_file or None)
@@ -78,7 +85,10 @@ class SimNode(Node):
         self.state, self.exit_code, self.done = "discovering", 0, False
         self.timeouts = 0
         self._fin_bytes: bytes | None = None  # the latest fins/state (re-sent with a tick)
-        self._pub = {t: Outlet(self, t) for t in (ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK)}
+        self._pub = {
+            t: Outlet(self, t)
+            for t in (ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK)
+        }  # the truth publishers always exist (a recorder waits for every topic's publisher)
         # Raw CDR: a command is decoded from its bytes (cheap to refuse in a flood). On a composed
         # graph's bus each command names its publisher; DDS commands are then taken only while
         # the source node is not on the bus (else they are foreign: never subscribed, counted).
@@ -266,7 +276,15 @@ class SimNode(Node):
         self._waiting_since = self._sent_at = time.monotonic()
 
     def _publish_odometry(self) -> None:
-        ned, enu = convert.odometry_pair_bytes(self._sim.state, self._lock.t_ns, **self._frames)
+        state, t_ns, frames = self._sim.state, self._lock.t_ns, self._frames
+        if self._sensors.enabled:  # truth first, then what the sensors say (once per tick)
+            ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
+            self._pub[ODOM_NED_TRUTH].publish(ned)
+            self._pub[ODOM_TRUTH].publish(enu)
+            if self._measured[0] != self._lock.tick:  # a re-sent tick repeats its measurement
+                self._measured = (self._lock.tick, self._sensors.measure(state))
+            state = self._measured[1]
+        ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
         self._pub[ODOM_NED].publish(ned)
         self._pub[ODOM].publish(enu)
 
@@ -461,11 +479,12 @@ def usage(_: str | None = None) -> str:
             "tick k+1 is computed once every required command stamped t_k is in; paced: any "
             "command received after tick k answers it (stacks that do not echo stamps), held "
             "after pace_timeout; realtime: free-running, last command held.",
-            publishes=(ODOM, ODOM_NED, FIN_STATE, SIM_STATUS, CLOCK),
+            publishes=(ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK),
             subscribes=(RUDDER_CMD, STERN_CMD),
             groups=(
                 param_group("run settings (SimRunConfig)", SimRunConfig),
                 param_group("physics (PhysicsConfig)", PhysicsConfig),
+                param_group("sensors (SensorConfig)", SensorConfig, prefix=SENSOR_PREFIX),
             ),
             notes=(
                 "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters or "
