@@ -71,6 +71,7 @@ _NODE_KEYS = frozenset(
         "ends_graph",
         "required",
         "drains",
+        "group",
     }
 )
 RUN_DIR = "${run_dir}"
@@ -114,6 +115,9 @@ class NodeSpec:
     """If it dies before the end node finishes, the graph stops with status ``node_died``."""
     drains: bool = False
     """After the end node finishes, the graph waits for this node to stop by itself."""
+    group: str | None = None
+    """Process mode: the nodes of one group share one process (composed there, on an in-process
+    bus, :mod:`auv_launch.groups`); ``None``: a process of its own."""
 
     @property
     def class_module(self) -> str:
@@ -431,10 +435,21 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
         ends_graph=_bool(entry.get("ends_graph", False), where, f"{key}.ends_graph"),
         required=_bool(entry.get("required", True), where, f"{key}.required"),
         drains=_bool(entry.get("drains", False), where, f"{key}.drains"),
+        group=_group(entry.get("group"), cmd, where, key),
     )
 
 
 # -- small validators --------------------------------------------------------------------------
+def _group(value: Any, cmd: tuple[str, ...], where: str, key: str) -> str | None:
+    if value is None:
+        return None
+    if not isinstance(value, str) or not _NODE_NAME.match(value):
+        raise GraphError(f"{where}: '{key}.group' = {value!r}: letters, digits and '_'")
+    if cmd:
+        raise GraphError(f"{where}: '{key}' runs an external 'cmd': it cannot join a group")
+    return value
+
+
 def _no_unknown(mapping: Mapping, allowed: frozenset[str], where: str, key: str) -> None:
     unknown = sorted(str(k) for k in mapping if k not in allowed)
     if unknown:

@@ -37,6 +37,7 @@ from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, load_description
 from auv_launch.domains import allocate_domain
 from auv_launch.errors import GraphError, NoFreeDomainError
+from auv_launch.groups import parse_group_option, with_groups
 from auv_launch.params import parse_override
 from auv_launch.result import GraphResult, GraphStatus
 
@@ -84,6 +85,7 @@ def launch(
     sigterm_timeout: float = 1.0,
     local_only: bool | None = None,
     bus: bool = True,
+    groups: Mapping[str, str] | None = None,
 ) -> GraphResult:
     """Run a graph until its end node finishes, a required node dies, or it is stopped.
 
@@ -108,6 +110,9 @@ def launch(
         bus: Composed mode: the nodes exchange messages on an in-process bus (DDS only for
             outside subscribers and foreign publishers, :mod:`auv_contract.ros.bus`); ``False``:
             every message through DDS.
+        groups: Process mode: node -> group name; the nodes of a group share one process
+            (:mod:`auv_launch.groups`; e.g. :data:`auv_launch.groups.TUNER_GROUPING`), the others
+            keep the description's ``group`` (default: a process each).
 
     Returns:
         The :class:`GraphResult`. SIGINT/SIGTERM during the call (main thread) stop the graph
@@ -125,6 +130,8 @@ def launch(
         description if isinstance(description, GraphDescription) else load_description(description)
     )
     desc = desc.with_overrides(_overrides(overrides)).without(without)
+    if groups:
+        desc = with_groups(desc, {n: g for n, g in groups.items() if n not in set(without)})
     if mode == "composed" and (foreign := [n.name for n in desc.nodes if n.cmd]):
         raise GraphError(
             f"{desc.source or desc.name}: node(s) {', '.join(foreign)} run an external 'cmd': "
@@ -241,6 +248,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--timeout", type=float, help="wall-clock limit [s]")
     p.add_argument(
+        "--group",
+        action="append",
+        default=[],
+        metavar="NAME=NODE,NODE",
+        help="process mode: run these nodes in one process (repeatable), e.g. "
+        "--group simulation=auv_sim,recorder",
+    )
+    p.add_argument(
         "--no-bus",
         dest="bus",
         action="store_false",
@@ -263,6 +278,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             timeout=args.timeout,
             domain_id=args.domain_id,
             bus=args.bus,
+            groups={k: v for g in args.group for k, v in parse_group_option(g).items()},
         )
     except (GraphError, NoFreeDomainError) as err:
         print(f"error: {err}", file=sys.stderr)

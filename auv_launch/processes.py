@@ -3,7 +3,8 @@
 Each node is started as ``python -m <module> [args] --ros-args -r __node:=<name> --params-file f ...
 -p k:=v ... -r from:=to`` with ``ROS_DOMAIN_ID=<allocated>`` and, for a ``local_only`` graph (the
 default), the loopback-only DDS settings of :func:`discovery_env`, stdin from ``/dev/null`` and
-stdout + stderr to ``<log_dir>/<name>.log``. The launcher polls them (every 20 ms): the graph ends
+stdout + stderr to ``<log_dir>/<name>.log``; the nodes of a group (:mod:`auv_launch.groups`)
+share one process, ``<log_dir>/<group>.log``. The launcher polls them (every 20 ms): the graph ends
 when the end node exits (0 = finished, 3 = fault, anything else = node_died), when a required node
 exits first (node_died, with its exit code and the tail of its output), on the wall-clock timeout,
 or on a stop request (SIGINT/SIGTERM to the launcher). A required node that exits with code 0 (say,
@@ -40,6 +41,7 @@ from typing import IO
 
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, NodeSpec
+from auv_launch.groups import group_argv, is_group, process_units, unit_spec
 from auv_launch.result import GraphResult, GraphStatus, NodeResult, interim_result
 
 POLL_PERIOD = 0.02  # wall [s]
@@ -157,13 +159,20 @@ class ProcessGraph:
         self.desc, self.domain_id, self.log_dir, self._log = desc, domain_id, log_dir, log
         self.python, self.local_only = python, local_only
         self.children: list[_Child] = []
+        self._unit: dict[str, str] = {}  # node -> the group whose process runs it
 
     def start(self) -> None:
-        """Start every node in description order."""
+        """Start every node (or node group, :mod:`auv_launch.groups`) in description order."""
         env = child_env(self.domain_id, local_only=self.local_only)
         setup = _death_signal_setup()
-        for spec in self.desc.nodes:
-            argv = spec.command(self.python)
+        for name, members in process_units(self.desc):
+            if is_group(members):
+                spec = unit_spec(name, members)
+                argv = group_argv(self.python, self.desc, members)
+                self._unit.update({m.name: name for m in members})
+            else:
+                spec = members[0]
+                argv = spec.command(self.python)
             path = self.log_dir / f"{spec.name}.log"
             out = path.open("wb")
             try:
@@ -182,9 +191,11 @@ class ProcessGraph:
             else:
                 error = ""
             self.children.append(_Child(spec, proc, path, out, error=error))
+            shown = argv if not is_group(members) else [*argv[:3], f"<{len(members)} nodes>"]
             self._log(
                 f"start {spec.name} pid {proc.pid if proc else '-'}: "
-                f"{subprocess.list2cmdline(argv)}"
+                f"{subprocess.list2cmdline(shown)}"
+                + (f" ({', '.join(m.name for m in members)})" if is_group(members) else "")
             )
             if proc is None:
                 return
@@ -304,7 +315,7 @@ class ProcessGraph:
         started = {c.spec.name: c for c in self.children}
         out = []
         for spec in self.desc.nodes:
-            child = started.get(spec.name)
+            child = started.get(self._unit.get(spec.name, spec.name))
             proc = child.proc if child else None
             out.append(
                 NodeResult(

@@ -4,7 +4,8 @@
 2. the composed graph (all five nodes in one process, one EventsExecutor), with recording, on its
    in-process bus (``auv_contract.ros.bus``: DDS only for outside subscribers),
 3. the same composed graph with every message through DDS (``bus=False``, the reference path),
-4. the multi-process graph (one process per node, as in a real stack), with recording,
+4. the tuner's process grouping (simulator + recorder | guidance + controllers), with recording,
+5. the multi-process graph (one process per node, as in a real stack), with recording,
 
 with the SIFOFLC working cascade set (the default graph's), at 20 Hz control (tick 0.05 s) and
 at other tick rates given with ``--rates``. Wall times of the
@@ -28,6 +29,7 @@ from pathlib import Path
 
 from auv_control_node.paramfile import packaged_param_file
 from auv_launch import load_description
+from auv_launch.groups import TUNER_GROUPING, TUNER_OVERRIDES
 from auv_launch.launch import launch
 from auv_sim_node.simulator import PhysicsConfig
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
@@ -57,14 +59,17 @@ def _graph(way: str, end_time: float, period: float) -> float:
         "heading_controller.control_period": period,
         "depth_controller.control_period": period,
     }
-    _, mode, bus, without = WAYS[way]
+    _, mode, bus, without = WAYS[way][:4]
+    groups = WAYS[way][4] if len(WAYS[way]) > 4 else None
+    if groups:
+        overrides.update(TUNER_OVERRIDES)
     if without:
         overrides["auv_sim.wait_recorder"] = False
         overrides["auv_sim.min_subscribers"] = 3
     with tempfile.TemporaryDirectory() as tmp:
         result = launch(
             load_description(GRAPH), mode=mode, overrides=overrides, run_dir=tmp, bus=bus,
-            without=without,
+            without=without, groups=groups,
         )  # fmt: skip
         if not result.ok:
             raise SystemExit(f"{WAYS[way][0]} graph failed: {result.message}")
@@ -75,10 +80,13 @@ WAYS = {
     "bus": ("composed graph + bag (bus)", "composed", True, ()),
     "bus-norec": ("composed, no recorder (bus)", "composed", True, ("recorder",)),
     "dds": ("composed graph + bag (DDS)", "composed", False, ()),
+    "grouped": ("2 processes + bag (tuner)", "process", True, (), TUNER_GROUPING),
     "process": ("5 processes + bag", "process", True, ()),
 }
-"""Key -> (label, launch mode, in-process bus, nodes left out). The graph without its recorder
-is the probe that isolates what recording costs per tick."""
+"""Key -> (label, launch mode, in-process bus, nodes left out[, process groups]). The graph
+without its recorder is the probe that isolates what recording costs per tick; ``grouped`` is the
+tuner's process-mode grouping (:data:`auv_launch.groups.TUNER_GROUPING`: simulator + recorder |
+guidance + both controllers)."""
 
 
 def main() -> None:

@@ -302,7 +302,11 @@ class RecorderNode(Node):
         return ch
 
     def _subscribe_odometry(self) -> None:
-        waiting = [ch for ch in self._channels if ch.sub.get_publisher_count() == 0]
+        waiting = [
+            ch
+            for ch in self._channels
+            if ch.sub.get_publisher_count() == 0 or not ch.sub.receiving()
+        ]
         if waiting and time.monotonic() - self._ready_since < READY_TIMEOUT:
             return
         self._ready_timer.cancel()

@@ -13,7 +13,10 @@ never a message object on the hot path.
   a subscriber outside the bus is matched (a live view, ``ros2 topic echo``, a foreign node), so
   the world sees the same stream. An inlet also takes DDS messages once a publisher that is not on
   the bus appears on its topic (a foreign node in this process or another one, checked every
-  :meth:`LocalBus.refresh`); echoes of the bus's own messages that went out on DDS are dropped.
+  :meth:`LocalBus.refresh`), through one DDS subscription per topic and process that the bus
+  fans out (:meth:`LocalBus.bridge`: a process group of :mod:`auv_launch.groups` takes each
+  message of another process once); echoes of the bus's own messages that went out on DDS are
+  dropped.
 
 Delivery on the bus: an ``immediate`` inlet (the recorder) is called inside ``publish``, so it
 sees every publisher's messages in publish order; the others are queued and called in FIFO
@@ -25,6 +28,8 @@ served during a run that never leaves the bus.
 
 from __future__ import annotations
 
+import copy
+import functools
 import time
 from collections import deque
 from collections.abc import Callable
@@ -67,7 +72,8 @@ class LocalBus:
         self._inlets: list[Inlet] = []
         self._outlets: dict[str, list[Outlet]] = {}
         self._echo: dict[str, deque[bytes]] = {}
-        self._queue: deque[tuple[list[_Subscriber], bytes, Source]] = deque()
+        self._bridges: dict[str, Any] = {}  # topic -> the process's DDS subscription
+        self._queue: deque[tuple[list[_Subscriber], bytes, Source | None]] = deque()
         self._draining = False
         self._resumable = False
 
@@ -95,8 +101,41 @@ class LocalBus:
         return len(self._queued.get(topic_name, ())) + len(self._immediate.get(topic_name, ()))
 
     def dds_readers(self, topic_name: str) -> int:
-        """DDS subscriptions the inlets of ``topic_name`` opened (for foreign publishers)."""
-        return sum(1 for i in self._inlets if i.topic_name == topic_name and i.dds is not None)
+        """DDS subscriptions of this process on ``topic_name`` for foreign publishers (0 or 1)."""
+        return int(topic_name in self._bridges)
+
+    def bridge(self, inlet: Inlet) -> Any:
+        """The one DDS subscription of ``inlet``'s topic in this process, opened by the first
+        inlet that takes foreign messages (with the deepest queue of the topic's inlets): it
+        hands each message that is not an echo of this bus to every inlet of the topic that takes
+        DDS messages, as a bus message without a source (one DDS delivery per process)."""
+        name = inlet.topic_name
+        sub = self._bridges.get(name)
+        if sub is None:
+            profile = copy.copy(inlet.profile)
+            profile.depth = max(i.profile.depth for i in self._inlets if i.topic_name == name)
+            sub = inlet._subscribe_dds(functools.partial(self._from_dds, name), profile)
+            self._bridges[name] = sub
+        return sub
+
+    def _from_dds(self, topic_name: str, data: bytes) -> None:
+        if self.is_echo(topic_name, data):
+            return
+        queued: list[_Subscriber] = []
+        for inlet in self._inlets:
+            if inlet.topic_name != topic_name or inlet.dds is None:
+                continue
+            entry = (inlet.callback, inlet.sourced)
+            if inlet.immediate and inlet.sourced:
+                inlet.callback(data, None)
+            elif inlet.immediate:
+                inlet.callback(data)
+            else:
+                queued.append(entry)
+        if queued:
+            self._queue.append((queued, data, None))
+            if not self._draining:
+                self.drain()
 
     def refresh(self) -> None:
         """Look at the DDS graph again (the composed launcher calls it every 50 ms wall): outlets
@@ -248,8 +287,8 @@ class Inlet:
         foreign: bool | Callable[[], bool] = True,
     ) -> None:
         self.topic, self.node, self.immediate, self.foreign = topic, node, immediate, foreign
-        self._profile = qos or qos_profile(topic)
-        self._callback, self._sourced = callback, sourced
+        self.callback, self.sourced = callback, sourced
+        self.profile = qos or qos_profile(topic)
         self.bus = bus_of(node.context)
         self.dds: Any = None
         self.topic_name = node.resolve_topic_name(topic.name)
@@ -260,21 +299,16 @@ class Inlet:
             if not callable(foreign):  # a callable may ask its owner, still being built
                 self.watch()
 
-    def _subscribe_dds(self, callback: RawCallback) -> Any:
+    def _subscribe_dds(self, callback: RawCallback, profile: QoSProfile | None = None) -> Any:
         return self.node.create_subscription(
-            msg_class(self.topic), self.topic.name, callback, self._profile, raw=True
+            msg_class(self.topic), self.topic.name, callback, profile or self.profile, raw=True
         )
 
     def _from_dds_alone(self, data: bytes) -> None:
-        if self._sourced:
-            self._callback(data, None)
+        if self.sourced:
+            self.callback(data, None)
         else:
-            self._callback(data)
-
-    def _from_dds_beside_bus(self, data: bytes) -> None:
-        if self.bus is not None and self.bus.is_echo(self.topic_name, data):
-            return
-        self._from_dds_alone(data)
+            self.callback(data)
 
     def watch(self) -> None:
         """On a bus: open the DDS subscription once a publisher outside the bus appears."""
@@ -284,7 +318,18 @@ class Inlet:
             return
         counted = self.node.count_publishers(self.topic_name)  # cheap, every refresh
         if counted > len(self.bus.outlets(self.topic_name)) and self.foreign_publishers() > 0:
-            self.dds = self._subscribe_dds(self._from_dds_beside_bus)
+            self.dds = self.bus.bridge(self)
+
+    def receiving(self) -> bool:
+        """Whether the messages of the topic's current publishers reach this inlet: always
+        alone (its own DDS subscription); on a bus, from the bus's outlets, and from publishers
+        outside it once the DDS subscription is open (at the next :meth:`LocalBus.refresh` after
+        they appear), unless it takes the bus only."""
+        if self.bus is None or self.dds is not None:
+            return True
+        if not (self.foreign() if callable(self.foreign) else self.foreign):
+            return True
+        return self.node.count_publishers(self.topic_name) <= len(self.bus.outlets(self.topic_name))
 
     def foreign_publishers(self) -> int:
         """DDS publishers of this topic whose node has no outlet on it on this process's bus."""

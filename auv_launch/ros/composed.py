@@ -125,10 +125,14 @@ class ComposedGraph:
         log: Callable[[str], None],
         local_only: bool = True,
         bus: bool = True,
+        members: tuple[str, ...] | None = None,
     ) -> None:
         self.desc, self.domain_id, self.stop, self._log = desc, domain_id, stop, log
         self.local_only = local_only
         self.bus = LocalBus() if bus else None
+        # a process group builds only its members; the rest of the graph runs elsewhere
+        self.members = members if members is not None else tuple(n.name for n in desc.nodes)
+        self.has_end = desc.end_node.name in self.members
         self.deadline = None if timeout is None else time.monotonic() + timeout
         self._drain_deadline: float | None = None
         self._reported: set[str] = set()
@@ -137,7 +141,7 @@ class ComposedGraph:
         self._failure_codes: dict[str, int] = {}
 
     def _build(self, ctx: Context) -> None:
-        for spec in self.desc.nodes:
+        for spec in (n for n in self.desc.nodes if n.name in self.members):
             try:
                 cls = load_class(spec)
             except Exception as err:
@@ -151,6 +155,10 @@ class ComposedGraph:
             self._log(f"created {spec.name} ({spec.cls})")
 
     def _ended(self) -> bool:
+        if not self.has_end:  # a group without the end node: until stopped or all stopped
+            return self.stop.requested or all(
+                getattr(n, "done", False) for n in self.nodes.values()
+            )
         end = self.nodes.get(self.desc.end_node.name)
         if getattr(end, "state", None) in END_STATES or getattr(end, "done", False):
             if self._drain_deadline is None:
@@ -202,7 +210,7 @@ class ComposedGraph:
 
     def _node_results(self) -> tuple[NodeResult, ...]:
         out = []
-        for spec in self.desc.nodes:
+        for spec in (n for n in self.desc.nodes if n.name in self.members):
             node = self.nodes.get(spec.name)
             code = int(getattr(node, "exit_code", 0)) if node is not None else None
             code = self._failure_codes.get(spec.name, code)
@@ -247,6 +255,10 @@ class ComposedGraph:
         return False
 
     def _outcome(self, ctx: Context) -> GraphResult:
+        if not self.has_end:
+            if self.stop.requested:
+                return self._result(GraphStatus.INTERRUPTED, f"stopped: {self.stop.reason}")
+            return self._result(GraphStatus.FINISHED, "every node of the group stopped itself")
         end = self.desc.end_node.name
         node = self.nodes[end]
         state = getattr(node, "state", None)

@@ -304,7 +304,14 @@ class SimNode(Node):
             for n in self._lock.every
             if not self._source_present(n)
         ]
-        if run.wait_recorder and self.count_publishers(RECORDER_ACK.name) == 0:
+        missing += [  # a process group: the DDS subscription opens at the bus's next refresh
+            f"our subscription to {self._subs[n].topic_name} from another process"
+            for n in self._lock.every
+            if not self._subs[n].receiving()
+        ]
+        if run.wait_recorder and (
+            self.count_publishers(RECORDER_ACK.name) == 0 or not self._ack.receiving()
+        ):
             missing.append(f"a {RECORDER_ACK.name} publisher (wait_recorder: true)")
         subs = sum(self._pub[t].get_subscription_count() for t in (ODOM, ODOM_NED))
         if subs < run.min_subscribers:

@@ -61,7 +61,12 @@ class EvaluationOptions:
 
     end_time: float = param(300.0, "Mission length (auv_sim.end_time)", unit="s", lo=0.05, hi=1e5)
     engine: str = param("graph", "graph: ROS graph + bag | mission: plain loop", choices=ENGINES)
-    mode: str = param("composed", "Graph mode: composed | process", choices=("composed", "process"))
+    mode: str = param(
+        "composed",
+        "Graph mode: composed | process (the default graph then runs in the two processes of "
+        "auv_launch.groups.TUNER_GROUPING)",
+        choices=("composed", "process"),
+    )
     graph: str = param("", "Graph description file; empty = auv_launch/graphs/spiral_dive.yaml")
     bag_name: str = param("spiral_dive.mcap", "Bag file the recorder writes in the run folder")
     timeout: float = param(
@@ -119,17 +124,20 @@ def _check_run(run: RunData, options: EvaluationOptions) -> tuple[str, str]:
 
 def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData | None, str | None]:
     from auv_launch import GraphStatus, launch
+    from auv_launch.groups import TUNER_GROUPING, TUNER_OVERRIDES
     from tuner.scoring.bagdata import load_run
 
     opts = task.options
     if run_dir.exists():  # a run of this attempt cut short earlier (killed, then resumed)
         shutil.rmtree(run_dir)
+    grouped = opts.mode == "process" and not opts.graph  # the default graph: two processes
     result = launch(
         _graph_path(opts),
         mode=opts.mode,
-        overrides=task.overrides,
+        overrides={**(TUNER_OVERRIDES if grouped else {}), **task.overrides},
         run_dir=run_dir,
         timeout=opts.wall_limit,
+        groups=TUNER_GROUPING if grouped else None,
     )
     bag = run_dir / opts.bag_name
     bag_path = str(bag) if bag.exists() else None
