@@ -88,7 +88,8 @@ def mission(domain: int, end_time: float, mode: str, *extra: str) -> tuple[float
         sys.executable, "-m", "auv_launch", str(GRAPH), "--json", "--domain-id", str(domain),
         "--mode", mode,
         "--without", "recorder", "-p", f"auv_sim.end_time:={end_time}",
-        "-p", "auv_sim.min_subscribers:=3", "-p", "auv_sim.command_timeout:=60.0", *extra,
+        "-p", "auv_sim.min_subscribers:=3", "-p", "auv_sim.wait_recorder:=false",
+        "-p", "auv_sim.command_timeout:=60.0", *extra,
     ]  # fmt: skip
     t0 = time.monotonic()
     out = subprocess.run(cmd, capture_output=True, text=True, check=False)
