@@ -208,6 +208,12 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="a smoke test: 2 particles x 1 generation, 20 s missions, 1 sample",
     )
+    rep.add_argument(
+        "--studies",
+        action="store_true",
+        help="also rerun the studies beyond the paper (tuner.report.studies; about 2.4 h); "
+        "without it the page shows their last outputs",
+    )
     return top
 
 
@@ -230,7 +236,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         quick = {"generations": 1, "particles": 2, "end_time": 20.0, "samples": 1}
         return reproduce(
             out=args.out, work=args.work, seed=args.seed, workers=args.workers,
-            **(quick if args.quick else {"samples": args.samples}),
+            studies=args.studies, **(quick if args.quick else {"samples": args.samples}),
         )  # fmt: skip
     if args.command == "tune":
         return commands.tune(

@@ -20,11 +20,17 @@ from auv_launch.launch import launch
 from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.report.plots import plot_rates, plot_states, plot_trajectory
 from tuner.report.results_page import TYPES, Run, render
+from tuner.report.studies import run_studies, studies_markdown, studies_minutes
 from tuner.report.summary import summarize
 from tuner.scoring import load_paper_table4
 from tuner.scoring.bagdata import load_run
 from tuner.spiral_graph import spiral_dive_graph
 from tuner.study.robustness import current_cases, distribution, run_case, uncertainty_cases
+
+STUDIES_INTRO = (
+    "Each study below is one script; its output file is shown verbatim, with the command that "
+    "wrote it (`auv-tuner reproduce --studies` reruns them all before writing this page).\n\n"
+)
 
 
 def _graph_run(label: str, controller: str, params: Path, folder: Path, end_time: float) -> Run:
@@ -87,8 +93,10 @@ def reproduce(
     end_time: float = 300.0,
     generations: int = 20,
     particles: int = 10,
+    studies: bool = False,
 ) -> int:
-    """Regenerate the results page; returns the exit code."""
+    """Regenerate the results page; returns the exit code. ``studies``: rerun the studies
+    beyond the paper too (:mod:`tuner.report.studies`), else show their last outputs."""
     from tuner.search.evaluate import EvaluationOptions
     from tuner.search.tune import tune
 
@@ -100,7 +108,12 @@ def reproduce(
         f"reproduce: {len(TYPES)} HPSO runs of {particles * (generations + 1)} graph evaluations "
         f"(about 8 min each with 2 workers on a 2-core machine; an existing results file is "
         f"replayed), {3 * len(TYPES)} recorded runs, {len(TYPES) * (12 + 2 * samples)} robustness "
-        f"missions: expect 25-30 min from nothing.",
+        f"missions: expect 25-30 min from nothing"
+        + (
+            f", then the studies beyond the paper, about {studies_minutes() / 60:.1f} h."
+            if studies
+            else "; the studies beyond the paper are shown as last run (--studies reruns them)."
+        ),
         file=sys.stderr,
     )
     tuned = {}
@@ -146,6 +159,8 @@ def reproduce(
             plot_trajectory(run.data, out_dir / f"trajectory_sifoflc_{kind}.png", title)
             plot_states(run.data, out_dir / f"states_sifoflc_{kind}.png", title)
     rob = robustness(samples, seed, end_time)
+    if studies:
+        run_studies()
     page = render(
         tuned=tuned,
         runs=runs,
@@ -158,6 +173,7 @@ def reproduce(
         generations=generations,
         end_time=end_time,
     )
+    page += "\n## Beyond the paper: the studies\n\n" + STUDIES_INTRO + studies_markdown()
     (out_dir.parent / "results.md").write_text(page)
     print(
         f"wrote {out_dir.parent / 'results.md'} and {out_dir}/*.png in "
