@@ -381,8 +381,8 @@ class RecorderNode(Node):
             self._record(ch, stamp, data)
         if ch.acked and self._ack_pub is not None:
             repeat = ch.odometry and stamp <= self._acked
-            if advanced or repeat:  # else the acknowledged tick cannot have moved
-                self._ack(repeat=repeat)
+            if repeat or (advanced and not (ch.odometry and self._odometry_behind(stamp))):
+                self._ack(repeat=repeat)  # else the acknowledged tick cannot have moved
         if report is not None:
             self._status_seen(*report, stamp)
 
@@ -393,6 +393,12 @@ class RecorderNode(Node):
                 self._tick_ns = round(t_ns / tick)
         if state in _END_STATES and self.final_time_ns is None:
             self._run_ended(state, stamp)
+
+    def _odometry_behind(self, stamp: int) -> bool:
+        """Whether an odometry topic has not reached ``stamp`` yet (then no tick completes)."""
+        if self._ack_inputs is None:
+            self._acked_tick()  # finds the channels
+        return any(c.last_ns < stamp for c in self._ack_inputs[0])
 
     def _acked_tick(self) -> int:
         """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
@@ -434,7 +440,8 @@ class RecorderNode(Node):
         self._ack_pub.publish(time_bytes(done))
 
     def _record(self, ch: _Channel, stamp: int, data: bytes) -> None:
-        if self._cfg.skip_repeats and (stamp, data) in ch.recent:
+        item = (stamp, data)
+        if self._cfg.skip_repeats and item in ch.recent:
             self.repeats += 1
             return
         try:
@@ -444,7 +451,7 @@ class RecorderNode(Node):
             self.exit_code, self.done = 1, True
             self._finish()
             return
-        ch.recent.append((stamp, bytes(data)))
+        ch.recent.append(item if type(data) is bytes else (stamp, bytes(data)))
 
     # -- end of run -----------------------------------------------------------------------------
     def _run_ended(self, state: str, t_ns: int) -> None:
