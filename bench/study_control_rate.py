@@ -14,7 +14,8 @@ The rate question of the verdict issue: ``--rates 20 50 100 200 1000 --plants ex
 --sets paper working aided`` adds the variant plant without the stern plane's lift (Z_uuds = 0,
 where the paper's direct depth laws are linearly stable), the aided sets
 (``params/aids.yaml``), and per set and plant the lowest rate whose fitness stays within 5 % of
-its value at the highest rate (``--skip-linear`` leaves out the linear table).
+its value at the highest rate (``--skip-linear`` leaves out the linear table). ``--sets tuned
+tuned_aided`` runs the tuned bests of ``bench/study_tuning.py`` (without / with the aids).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
+from pathlib import Path
 
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
@@ -34,7 +36,15 @@ PLANTS = {
     "zuuds0": lambda: dataclasses.replace(load_vehicle(), Zuuds=0.0),
 }
 """Vehicle variants: Prestero's coefficients, and without the stern plane's heave force."""
-SETS = {"paper": cl.paper_set, "working": cl.working_set, "aided": cl.aided_set}
+TUNED = Path(__file__).resolve().parents[1] / "docs" / "stability_output" / "study_tuning_params"
+"""The tuned bests of ``bench/study_tuning.py`` (per type, cascade, without / with the aids)."""
+SETS = {
+    "paper": cl.paper_set,
+    "working": cl.working_set,
+    "aided": cl.aided_set,
+    "tuned": lambda t: cl.tuned_best_set(t, "none", TUNED),
+    "tuned_aided": lambda t: cl.tuned_best_set(t, "aids", TUNED),
+}
 
 
 def linear_rows(model: lin.CruiseModel, rates: list[int]) -> list[str]:

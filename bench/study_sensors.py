@@ -43,6 +43,8 @@ from tuner.study import closed_loop as cl
 from tuner.study import sensors as st
 
 SEEDS = (1, 2, 3)
+TUNED = Path(__file__).resolve().parents[1] / "docs" / "stability_output" / "study_tuning_params"
+"""The tuned bests of ``bench/study_tuning.py`` (``--part1-sets tuned``)."""
 EVAL_SEEDS = (101, 102, 103)
 MID = (0.03, 0.5)
 HIGH = (0.05, 1.0)
@@ -122,6 +124,10 @@ def main() -> None:
     parser.add_argument("--tune", nargs="*", default=["sifoflc"], choices=CONTROLLER_TYPES,
                         help="types to tune in part 2 (none: skip it)")  # fmt: skip
     parser.add_argument("--skip-part1", action="store_true", help="only the tuning")
+    parser.add_argument("--part1-sets", choices=("working", "tuned"), default="working",
+                        help="part 1: the working cascade sets, or the tuned bests of "
+                        "bench/study_tuning.py (docs/stability_output/study_tuning_params/), "
+                        "each without / with the aids")  # fmt: skip
     parser.add_argument("--output", type=Path, help="also write the tables to this file")
     parser.add_argument("--work-dir", type=Path, help="tuning folders (default: a temp dir)")
     args = parser.parse_args()
@@ -138,9 +144,12 @@ def main() -> None:
     )
     out()
     if not args.skip_part1:
-        sets = [s for t in args.types for s in (cl.working_set(t), cl.aided_set(t))]
+        if args.part1_sets == "tuned":
+            sets = [cl.tuned_best_set(t, a, TUNED) for t in args.types for a in ("none", "aids")]
+        else:
+            sets = [s for t in args.types for s in (cl.working_set(t), cl.aided_set(t))]
         conds = st.study_conditions()
-        out(f"== Part 1: working cascade sets, without / with aids (aids.yaml), seeds "
+        out(f"== Part 1: {args.part1_sets} cascade sets, without / with aids (aids.yaml), seeds "
             f"{', '.join(map(str, SEEDS))} ==")  # fmt: skip
         runs = st.run_conditions(sets, conds, SEEDS, end_time=args.end_time)
         out(st.format_table(st.aggregate(runs), spread=True))

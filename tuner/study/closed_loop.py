@@ -21,6 +21,7 @@ structure) and the working cascade sets (``params/<type>_cascade.yaml``).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
@@ -182,6 +183,22 @@ def aided_set(type_name: str) -> ControllerSet:
     """The working cascade set with the structural aids (``params/aids.yaml`` after it)."""
     files = (param_file(f"{type_name}_cascade"), param_file("aids"))
     return ControllerSet(f"aided {type_name}", type_name, "cascade", files)
+
+
+def tuned_best_set(type_name: str, aids: str, folder: Path) -> ControllerSet:
+    """A tuned best of the equal-terms study (``bench/study_tuning.py``) on the files it was
+    tuned with: the type's working cascade set [+ ``aids.yaml`` for ``aids="aids"``], then
+    ``<folder>/<type>_cascade_<aids>_best.yaml``.
+
+    Raises:
+        FileNotFoundError: no such tuned set (the study has not been run).
+    """
+    tuned = folder / f"{type_name}_cascade_{aids}_best.yaml"
+    if not tuned.is_file():
+        raise FileNotFoundError(f"{tuned}: no tuned set yet (run bench/study_tuning.py)")
+    base = aided_set(type_name) if aids == "aids" else working_set(type_name)
+    label = f"tuned{'+aids' if aids == 'aids' else ''} {type_name}"
+    return dataclasses.replace(base, name=label, files=(*base.files, tuned))
 
 
 DIRECT_CANDIDATE = {"alpha": 1.84, "r": -7.51}
