@@ -211,6 +211,7 @@ _LAST_ODOMETRY: list = [
     0,
 ]  # (bytes between stamp and pose, pose offset) of the last LE odometry
 _POSE, _TWIST = struct.Struct("<7d"), struct.Struct("<6d")
+_LAST_DECODED: list = [None, None]  # (bytes, decode_odometry of them): the last one decoded
 
 Layout = tuple[str, int, tuple[str, ...], int]
 """Byte order, offset of the first value read, joint names, length of ``position``."""
@@ -261,6 +262,17 @@ def decode_odometry(
     Raises:
         ValueError: Not plain CDR. struct.error: The bytes are too short.
     """
+    if data is _LAST_DECODED[0]:  # the same message handed to several nodes of one process
+        return _LAST_DECODED[1]
+    decoded = _decode_odometry(data)
+    if isinstance(data, bytes):  # immutable: safe to remember (the reference keeps its id)
+        _LAST_DECODED[:] = data, decoded
+    return decoded
+
+
+def _decode_odometry(
+    data: bytes | memoryview,
+) -> tuple[int, tuple[float, ...], tuple[float, ...]]:
     strings, at = _LAST_ODOMETRY  # a stream repeats its frame ids: reuse the last layout
     if not (at and data[:4] == _HEAD and data[12:at] == strings):
         e, at, _, _ = odometry_layout(data)

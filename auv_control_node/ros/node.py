@@ -69,10 +69,18 @@ from auv_control_node.swap import missing_stages, refusal
 
 
 def measurement(data: bytes) -> tuple[int, Measurement]:
-    """(stamp [ns], yaw/depth/pitch/forward speed) of a serialized ``odom_ned`` Odometry."""
+    """(stamp [ns], yaw/depth/pitch/forward speed) of a serialized ``odom_ned`` Odometry (the
+    last one is remembered: both controllers of a composed graph get the same bytes)."""
+    if data is _LAST[0]:
+        return _LAST[1]
     stamp, pose, twist = decode_odometry(data)
     _, theta, psi = euler_from_quat(pose[3:7])
-    return stamp, Measurement(psi=psi, z=pose[2], theta=theta, u=twist[0])
+    out = stamp, Measurement(psi=psi, z=pose[2], theta=theta, u=twist[0])
+    _LAST[:] = data, out
+    return out
+
+
+_LAST: list = [None, None]  # (bytes, measurement of them)
 
 
 class ControllerNode(Node):

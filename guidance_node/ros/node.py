@@ -18,6 +18,7 @@ from typing import Any
 from rclpy.node import Node
 
 from auv_contract import convert
+from auv_contract.cdr import decode_time
 from auv_contract.interface import ODOM_NED, REFERENCE
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.bus import Inlet, Outlet
@@ -46,7 +47,9 @@ class GuidanceNode(Node):
 
     def _on_tick(self, data: bytes) -> None:
         self._retune()
-        t_ns = convert.ned_pose_bytes(data)[0]
+        t_ns = decode_time(data)  # the header stamp leads the Odometry: all guidance needs
+        if t_ns is None:
+            return
         repeat = t_ns == self._last_tick  # the first answers may have been lost: send again
         if repeat or t_ns != self._ahead:
             self._publish(t_ns)
