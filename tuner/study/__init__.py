@@ -5,6 +5,9 @@
   loops, gain sweeps and describing-function predictions.
 * :mod:`tuner.study.closed_loop`: nonlinear closed-loop missions (:func:`tuner.mission.run_mission`)
   and their metrics for the paper's Table 3 sets and for the working sets.
+* :mod:`tuner.study.equal_terms`: every type HPSO-tuned in the cascade without and with the
+  structural aids over several seeds: statistics, rank tests, graph re-runs, the paper's claims
+  (``bench/study_tuning.py``).
 
 See ``docs/stability.md`` for the findings and ``bench/study_stability.py`` /
 ``bench/study_control_rate.py`` for the commands that print them.
