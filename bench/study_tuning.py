@@ -5,6 +5,9 @@ the structural aids, seeds 1-5; statistics, rank tests, graph re-runs, the paper
     python bench/study_tuning.py --tune-only     # the tunings only
     python bench/study_tuning.py --rerun none    # the tables without re-runs and claims
 
+The bests' parameter files (tuner format) go to ``<out>/params/`` and, as the kept record, to
+``--params-out`` (default ``docs/stability_output/study_tuning_params/``).
+
 Resumable: every tuning has its results file under ``<out>/tuning/``; run the same command again
 and finished tunings are replayed, an interrupted one continues where it stopped. What each step
 does, and why the aid gains are fixed: :mod:`tuner.study.equal_terms`. Run it under
@@ -15,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 import time
 from datetime import UTC, datetime
@@ -47,6 +51,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--particles", type=int, default=10)
     p.add_argument("--generations", type=int, default=20)
     p.add_argument("--end-time", type=float, default=300.0)
+    p.add_argument("--params-out", default="docs/stability_output/study_tuning_params",
+                   help="also copy the bests' parameter files here ('' = no copy)")  # fmt: skip
     p.add_argument("--tune-only", action="store_true", help="stop after the tunings")
     p.add_argument("--rerun", choices=("graph", "mission", "none"), default="graph",
                    help="how the bests and the claims' sets are re-run")  # fmt: skip
@@ -109,8 +115,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.tune_only:
         print(f"tunings done in {wall / 60.0:.1f} min")
         return 0
+    if args.params_out:
+        keep = Path(args.params_out)
+        keep.mkdir(parents=True, exist_ok=True)
+        for path in study.saved.values():
+            shutil.copy(path, keep / path.name)
     text = render(study, command=command, started=started, load=load, wall=wall,
-                  history=_history(plan.out / HISTORY))  # fmt: skip
+                  history=_history(plan.out / HISTORY), kept=args.params_out)  # fmt: skip
     print(text)
     if args.report:
         Path(args.report).write_text(text, encoding="utf-8")

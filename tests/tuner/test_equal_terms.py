@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
 from auv_control_node.paramfile import load_param_file
 from tuner.search.results import read_results
+from tuner.search.space import build_space
 from tuner.study.equal_terms import (
     AIDS,
     Outcome,
@@ -21,6 +23,7 @@ from tuner.study.equal_terms import (
     group,
     headline_table,
     min_mwu_p,
+    params_table,
     rank_tables,
     rank_tests,
     render,
@@ -92,10 +95,22 @@ def test_headline_and_statistics_tables_show_median_best_and_iqr():
     groups = group(_fakes())
     head = headline_table(groups)
     # SIFOFLC without aids: fitness 1..5 -> median 3, best 1 (seed 1), depth RMS median 0.03
-    assert "| SIFOFLC | none | 5 | 3 | 1 | 1 | 0.03 | 0.01 | 0.3 | 0.1 |" in head
+    assert "| SIFOFLC | none | 5 | 3 | 1 | 1 | 0.03 | 0.01 | 0.3 | 0.1 | 0 of 5 |" in head
+    stuck = [_fake("none", "fopid", 1, 9.0)]
+    stuck[0].figures["stern_saturated_pct"] = 97.0
+    assert "| 1 of 1 |" in headline_table(group(stuck))
     stats = stats_tables(groups)
     assert "| T-S FLC | none | 5 | 13 | 11 | 15 | 2 | 12 - 14 |" in stats
     assert stats.count("**") == 2 * 5  # one table per figure
+
+
+def test_params_table_names_the_values_on_a_bound_of_the_box():
+    space = build_space("ts_flc", structure="cascade")  # heading [0, 150], depth [-2, 0], pitch
+    result = SimpleNamespace(space=space, best_position=(149.0, -1.0, -150.0))
+    best = Outcome("aids", "ts_flc", 3, 7.5, {}, result)  # type: ignore[arg-type]
+    text = params_table({("aids", "ts_flc"): best})
+    assert "heading.r 149, cascade_depth.r -1, cascade_pitch.r -150 |" in text
+    assert text.endswith("| heading.r (hi), cascade_pitch.r (lo) |")
 
 
 def test_claim_verdicts_answer_with_the_number():

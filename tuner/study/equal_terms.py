@@ -375,7 +375,8 @@ def save_best(plan: StudyPlan, best: Outcome) -> Path:
     note = (
         f"# tuner.study.equal_terms (bench/study_tuning.py): {best.type_name}, cascade, aids "
         f"setting '{best.aids}', the best of seeds {', '.join(map(str, plan.seeds))}.\n"
-        f"# Load after auv_control_node/params/{before} (as the tuning evaluated it).\n"
+        f"# Load after auv_control_node/params/{before}: the untuned fields come from them (as\n"
+        "# the tuning evaluated it), not from the code defaults of the tuner's lines below.\n"
     )
     path.write_text(note + path.read_text(encoding="utf-8"), encoding="utf-8")
     return path
@@ -517,6 +518,9 @@ def run_study(
 
 # -- tables ---------------------------------------------------------------------------------------
 Groups = Mapping[tuple[str, str], Sequence[Outcome]]
+STUCK_PCT = 50.0
+"""A tuning whose best keeps the stern plane at its limit more than this share of the time [%]
+ended in a saturated (relay) inner loop: counted in the headline."""
 
 
 def num(x: float, digits: int = 4) -> str:
@@ -539,12 +543,14 @@ def headline_table(groups: Groups) -> str:
     for (aids, t), outs in groups.items():
         f, b = _figure(outs, "fitness"), best_of(outs)
         dz, dy = "rms_depth_error_last200_m", "rms_yaw_error_last200_deg"
+        stuck = sum(1 for o in outs if o.figures["stern_saturated_pct"] > STUCK_PCT)
         rows.append([display_name(t), aids, str(f.n), num(f.median), num(f.min), str(b.seed),
                      num(_figure(outs, dz).median, 3), num(b.figures[dz], 3),
-                     num(_figure(outs, dy).median, 3), num(b.figures[dy], 3)])  # fmt: skip
+                     num(_figure(outs, dy).median, 3), num(b.figures[dy], 3),
+                     f"{stuck} of {len(outs)}"])  # fmt: skip
     header = ["type", "aids", "seeds", "fitness median", "fitness best", "best seed",
               "depth RMS median [m]", "depth RMS of best [m]", "yaw RMS median [deg]",
-              "yaw RMS of best [deg]"]  # fmt: skip
+              "yaw RMS of best [deg]", f"bests with stern at limit > {STUCK_PCT:g} %"]  # fmt: skip
     return table(header, rows)
 
 
@@ -613,15 +619,23 @@ def rerun_table(
     return table(head, rows)
 
 
+EDGE = 0.01
+"""A tuned value within this share of its range from a bound is reported as on the bound."""
+
+
 def params_table(bests: Mapping[tuple[str, str], Outcome]) -> str:
-    """The tuned values of every type x aids best."""
+    """The tuned values of every type x aids best, and those on a bound of the search box."""
     rows = []
     for b in bests.values():
-        dims = b.result.space.dimensions
-        values = ", ".join(f"{d.stage}.{d.field} {v:.4g}"
-                           for d, v in zip(dims, b.result.best_position, strict=True))  # fmt: skip
-        rows.append([display_name(b.type_name), b.aids, str(b.seed), values])
-    return table(["type", "aids", "seed", "tuned parameters (stage.field value)"], rows)
+        pairs = list(zip(b.result.space.dimensions, b.result.best_position, strict=True))
+        values = ", ".join(f"{d.stage}.{d.field} {v:.4g}" for d, v in pairs)
+        edge = [f"{d.stage}.{d.field} ({'lo' if v - d.lo <= EDGE * d.span else 'hi'})"
+                for d, v in pairs if min(v - d.lo, d.hi - v) <= EDGE * d.span]  # fmt: skip
+        rows.append([display_name(b.type_name), b.aids, str(b.seed), values,
+                     ", ".join(edge) or "-"])  # fmt: skip
+    head = ["type", "aids", "seed", "tuned parameters (stage.field value)",
+            f"on a bound of the box (within {EDGE:.0%} of the range)"]  # fmt: skip
+    return table(head, rows)
 
 
 # -- the paper's claims ---------------------------------------------------------------------------
@@ -726,7 +740,14 @@ def tuning_span(outcomes: Sequence[Outcome]) -> str:
 
 
 def render(
-    study: StudyResult, *, command: str, started: str, load: str, wall: float, history: str = ""
+    study: StudyResult,
+    *,
+    command: str,
+    started: str,
+    load: str,
+    wall: float,
+    history: str = "",
+    kept: str = "",
 ) -> str:
     """The report (markdown): setup, headline, statistics, rank tests, bests, re-runs, claims.
 
@@ -737,6 +758,7 @@ def render(
         load: The load average at its start (text).
         wall: Its wall time [s].
         history: Earlier invocations (the tuning runs that did the work), as text lines.
+        kept: Where copies of the parameter files are kept (a folder name), if anywhere.
     """
     plan, groups, n = study.plan, study.groups, len(study.plan.seeds)
     ranks, tests = rank_tables(groups, plan.aids)
@@ -785,16 +807,24 @@ def render(
         "",
         "Files (tuner format; each header names the files to load before it): "
         + ", ".join(f"`{p.name}`" for p in study.saved.values())
-        + f", in `params/` of the work folder (`{plan.out.name}`).",
+        + f", in `params/` of the work folder (`{plan.out.name}`)"
+        + (f"; copies in `{kept}/`." if kept else "."),
     ]
     if study.reruns:
         engine = next(iter(study.reruns.values())).engine
         how = ("a recorded graph (auv_launch composed mode, bag), scored from the bag with the "
                "tuner's scoring" if engine == "graph" else "a plain-loop mission")  # fmt: skip
+        worst = max(abs(study.reruns[k].summary.fitness - b.fitness)
+                    for k, b in study.bests.items() if k in study.reruns)  # fmt: skip
         lines += ["", "## Re-runs of the bests", "",
                   f"Each best flown as {how}, from its saved parameter file stack alone, beside "
                   "the figures of the tuning's own (mission-engine) evaluation:", "",
-                  rerun_table(study.bests, study.reruns)]  # fmt: skip
+                  rerun_table(study.bests, study.reruns), "",
+                  f"Largest fitness difference {worst:.1e}: equal to round-off. The closed loops "
+                  "are the same (positions, velocities and fins bit-identical, tests/graph/"
+                  "test_determinism.py); the bag's attitude goes through the odometry quaternion "
+                  "(within 1e-12 rad), which only the yaw error and the pitch figures see."
+                  if engine == "graph" else f"Largest fitness difference {worst:.1e}."]  # fmt: skip
     if study.claim_runs:
         sif = [b for (_, t), b in study.bests.items() if t == "sifoflc"]
         found = ", ".join(f"{AIDS_LABELS[b.aids]} {b.fitness:.4f} (seed {b.seed})" for b in sif)

@@ -1,0 +1,20 @@
+# tuner.study.equal_terms (bench/study_tuning.py): ts_flc, cascade, aids setting 'none', the best of seeds 1, 2, 3, 4, 5.
+# Load after auv_control_node/params/ts_flc_cascade.yaml: the untuned fields come from them (as
+# the tuning evaluated it), not from the code defaults of the tuner's lines below.
+# HPSO-tuned ts_flc parameters (cascade structure): paper
+# Sect. 4.1 HPSO, Table A1 ranges + tuner/data/cascade_ranges.yaml.
+# Best Eq. 12 fitness 16.0994, seed 4, results ts_flc_cascade_none_seed4.jsonl.
+# Untuned fields keep their code defaults. Load with --params-file on both controllers.
+/**:
+  ros__parameters:
+    controller_type: ts_flc
+    structure: cascade
+    heading:
+      ts_flc:
+        r: 18.872673153589467
+    cascade_depth:
+      ts_flc:
+        r: -1.5170971505330964
+    cascade_pitch:
+      ts_flc:
+        r: -1.2193799346850547
