@@ -7,6 +7,9 @@
   and their metrics for the paper's Table 3 sets and for the working sets.
 * :mod:`tuner.study.sensors`: the same missions on measured odometry (noise, bias, quantization,
   latency: :mod:`auv_sim_node.sensors`), scored on the truth (``bench/study_sensors.py``).
+* :mod:`tuner.study.equal_terms`: every type HPSO-tuned in the cascade without and with the
+  structural aids over several seeds: statistics, rank tests, graph re-runs, the paper's claims
+  (``bench/study_tuning.py``).
 
 See ``docs/stability.md`` for the findings and ``bench/study_stability.py`` /
 ``bench/study_control_rate.py`` for the commands that print them.
