@@ -33,8 +33,11 @@ STUDIES_INTRO = (
 )
 
 
-def _graph_run(label: str, controller: str, params: Path, folder: Path, end_time: float) -> Run:
-    desc, overrides = spiral_dive_graph(controller, params, end_time)
+def _graph_run(
+    label: str, controller: str, params: Path, folder: Path, end_time: float, *, tuned: bool
+) -> Run:
+    # a tuned file holds the tuned fields only: over the graph's files, as it was tuned
+    desc, overrides = spiral_dive_graph(controller, params, end_time, over_graph_files=tuned)
     if folder.exists():
         shutil.rmtree(folder)
     result = launch(desc, mode="composed", overrides=overrides, run_dir=folder)
@@ -106,9 +109,9 @@ def reproduce(
     t0 = time.monotonic()
     print(
         f"reproduce: {len(TYPES)} HPSO runs of {particles * (generations + 1)} graph evaluations "
-        f"(about 8 min each with 2 workers on a 2-core machine; an existing results file is "
+        f"(about 3 min each with 2 workers on a 2-core machine; an existing results file is "
         f"replayed), {3 * len(TYPES)} recorded runs, {len(TYPES) * (12 + 2 * samples)} robustness "
-        f"missions: expect 25-30 min from nothing"
+        f"missions: expect 12-15 min from nothing"
         + (
             f", then the studies beyond the paper, about {studies_minutes() / 60:.1f} h."
             if studies
@@ -151,6 +154,7 @@ def reproduce(
                 params,
                 work_dir / "runs" / f"{controller}_{kind}",
                 end_time,
+                tuned=kind == "tuned",
             )
     for (controller, kind), run in runs.items():
         title = f"{display_name(controller)} ({kind} parameters)"

@@ -17,13 +17,19 @@ LIVE_VIEW = "live_view"
 
 
 def spiral_dive_graph(
-    controller: str, param_file: Path, end_time: float
+    controller: str, param_file: Path, end_time: float, *, over_graph_files: bool = False
 ) -> tuple[GraphDescription, dict[str, Any]]:
     """The default graph with both controllers on ``param_file`` running ``controller``, and the
-    overrides that end the mission at ``end_time`` [s]."""
+    overrides that end the mission at ``end_time`` [s].
+
+    ``over_graph_files``: load ``param_file`` after the graph's own controller files (the working
+    cascade sets) instead of alone: a tuner results file holds only the tuned fields, and the
+    tuning took every other field from those files.
+    """
     desc = load_description(Path(str(GRAPH)))
     for node in ("heading_controller", "depth_controller"):
-        desc = desc.with_param_files(node, [param_file])
+        files = [*desc.node(node).param_files, param_file] if over_graph_files else [param_file]
+        desc = desc.with_param_files(node, files)
     overrides = {
         "auv_sim.end_time": float(end_time),
         "heading_controller.controller_type": controller,

@@ -58,11 +58,26 @@ STUDIES = (
         writes_output=False,
     ),
     Study(
+        "The control rate of the tuned bests (the equal-terms study's, without / with the aids)",
+        "bench/study_control_rate.py",
+        ("--rates", "20", "50", "100", "200", "1000", "--plants", "exact", "zuuds0",
+         "--sets", "tuned", "tuned_aided", "--skip-linear"),
+        "docs/stability_output/study_control_rate_tuned.txt", 8.0, fenced=True,
+        writes_output=False,
+    ),
+    Study(
         "Sensors that lie: noise, bias, latency; tuning under noise",
         "bench/study_sensors.py",
         ("--tune", "sifoflc", "fopid", "ts_flc", "--output",
          "docs/stability_output/study_sensors.txt"),
         "docs/stability_output/study_sensors.txt", 27.0,
+    ),
+    Study(
+        "Sensors that lie, on the tuned bests",
+        "bench/study_sensors.py",
+        ("--part1-sets", "tuned", "--tune", "--output",
+         "docs/stability_output/study_sensors_tuned.txt"),
+        "docs/stability_output/study_sensors_tuned.txt", 10.0,
     ),
 )  # fmt: skip
 """The studies of the page, in its order (issue 12 of the project)."""
