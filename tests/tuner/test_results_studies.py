@@ -41,3 +41,10 @@ def test_a_failing_study_stops_the_rerun_with_its_command(tmp_path: Path):
     study = _study(tmp_path, "raise SystemExit('broken')\n")
     with pytest.raises(RuntimeError, match=r"python bench/study_x.py --flag failed \(exit 1\)"):
         run_studies((study,), root=tmp_path, log=lambda _: None)
+
+
+def test_a_table_after_prose_gets_its_blank_line(tmp_path: Path):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "x.txt").write_text("gain 0.5\n| a |\n|---|\n| 1 |\n")
+    study = Study("A study", "bench/study_x.py", (), "out/x.txt", 1.0)
+    assert "gain 0.5\n\n| a |\n|---|\n| 1 |" in studies_markdown((study,), root=tmp_path)

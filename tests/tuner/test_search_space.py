@@ -118,7 +118,7 @@ def test_every_corner_builds_valid_controllers_and_parameter_files(type_name: st
     for x in corners:
         params = validate_params(space.ros_parameters(x), source="test")
         assert params["controller_type"] == type_name
-        assert ("structure" in params) == (structure == "cascade")
+        assert params["structure"] == structure  # stated for both: loads over any file
         for stage in {d.stage for d in space.dimensions}:
             make_config(type_name, params[stage][type_name])
         text = yaml.safe_dump({"/**": {"ros__parameters": params}})
@@ -130,6 +130,7 @@ def test_ros_parameters_layout_matches_the_packaged_files():
     params = space.ros_parameters([1.08, 131.02, 1.21, -102.5])
     assert params == {
         "controller_type": "sifoflc",
+        "structure": "direct",
         "heading": {"sifoflc": {"alpha": 1.08, "r": 131.02}},
         "depth": {"sifoflc": {"alpha": 1.21, "r": -102.5}},
     }

@@ -113,6 +113,16 @@ def run_studies(
             )
 
 
+def _tables_apart(text: str) -> str:
+    """``text`` with a blank line before each markdown table that follows a line of prose."""
+    out: list[str] = []
+    for line in text.splitlines():
+        if line.startswith("|") and out and out[-1].strip() and not out[-1].startswith("|"):
+            out.append("")
+        out.append(line)
+    return "\n".join(out)
+
+
 def studies_markdown(studies: tuple[Study, ...] = STUDIES, *, root: Path = ROOT) -> str:
     """The page's sections: per study its title, command and output file, verbatim."""
     parts = []
@@ -123,6 +133,6 @@ def studies_markdown(studies: tuple[Study, ...] = STUDIES, *, root: Path = ROOT)
             parts.append(head + f"not run yet: `{study.output}` is missing.\n")
             continue
         text = path.read_text(encoding="utf-8").rstrip()
-        body = f"```text\n{text}\n```" if study.fenced else text
+        body = f"```text\n{text}\n```" if study.fenced else _tables_apart(text)
         parts.append(head + f"output `{study.output}`:\n\n{body}\n")
     return "\n".join(parts)

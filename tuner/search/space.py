@@ -108,11 +108,11 @@ class SearchSpace:
         """The ``ros__parameters`` mapping of a controller parameter file for ``position``.
 
         Layout as ``auv_control_node/params/sifoflc.yaml`` (``controller_type``, then
-        ``{stage: {type: {field: value}}}``), plus ``structure`` for the cascade.
+        ``{stage: {type: {field: value}}}``), plus the ``structure`` (stated for the direct one
+        too, so that the file means the same loaded alone or over a working cascade set).
         """
         params: dict[str, Any] = {"controller_type": self.controller_type}
-        if self.structure != "direct":
-            params["structure"] = self.structure
+        params["structure"] = self.structure
         for d, x in zip(self.dimensions, position, strict=True):
             params.setdefault(d.stage, {}).setdefault(d.type_name, {})[d.field] = float(x)
         return params

@@ -324,7 +324,8 @@ def write_param_file(
         f"# HPSO-tuned {space.controller_type} parameters ({space.structure} structure): paper\n"
         f"# Sect. 4.1 HPSO, Table A1 ranges{cascade}.\n"
         f"# Best Eq. 12 fitness {fitness:.6g}, seed {seed}, results {results.name}.\n"
-        "# Untuned fields keep their code defaults. Load with --params-file on both controllers.\n"
+        "# Holds the tuned fields only; the tuning took the others from the graph's controller\n"
+        "# files. Load it with --params-file on both controllers, after those files.\n"
     )
     body = yaml.safe_dump(
         {"/**": {"ros__parameters": space.ros_parameters(position)}},
