@@ -171,8 +171,13 @@ def time_bytes(t_ns: int) -> bytes:
 
 
 def decode_time(data: bytes | memoryview) -> int | None:
-    """The ``builtin_interfaces/Time`` (or ``Clock``) in serialized CDR [ns], or ``None`` for
-    bytes that are not one."""
+    """The leading ``builtin_interfaces/Time`` of a CDR message [ns] (a ``Time``, a ``Clock``,
+    or any message that starts with a ``std_msgs/Header``), or ``None``.
+
+    After the 4-byte encapsulation header (``00 00`` big endian, ``00 01`` little endian, then
+    two option bytes) such a message holds ``int32 sec`` at offset 4 and ``uint32 nanosec`` at
+    offset 8. ``None`` for another encapsulation, a short buffer or a negative or malformed stamp.
+    """
     try:
         e = _endian(data)
         sec, nanosec = struct.unpack_from(e + "iI", data, 4)
@@ -211,7 +216,6 @@ _LAST_ODOMETRY: list = [
     0,
 ]  # (bytes between stamp and pose, pose offset) of the last LE odometry
 _POSE, _TWIST = struct.Struct("<7d"), struct.Struct("<6d")
-_LAST_DECODED: list = [None, None]  # (bytes, decode_odometry of them): the last one decoded
 
 Layout = tuple[str, int, tuple[str, ...], int]
 """Byte order, offset of the first value read, joint names, length of ``position``."""
@@ -262,17 +266,6 @@ def decode_odometry(
     Raises:
         ValueError: Not plain CDR. struct.error: The bytes are too short.
     """
-    if data is _LAST_DECODED[0]:  # the same message handed to several nodes of one process
-        return _LAST_DECODED[1]
-    decoded = _decode_odometry(data)
-    if isinstance(data, bytes):  # immutable: safe to remember (the reference keeps its id)
-        _LAST_DECODED[:] = data, decoded
-    return decoded
-
-
-def _decode_odometry(
-    data: bytes | memoryview,
-) -> tuple[int, tuple[float, ...], tuple[float, ...]]:
     strings, at = _LAST_ODOMETRY  # a stream repeats its frame ids: reuse the last layout
     if not (at and data[:4] == _HEAD and data[12:at] == strings):
         e, at, _, _ = odometry_layout(data)

@@ -26,14 +26,7 @@ from auv_contract.cdr import (
     diagonal_covariance,
     time_bytes,
 )
-from auv_contract.frames import (
-    euler_from_quat,
-    fsd_to_flu,
-    ned_to_enu_orientation,
-    ned_to_enu_position,
-    quat_from_euler,
-    state_to_enu,
-)
+from auv_contract.frames import euler_from_quat, quat_from_euler, state_to_enu
 from auv_contract.interface import (
     FIN_RUDDER,
     FIN_STERN,
@@ -143,11 +136,8 @@ def odometry_pair_bytes(
     ned, enu = odometry_codecs(frame_prefix, variance)
     return (
         ned.encode(sec, nanosec, (x, y, z), quat, (u, v, w, p, q, r)),
-        enu.encode(
-            sec, nanosec, ned_to_enu_position(x, y, z), ned_to_enu_orientation(quat),
-            (*fsd_to_flu(u, v, w), *fsd_to_flu(p, q, r)),
-        ),
-    )  # fmt: skip
+        enu.encode(sec, nanosec, *state_to_enu(state, quat)),
+    )
 
 
 def ned_pose_bytes(

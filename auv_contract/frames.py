@@ -73,10 +73,13 @@ def ned_to_enu_orientation(q_ned_fsd: Quat) -> Quat:
     return quat_mul(quat_mul(Q_ENU_NED, q_ned_fsd), Q_FSD_FLU)
 
 
-def state_to_enu(state: Sequence[float]) -> tuple[tuple[float, ...], Quat, tuple[float, ...]]:
-    """ENU position, FLU-in-ENU quaternion and FLU twist (vx, vy, vz, wx, wy, wz) of a state."""
+def state_to_enu(
+    state: Sequence[float], q_ned_fsd: Quat | None = None
+) -> tuple[tuple[float, ...], Quat, tuple[float, ...]]:
+    """ENU position, FLU-in-ENU quaternion and FLU twist (vx, vy, vz, wx, wy, wz) of a state
+    (``q_ned_fsd``: its NED quaternion if already computed)."""
     x, y, z, phi, theta, psi, u, v, w, p, q, r = state
     pos = ned_to_enu_position(x, y, z)
-    quat = ned_to_enu_orientation(quat_from_euler(phi, theta, psi))
+    quat = ned_to_enu_orientation(q_ned_fsd or quat_from_euler(phi, theta, psi))
     twist = (*fsd_to_flu(u, v, w), *fsd_to_flu(p, q, r))
     return pos, quat, twist

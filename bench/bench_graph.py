@@ -59,8 +59,7 @@ def _graph(way: str, end_time: float, period: float) -> float:
         "heading_controller.control_period": period,
         "depth_controller.control_period": period,
     }
-    _, mode, bus, without = WAYS[way][:4]
-    groups = WAYS[way][4] if len(WAYS[way]) > 4 else None
+    _, mode, bus, without, groups = WAYS[way]
     if groups:
         overrides.update(TUNER_OVERRIDES)
     if without:
@@ -77,13 +76,13 @@ def _graph(way: str, end_time: float, period: float) -> float:
 
 
 WAYS = {
-    "bus": ("composed graph + bag (bus)", "composed", True, ()),
-    "bus-norec": ("composed, no recorder (bus)", "composed", True, ("recorder",)),
-    "dds": ("composed graph + bag (DDS)", "composed", False, ()),
+    "bus": ("composed graph + bag (bus)", "composed", True, (), None),
+    "bus-norec": ("composed, no recorder (bus)", "composed", True, ("recorder",), None),
+    "dds": ("composed graph + bag (DDS)", "composed", False, (), None),
     "grouped": ("2 processes + bag (tuner)", "process", True, (), TUNER_GROUPING),
-    "process": ("5 processes + bag", "process", True, ()),
+    "process": ("5 processes + bag", "process", True, (), None),
 }
-"""Key -> (label, launch mode, in-process bus, nodes left out[, process groups]). The graph
+"""Key -> (label, launch mode, in-process bus, nodes left out, process groups). The graph
 without its recorder is the probe that isolates what recording costs per tick; ``grouped`` is the
 tuner's process-mode grouping (:data:`auv_launch.groups.TUNER_GROUPING`: simulator + recorder |
 guidance + both controllers)."""

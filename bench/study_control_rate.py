@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
-from pathlib import Path
 
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
@@ -36,14 +35,12 @@ PLANTS = {
     "zuuds0": lambda: dataclasses.replace(load_vehicle(), Zuuds=0.0),
 }
 """Vehicle variants: Prestero's coefficients, and without the stern plane's heave force."""
-TUNED = Path(__file__).resolve().parents[1] / "docs" / "stability_output" / "study_tuning_params"
-"""The tuned bests of ``bench/study_tuning.py`` (per type, cascade, without / with the aids)."""
 SETS = {
     "paper": cl.paper_set,
     "working": cl.working_set,
     "aided": cl.aided_set,
-    "tuned": lambda t: cl.tuned_best_set(t, "none", TUNED),
-    "tuned_aided": lambda t: cl.tuned_best_set(t, "aids", TUNED),
+    "tuned": lambda t: cl.tuned_best_set(t, "none"),
+    "tuned_aided": lambda t: cl.tuned_best_set(t, "aids"),
 }
 
 

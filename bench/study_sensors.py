@@ -43,8 +43,6 @@ from tuner.study import closed_loop as cl
 from tuner.study import sensors as st
 
 SEEDS = (1, 2, 3)
-TUNED = Path(__file__).resolve().parents[1] / "docs" / "stability_output" / "study_tuning_params"
-"""The tuned bests of ``bench/study_tuning.py`` (``--part1-sets tuned``)."""
 EVAL_SEEDS = (101, 102, 103)
 MID = (0.03, 0.5)
 HIGH = (0.05, 1.0)
@@ -145,7 +143,7 @@ def main() -> None:
     out()
     if not args.skip_part1:
         if args.part1_sets == "tuned":
-            sets = [cl.tuned_best_set(t, a, TUNED) for t in args.types for a in ("none", "aids")]
+            sets = [cl.tuned_best_set(t, a) for t in args.types for a in ("none", "aids")]
         else:
             sets = [s for t in args.types for s in (cl.working_set(t), cl.aided_set(t))]
         conds = st.study_conditions()

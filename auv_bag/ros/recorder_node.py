@@ -76,7 +76,7 @@ from auv_bag.recorder_config import (
     select_topics,
 )
 from auv_bag.writer import BagWriter
-from auv_contract.cdr import time_bytes
+from auv_contract.cdr import decode_time, time_bytes
 from auv_contract.errors import ConfigError
 from auv_contract.interface import (
     CLOCK,
@@ -89,7 +89,6 @@ from auv_contract.interface import (
     SIM_STATUS,
     Qos,
     Topic,
-    stamp_to_ns,
 )
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.paramspec import ParamInfo
@@ -129,24 +128,12 @@ _CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
 """Topics whose stamps are the simulator's clock."""
 _DISCOVERY_POLL = 0.05  # wall [s]: how often topics without a publisher yet are looked up
 _STAMP_FIRST = ("std_msgs/Header", "builtin_interfaces/Time")
-_STAMP_LE, _STAMP_BE = struct.Struct("<iI"), struct.Struct(">iI")
+_STAMP_LE = struct.Struct("<iI")
 _LE_HEAD = b"\x00\x01\x00\x00"  # plain CDR, little endian
 
 
-def cdr_stamp_ns(data: bytes) -> int | None:
-    """The leading ``builtin_interfaces/Time`` of a CDR message [ns], or ``None``.
-
-    After the 4-byte encapsulation header (``00 00`` big endian, ``00 01`` little endian, then
-    two option bytes) a message that starts with a ``Time`` (or a ``Header``, whose first field is
-    the stamp) holds ``int32 sec`` at offset 4 and ``uint32 nanosec`` at offset 8.
-    ``None`` for another encapsulation, a short buffer or a negative or malformed stamp.
-    """
-    if len(data) < 12 or data[0] != 0 or data[1] > 1:
-        return None
-    sec, nanosec = (_STAMP_LE if data[1] else _STAMP_BE).unpack_from(data, 4)
-    if sec < 0 or nanosec >= 1_000_000_000:
-        return None
-    return stamp_to_ns(sec, nanosec)
+cdr_stamp_ns = decode_time
+"""The leading ``Time`` of a raw message [ns] or ``None`` (:func:`auv_contract.cdr.decode_time`)."""
 
 
 def starts_with_stamp(msg_type: str) -> bool:
@@ -396,21 +383,23 @@ class RecorderNode(Node):
 
     def _odometry_behind(self, stamp: int) -> bool:
         """Whether an odometry topic has not reached ``stamp`` yet (then no tick completes)."""
-        if self._ack_inputs is None:
-            self._acked_tick()  # finds the channels
-        return any(c.last_ns < stamp for c in self._ack_inputs[0])
+        return any(c.last_ns < stamp for c in self._ack_channels()[0])
 
-    def _acked_tick(self) -> int:
-        """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
-        topics), ``/clock``, the truth topics and the fin state of the interval before it (each
-        once seen)."""
+    def _ack_channels(self) -> tuple[list[_Channel], ...]:
+        """``(odometry, clock and truth, fin state)`` channels, found once per subscription."""
         if self._ack_inputs is None:
             self._ack_inputs = (
                 [c for c in self._channels if c.odometry],
                 [c for c in self._channels if c.record and (c.topic is CLOCK or c.topic in _TRUTH)],
                 [c for c in self._channels if c.record and c.topic is FIN_STATE],
             )
-        odometry, clocks, fins = self._ack_inputs
+        return self._ack_inputs
+
+    def _acked_tick(self) -> int:
+        """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
+        topics), ``/clock``, the truth topics and the fin state of the interval before it (each
+        once seen)."""
+        odometry, clocks, fins = self._ack_channels()
         if not odometry:
             return -1
         done, step = odometry[0].last_ns, 0

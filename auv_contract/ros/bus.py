@@ -312,24 +312,26 @@ class Inlet:
 
     def watch(self) -> None:
         """On a bus: open the DDS subscription once a publisher outside the bus appears."""
-        if self.bus is None or self.dds is not None:
+        if self.bus is None or self.dds is not None or not self._takes_foreign():
             return
-        if not (self.foreign() if callable(self.foreign) else self.foreign):
-            return
-        counted = self.node.count_publishers(self.topic_name)  # cheap, every refresh
-        if counted > len(self.bus.outlets(self.topic_name)) and self.foreign_publishers() > 0:
+        if self._outnumbered() and self.foreign_publishers() > 0:
             self.dds = self.bus.bridge(self)
+
+    def _takes_foreign(self) -> bool:
+        return self.foreign() if callable(self.foreign) else self.foreign
+
+    def _outnumbered(self) -> bool:
+        """The DDS graph shows more publishers than this bus's outlets (cheap, every refresh)."""
+        return self.node.count_publishers(self.topic_name) > len(self.bus.outlets(self.topic_name))
 
     def receiving(self) -> bool:
         """Whether the messages of the topic's current publishers reach this inlet: always
         alone (its own DDS subscription); on a bus, from the bus's outlets, and from publishers
         outside it once the DDS subscription is open (at the next :meth:`LocalBus.refresh` after
         they appear), unless it takes the bus only."""
-        if self.bus is None or self.dds is not None:
+        if self.bus is None or self.dds is not None or not self._takes_foreign():
             return True
-        if not (self.foreign() if callable(self.foreign) else self.foreign):
-            return True
-        return self.node.count_publishers(self.topic_name) <= len(self.bus.outlets(self.topic_name))
+        return not self._outnumbered()
 
     def foreign_publishers(self) -> int:
         """DDS publishers of this topic whose node has no outlet on it on this process's bus."""

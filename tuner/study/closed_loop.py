@@ -185,7 +185,11 @@ def aided_set(type_name: str) -> ControllerSet:
     return ControllerSet(f"aided {type_name}", type_name, "cascade", files)
 
 
-def tuned_best_set(type_name: str, aids: str, folder: Path) -> ControllerSet:
+TUNED_BESTS = Path(__file__).resolve().parents[2] / "docs/stability_output/study_tuning_params"
+"""Where ``bench/study_tuning.py`` keeps its tuned bests (its ``--params-out`` default)."""
+
+
+def tuned_best_set(type_name: str, aids: str, folder: Path = TUNED_BESTS) -> ControllerSet:
     """A tuned best of the equal-terms study (``bench/study_tuning.py``) on the files it was
     tuned with: the type's working cascade set [+ ``aids.yaml`` for ``aids="aids"``], then
     ``<folder>/<type>_cascade_<aids>_best.yaml``.
