@@ -76,6 +76,7 @@ class LocalBus:
         self._queue: deque[tuple[list[_Subscriber], bytes, Source | None]] = deque()
         self._draining = False
         self._resumable = False
+        self._host: Node | None = None
 
     # -- registration ---------------------------------------------------------------------------
     def resumed_by_loop(self) -> None:
@@ -104,17 +105,32 @@ class LocalBus:
         """DDS subscriptions of this process on ``topic_name`` for foreign publishers (0 or 1)."""
         return int(topic_name in self._bridges)
 
+    def host(self, node: Node) -> None:
+        """The node that holds the bridges' DDS subscriptions (the launcher's own node: it is
+        spun as long as the bus lives, while a member node leaves the executor when it is done).
+        No bridge opens before the bus has its host."""
+        self._host = node
+
+    @property
+    def hosted(self) -> bool:
+        """Whether the bus has its host node (bridges can open)."""
+        return self._host is not None
+
     def bridge(self, inlet: Inlet) -> Any:
-        """The one DDS subscription of ``inlet``'s topic in this process, opened by the first
-        inlet that takes foreign messages (with the deepest queue of the topic's inlets): it
-        hands each message that is not an echo of this bus to every inlet of the topic that takes
-        DDS messages, as a bus message without a source (one DDS delivery per process)."""
+        """The one DDS subscription of ``inlet``'s topic in this process, opened on the host node
+        by the first inlet that takes foreign messages (with the deepest queue of the topic's
+        inlets): it hands each message that is not an echo of this bus to every inlet of the
+        topic that takes DDS messages, as a bus message without a source (one DDS delivery per
+        process)."""
         name = inlet.topic_name
         sub = self._bridges.get(name)
         if sub is None:
             profile = copy.copy(inlet.profile)
             profile.depth = max(i.profile.depth for i in self._inlets if i.topic_name == name)
-            sub = inlet._subscribe_dds(functools.partial(self._from_dds, name), profile)
+            sub = self._host.create_subscription(
+                msg_class(inlet.topic), name, functools.partial(self._from_dds, name), profile,
+                raw=True,
+            )  # fmt: skip
             self._bridges[name] = sub
         return sub
 
@@ -299,9 +315,9 @@ class Inlet:
             if not callable(foreign):  # a callable may ask its owner, still being built
                 self.watch()
 
-    def _subscribe_dds(self, callback: RawCallback, profile: QoSProfile | None = None) -> Any:
+    def _subscribe_dds(self, callback: RawCallback) -> Any:
         return self.node.create_subscription(
-            msg_class(self.topic), self.topic.name, callback, profile or self.profile, raw=True
+            msg_class(self.topic), self.topic.name, callback, self.profile, raw=True
         )
 
     def _from_dds_alone(self, data: bytes) -> None:
@@ -312,7 +328,9 @@ class Inlet:
 
     def watch(self) -> None:
         """On a bus: open the DDS subscription once a publisher outside the bus appears."""
-        if self.bus is None or self.dds is not None or not self._takes_foreign():
+        if self.bus is None or not self.bus.hosted or self.dds is not None:
+            return
+        if not self._takes_foreign():
             return
         if self._outnumbered() and self.foreign_publishers() > 0:
             self.dds = self.bus.bridge(self)

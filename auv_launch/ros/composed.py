@@ -98,11 +98,13 @@ def _exec_script(name: str, path: Path) -> ModuleType:
 
 class _Guard(Node):
     """Hidden node whose wall timer decides when the graph ends (sets ``done``); it hosts the
-    graph's bus (refreshes its view of the DDS graph every tick)."""
+    graph's bus (holds its DDS bridges, refreshes its view of the DDS graph every tick)."""
 
     def __init__(self, check: Callable[[], bool], bus: LocalBus | None, **node_kwargs: Any) -> None:
         super().__init__("_graph_launcher", **node_kwargs)
         self._check, self._bus, self.done = check, bus, False
+        if bus is not None:
+            bus.host(self)
         self.create_timer(GUARD_PERIOD, self._tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _tick(self) -> None:
