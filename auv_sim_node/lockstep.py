@@ -87,6 +87,16 @@ class SimRunConfig:
         "Node whose stern-plane commands are accepted (as rudder_source, on fins/stern_cmd). "
         "Empty = any publisher",
     )
+    command_queue: int = param(
+        1000,
+        "Depth of the simulator's keep_last queue on each fin command topic: a flood of other "
+        "messages on the topic (refused, counted) cannot push the source's command out of the "
+        "queue before it is read. With 10 (the publishers' depth) a 10 kHz flood drops the real "
+        "command and every tick waits resend_after",
+        lo=1,
+        hi=100000,
+        read_only=True,
+    )
     command_max_age: int = param(
         10,
         "Real time: a command stamped more than this many ticks before the current tick is "

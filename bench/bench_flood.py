@@ -31,6 +31,8 @@ import sys
 import time
 from pathlib import Path
 
+from auv_launch.processes import child_env
+
 GRAPH = Path(__file__).resolve().parents[1] / "auv_launch" / "graphs" / "spiral_dive.yaml"
 
 
@@ -121,7 +123,7 @@ def main() -> None:
         if flooding:
             flooder = subprocess.Popen(
                 [sys.executable, __file__, "--flooder", str(domain), str(args.rate)],
-                env={**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"},  # as the graph
+                env=child_env(domain),  # the graph's local-only DDS profile: the worst case
                 stdout=subprocess.PIPE,
                 stderr=subprocess.DEVNULL,
                 text=True,

@@ -21,9 +21,12 @@ never a message object on the hot path.
 Delivery on the bus: an ``immediate`` inlet (the recorder) is called inside ``publish``, so it
 sees every publisher's messages in publish order; the others are queued and called in FIFO
 order by the first ``publish`` that finds the bus idle (no recursion: a callback that publishes
-only queues). That drain yields back to the executor after ``budget`` wall seconds (the spin loop
-drains the rest between executor turns), so timers, parameter services and stop requests are
-served during a run that never leaves the bus.
+only queues). A ``late`` inlet is called after the topic's other inlets (guidance's odometry: it
+publishes the next tick's reference ahead, so the controllers answer the tick first and the
+reference's DDS write to another process is off the tick's critical path). That drain yields
+back to the executor after ``budget`` wall seconds (the spin loop drains the rest between
+executor turns), so timers, parameter services and stop requests are served during a run that
+never leaves the bus.
 """
 
 from __future__ import annotations
@@ -90,8 +93,16 @@ class LocalBus:
 
     def add_inlet(self, inlet: Inlet, callback: Callable[..., None], *, sourced: bool) -> None:
         table = self._immediate if inlet.immediate else self._queued
-        table.setdefault(inlet.topic_name, []).append((callback, sourced))
+        subs = table.setdefault(inlet.topic_name, [])
+        # a late inlet goes last, any other before the topic's late ones (registration order)
+        early = sum(
+            1
+            for i in self._inlets
+            if i.topic_name == inlet.topic_name and i.immediate == inlet.immediate and not i.late
+        )
+        subs.insert(len(subs) if inlet.late else early, (callback, sourced))
         self._inlets.append(inlet)
+        self._inlets.sort(key=lambda i: i.late)  # stable: the same order for DDS deliveries
 
     def outlets(self, topic_name: str) -> list[Outlet]:
         """The outlets on ``topic_name`` in this process."""
@@ -286,6 +297,7 @@ class Inlet:
         qos: A QoS profile instead of the topic's.
         sourced: Pass the source to the callback.
         immediate: On a bus, called inside the publisher's ``publish`` (in publish order).
+        late: On a bus, called after the topic's other inlets (for a message from DDS too).
         foreign: On a bus, whether to take DDS messages from publishers outside the bus
             (``False``: only the bus; the owner counts foreign publishers itself), or a callable
             asked at every :meth:`LocalBus.refresh` until the DDS subscription is open.
@@ -300,9 +312,11 @@ class Inlet:
         qos: QoSProfile | None = None,
         sourced: bool = False,
         immediate: bool = False,
+        late: bool = False,
         foreign: bool | Callable[[], bool] = True,
     ) -> None:
         self.topic, self.node, self.immediate, self.foreign = topic, node, immediate, foreign
+        self.late = late
         self.callback, self.sourced = callback, sourced
         self.profile = qos or qos_profile(topic)
         self.bus = bus_of(node.context)
@@ -361,6 +375,14 @@ class Inlet:
         """Publishers of this topic: matched on DDS, or on a bus all publishers the DDS graph
         shows (outlets on the bus have a DDS publisher too)."""
         if self.bus is None:
+            return self.dds.get_publisher_count()
+        return self.node.count_publishers(self.topic_name)
+
+    def matched_publishers(self) -> int:
+        """DDS publishers that can deliver to this inlet: matched to its DDS subscription (on a
+        bus, the process's bridge of the topic), else the DDS graph's count. The matched count
+        is read from the subscription, not the graph cache (0.7 us against 4 us a call)."""
+        if self.dds is not None:
             return self.dds.get_publisher_count()
         return self.node.count_publishers(self.topic_name)
 

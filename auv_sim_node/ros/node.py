@@ -11,6 +11,7 @@ Run it with ``auv-sim --ros-args --params-file my_sim.yaml`` (or ``python -m auv
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -39,6 +40,7 @@ from auv_contract.interface import (
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.bus import Inlet, Outlet, Source
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
+from auv_contract.ros.qos import qos_profile
 from auv_contract.ros.spin import run_command_line
 from auv_sim_node.lockstep import (
     UNKNOWN_NODE,
@@ -98,6 +100,7 @@ class SimNode(Node):
                 topic,
                 lambda d, src, n=name, j=joint: self._on_cmd(n, j, d, src),
                 sourced=True,
+                qos=qos_profile(dataclasses.replace(topic.qos, depth=run.command_queue)),
                 foreign=lambda n=name: not self._source_on_bus(n),
             )
             for name, joint, topic in (
@@ -208,7 +211,7 @@ class SimNode(Node):
                 return True
             self._intake["rejected_foreign"] += 1
             return False
-        matched = self._subs[name].get_publisher_count()
+        matched = self._subs[name].matched_publishers()
         if matched != self._matched[name] or self._verdict[name] == "unknown":
             self._matched[name] = matched
             self._verdict[name] = self._publisher_verdict(name, source, matched)

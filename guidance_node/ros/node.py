@@ -37,7 +37,8 @@ class GuidanceNode(Node):
         self._ref = SpiralReference(self._cfg.current)
         self._pub = Outlet(self, REFERENCE)  # raw CDR (on the composed graph's bus)
         self._last_tick = self._ahead = -1
-        self._odom = Inlet(self, ODOM_NED, self._on_tick)
+        # late: on a bus the controllers answer the tick before the reference ahead goes out
+        self._odom = Inlet(self, ODOM_NED, self._on_tick, late=True)
 
     def _publish(self, t_ns: int) -> None:
         ref = self._ref.at(t_ns * 1e-9)

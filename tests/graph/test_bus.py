@@ -165,8 +165,8 @@ def test_outside_nodes_see_the_stream_and_cannot_steer(ros_context, ros_domain, 
 class _FakeInlet:
     """What :class:`LocalBus` needs of an inlet (no node, no DDS)."""
 
-    def __init__(self, name: str, immediate: bool = False) -> None:
-        self.topic_name, self.immediate, self.dds = name, immediate, None
+    def __init__(self, name: str, immediate: bool = False, late: bool = False) -> None:
+        self.topic_name, self.immediate, self.late, self.dds = name, immediate, late, None
 
     def watch(self) -> None:
         pass
@@ -192,6 +192,16 @@ def test_bus_delivers_in_publish_order_without_recursion():
     assert depth["max"] == 1  # a callback that publishes only queues
     assert bus.pending == 0 and bus.delivered == 201
     assert log[:4] == [("relay", b"0"), ("tap", b"1"), ("b", b"1", ("relay", "/")), ("relay", b"1")]
+
+
+def test_a_late_inlet_is_called_after_the_topics_other_inlets():
+    bus, log = LocalBus(), []
+    bus.add_inlet(_FakeInlet("/a", late=True), lambda d: log.append("late"), sourced=False)
+    bus.add_inlet(_FakeInlet("/a"), lambda d: log.append("first"), sourced=False)
+    bus.add_inlet(_FakeInlet("/a", immediate=True), lambda d: log.append("tap"), sourced=False)
+    bus.add_inlet(_FakeInlet("/a"), lambda d: log.append("second"), sourced=False)
+    bus.publish("/a", b"0", ("origin", "/"), to_dds=False)
+    assert log == ["tap", "first", "second", "late"]
 
 
 def test_bus_yields_to_the_executor_after_its_budget():

@@ -155,6 +155,57 @@ def test_nan_rejected_and_out_of_range_saturated(ros_context):
     assert finite(odom_state(resp.odom_ned[-1]))
 
 
+def _spin_both(executors: tuple[EventsExecutor, ...], cond: object, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not cond():
+        for ex in executors:
+            ex.spin_once(timeout_sec=0.005)
+    return bool(cond())
+
+
+@pytest.mark.parametrize("queue", [1000, 10])
+def test_a_burst_of_stale_commands_cannot_push_the_real_one_out_of_the_queue(ros_context, queue):
+    """A flood on a command topic the simulator reads (sources open) lands in its command queue
+    between two reads: the source's command behind it is still read (``command_queue``). With the
+    publishers' depth (10) the real command is pushed out: the tick waits for ``resend_after``."""
+    from rclpy.node import Node
+
+    from auv_contract import convert
+    from auv_contract.interface import FIN_RUDDER, RUDDER_CMD
+    from auv_contract.ros.qos import msg_class, qos_profile
+
+    sim = _sim(
+        ros_context, rudder_source="", command_queue=queue, resend_after=60.0,
+        command_timeout=60.0, end_time=10.0,
+    )  # fmt: skip
+    resp = Responder(context=ros_context, rudder=0.05, stern=0.02)
+    flooder = Node("flooder", context=ros_context)
+    pub = flooder.create_publisher(msg_class(RUDDER_CMD), RUDDER_CMD.name, qos_profile(RUDDER_CMD))
+    ex_sim, ex_resp = EventsExecutor(context=ros_context), EventsExecutor(context=ros_context)
+    ex_sim.add_node(sim)
+    ex_resp.add_node(resp)
+    try:
+        assert _spin_both((ex_sim, ex_resp), lambda: len(resp.odom_ned) >= 5, 20.0)
+        spin_until(ex_resp, lambda: False, 0.3)  # the sim is not read: the latest tick answered
+        ticks, stale = len(resp.odom_ned), sim._lock.stale
+        stale_cmd = convert.fin_command(FIN_RUDDER, 0.2, convert.time_msg(0))
+        for _ in range(50):  # behind the real command, before the simulator reads its queue
+            pub.publish(stale_cmd)
+        time.sleep(0.5)  # delivered into the simulator's queue (nobody spins it)
+        advanced = _spin_both((ex_sim, ex_resp), lambda: len(resp.odom_ned) > ticks, 3.0)
+        _spin_both((ex_sim, ex_resp), lambda: sim._lock.stale - stale >= 50, 2.0)
+    finally:
+        ex_sim.shutdown(timeout_sec=0.1)
+        ex_resp.shutdown(timeout_sec=0.1)
+        flooder.destroy_node()
+    if queue == 10:
+        assert not advanced and sim._lock.stale - stale == 10  # the old depth: pushed out
+        return
+    assert advanced, "the real rudder command was pushed out of the simulator's queue"
+    assert sim._lock.stale - stale == 50  # every flood message read, counted and dropped
+    assert resp.fins[-1].position[0] == pytest.approx(0.05)  # the flood steered nothing
+
+
 def test_invalid_runtime_parameter_refused_with_reason(ros_context):
     sim = _sim(ros_context)
     result = sim.set_parameters([Parameter("real_time_factor", value=-2.0)])[0]
