@@ -262,20 +262,37 @@ class Outlet:
         if self.bus is not None:
             self.bus.add_outlet(self)
 
-    def publish(self, data: bytes | Any) -> None:
-        """Publish serialized CDR (or a message object, serialized once here)."""
+    def publish(self, data: bytes | Any, *, sent_ahead: bool = False) -> None:
+        """Publish serialized CDR (or a message object, serialized once here); ``sent_ahead``:
+        the same bytes already went out on DDS with :meth:`send_ahead`, hand them to the bus
+        only."""
         if not isinstance(data, bytes):
             data = serialize_message(data)
         bus = self.bus
         if bus is None:
-            self.pub.publish(data)
+            if not sent_ahead:
+                self.pub.publish(data)
             return
+        outside = self._outside_now()
+        if outside and not sent_ahead:
+            self.pub.publish(data)
+        bus.publish(self.topic_name, data, self.source, to_dds=outside)
+
+    def send_ahead(self, data: bytes) -> None:
+        """Publish ``data`` on DDS now (if a subscriber outside the bus is matched), before this
+        process's own work on the tick; :meth:`publish` with ``sent_ahead`` gives the bus the
+        same bytes later, in the bus's order (the simulator's odometry: a controllers process
+        starts on it while the recorder here takes the tick's other messages)."""
+        if self.bus is None or self._outside_now():
+            self.pub.publish(data)
+
+    def _outside_now(self) -> bool:
+        """Whether a DDS subscriber outside the bus is matched (counted once per bus refresh)."""
+        bus = self.bus
         if bus.epoch != self._epoch:
             self._epoch = bus.epoch
             self._outside = self.pub.get_subscription_count() > bus.dds_readers(self.topic_name)
-        if self._outside:
-            self.pub.publish(data)
-        bus.publish(self.topic_name, data, self.source, to_dds=self._outside)
+        return self._outside
 
     def get_subscription_count(self) -> int:
         """Subscribers of this topic: matched on DDS outside the bus, plus inlets on the bus."""

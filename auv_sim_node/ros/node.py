@@ -36,6 +36,7 @@ from auv_contract.interface import (
     RUDDER_CMD,
     SIM_STATUS,
     STERN_CMD,
+    Topic,
 )
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.bus import Inlet, Outlet, Source
@@ -62,6 +63,7 @@ INTAKE_COUNTS = (
 )
 """Command rejections counted by the node (``sim/status`` values; see SIM_STATUS)."""
 _WATCHDOG_PERIOD = 0.02  # wall [s]
+_Odometry = list[tuple[Topic, bytes]]  # a tick's odometry messages, in publish order
 
 
 class SimNode(Node):
@@ -243,11 +245,13 @@ class SimNode(Node):
     def _step_lockstep(self) -> None:
         while self.state == "running" and self._lock.ready() and self._recorded():
             self._cmd.update(self._lock.take())
-            self._integrate()
+            odometry = self._integrate()
             if self.state == "running":
-                self._publish_tick()
+                self._publish_tick(odometry)
 
-    def _integrate(self) -> None:
+    def _integrate(self) -> _Odometry | None:
+        """Advance one tick; the new tick's odometry, already sent on DDS to other processes
+        (``None`` after a fault)."""
         run = self._run.current
         t_ns = self._lock.t_ns - run.tick_ns
         applied = self._sim.advance(run.tick_period, self._cmd["rudder"], self._cmd["stern"])
@@ -257,14 +261,18 @@ class SimNode(Node):
                 f"non-finite state at tick {self._lock.tick} (t = {self._lock.t_ns * 1e-9:.3f} s): "
                 f"{', '.join(bad)} (check the vehicle file and the physics parameters)"
             )
-            return
+            return None
         self._held_from_core()
+        odometry = self._odometry()
+        for topic, data in odometry:  # a controllers process starts on it while this one works
+            self._pub[topic].send_ahead(data)
         self._fin_bytes = convert.fin_state_bytes(applied.rudder, applied.stern, t_ns)
         self._pub[FIN_STATE].publish(self._fin_bytes)
         self._apply_pending()
         if run.end_time > 0.0 and self._lock.t_ns >= round(run.end_time * 1e9):
-            self._publish_tick()
+            self._publish_tick(odometry)
             self._finish("finished", "ok", f"finished at t = {self._lock.t_ns * 1e-9:.3f} s")
+        return odometry
 
     def _held_from_core(self) -> None:
         # A rejected (non-finite) command is held at the previous one by the core; keep that value.
@@ -272,24 +280,35 @@ class SimNode(Node):
             if not math.isfinite(self._cmd[name]):
                 self._cmd[name] = self._sim.last_command(name)
 
-    def _publish_tick(self) -> None:
+    def _publish_tick(self, odometry: _Odometry | None = None) -> None:
+        """``/clock`` and the odometry of the current tick (``odometry``: already computed by
+        :meth:`_integrate` and sent on DDS; the bus gets it here, after ``/clock``)."""
         if self._run.current.publish_clock:
             self._pub[CLOCK].publish(convert.clock_bytes(self._lock.t_ns))
-        self._publish_odometry()
+        if odometry is None:
+            self._publish_odometry()
+        else:
+            for topic, data in odometry:
+                self._pub[topic].publish(data, sent_ahead=True)
         self._waiting_since = self._sent_at = time.monotonic()
 
-    def _publish_odometry(self) -> None:
+    def _odometry(self) -> _Odometry:
+        """The current tick's odometry messages in publish order: with the sensor options the
+        truth, then what the sensors say (measured once per tick: a re-sent tick repeats it)."""
         state, t_ns, frames = self._sim.state, self._lock.t_ns, self._frames
-        if self._sensors.enabled:  # truth first, then what the sensors say (once per tick)
+        messages: _Odometry = []
+        if self._sensors.enabled:
             ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
-            self._pub[ODOM_NED_TRUTH].publish(ned)
-            self._pub[ODOM_TRUTH].publish(enu)
-            if self._measured[0] != self._lock.tick:  # a re-sent tick repeats its measurement
+            messages += [(ODOM_NED_TRUTH, ned), (ODOM_TRUTH, enu)]
+            if self._measured[0] != self._lock.tick:
                 self._measured = (self._lock.tick, self._sensors.measure(state))
             state = self._measured[1]
         ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
-        self._pub[ODOM_NED].publish(ned)
-        self._pub[ODOM].publish(enu)
+        return [*messages, (ODOM_NED, ned), (ODOM, enu)]
+
+    def _publish_odometry(self) -> None:
+        for topic, data in self._odometry():
+            self._pub[topic].publish(data)
 
     def _apply_pending(self) -> None:
         phys = self._phys.take_pending()
@@ -428,9 +447,9 @@ class SimNode(Node):
                 self.timeouts += 1
             self._cmd = {"rudder": 0.0, "stern": 0.0}
         self._lock.tick += 1
-        self._integrate()
+        odometry = self._integrate()
         if self.state == "running":
-            self._publish_tick()
+            self._publish_tick(odometry)
 
     # -- status --------------------------------------------------------------------------------
     def _fault(self, reason: str) -> None:
