@@ -42,6 +42,8 @@ WRAPPED = (
     ("guidance_node.ros.node", "GuidanceNode", "_on_tick", "guidance on odometry"),
     ("auv_bag.ros.recorder_node", "RecorderNode", "_on_message", "recorder, every message"),
     ("auv_bag.ros.recorder_node", "RecorderNode", "_ack", "recorder ack"),
+    ("auv_control_node.axis", "AxisController", "step", "controllers' laws (AxisController.step)"),
+    ("auv_contract.ros.bus", "Outlet", "publish", "outlet publish (with the bus's work)"),
 )
 
 _TRACER = """
