@@ -63,7 +63,7 @@ INTAKE_COUNTS = (
 )
 """Command rejections counted by the node (``sim/status`` values; see SIM_STATUS)."""
 _WATCHDOG_PERIOD = 0.02  # wall [s]
-_Odometry = list[tuple[Topic, bytes]]  # a tick's odometry messages, in publish order
+_Messages = list[tuple[Topic, bytes]]  # a tick's messages, in publish order
 
 
 class SimNode(Node):
@@ -245,13 +245,13 @@ class SimNode(Node):
     def _step_lockstep(self) -> None:
         while self.state == "running" and self._lock.ready() and self._recorded():
             self._cmd.update(self._lock.take())
-            odometry = self._integrate()
+            sent = self._integrate()
             if self.state == "running":
-                self._publish_tick(odometry)
+                self._publish_tick(sent)
 
-    def _integrate(self) -> _Odometry | None:
-        """Advance one tick; the new tick's odometry, already sent on DDS to other processes
-        (``None`` after a fault)."""
+    def _integrate(self) -> _Messages | None:
+        """Advance one tick; the new tick's ``/clock`` and odometry, already sent on DDS to other
+        processes (``None`` after a fault)."""
         run = self._run.current
         t_ns = self._lock.t_ns - run.tick_ns
         applied = self._sim.advance(run.tick_period, self._cmd["rudder"], self._cmd["stern"])
@@ -263,16 +263,16 @@ class SimNode(Node):
             )
             return None
         self._held_from_core()
-        odometry = self._odometry()
-        for topic, data in odometry:  # a controllers process starts on it while this one works
+        tick = self._tick_messages()
+        for topic, data in tick:  # a controllers process starts on it while this one works
             self._pub[topic].send_ahead(data)
         self._fin_bytes = convert.fin_state_bytes(applied.rudder, applied.stern, t_ns)
         self._pub[FIN_STATE].publish(self._fin_bytes)
         self._apply_pending()
         if run.end_time > 0.0 and self._lock.t_ns >= round(run.end_time * 1e9):
-            self._publish_tick(odometry)
+            self._publish_tick(tick)
             self._finish("finished", "ok", f"finished at t = {self._lock.t_ns * 1e-9:.3f} s")
-        return odometry
+        return tick
 
     def _held_from_core(self) -> None:
         # A rejected (non-finite) command is held at the previous one by the core; keep that value.
@@ -280,23 +280,29 @@ class SimNode(Node):
             if not math.isfinite(self._cmd[name]):
                 self._cmd[name] = self._sim.last_command(name)
 
-    def _publish_tick(self, odometry: _Odometry | None = None) -> None:
-        """``/clock`` and the odometry of the current tick (``odometry``: already computed by
-        :meth:`_integrate` and sent on DDS; the bus gets it here, after ``/clock``)."""
-        if self._run.current.publish_clock:
-            self._pub[CLOCK].publish(convert.clock_bytes(self._lock.t_ns))
-        if odometry is None:
-            self._publish_odometry()
+    def _publish_tick(self, sent: _Messages | None = None) -> None:
+        """``/clock`` and the odometry of the current tick (``sent``: those messages, already
+        computed and sent on DDS by :meth:`_integrate`; the bus gets them here, after the fin
+        state of the interval)."""
+        if sent is None:
+            for topic, data in self._tick_messages():
+                self._pub[topic].publish(data)
         else:
-            for topic, data in odometry:
+            for topic, data in sent:
                 self._pub[topic].publish(data, sent_ahead=True)
         self._waiting_since = self._sent_at = time.monotonic()
 
-    def _odometry(self) -> _Odometry:
+    def _tick_messages(self) -> _Messages:
+        """``/clock`` (with ``publish_clock``) and the odometry of the current tick."""
+        if not self._run.current.publish_clock:
+            return self._odometry()
+        return [(CLOCK, convert.clock_bytes(self._lock.t_ns)), *self._odometry()]
+
+    def _odometry(self) -> _Messages:
         """The current tick's odometry messages in publish order: with the sensor options the
         truth, then what the sensors say (measured once per tick: a re-sent tick repeats it)."""
         state, t_ns, frames = self._sim.state, self._lock.t_ns, self._frames
-        messages: _Odometry = []
+        messages: _Messages = []
         if self._sensors.enabled:
             ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
             messages += [(ODOM_NED_TRUTH, ned), (ODOM_TRUTH, enu)]
@@ -447,9 +453,9 @@ class SimNode(Node):
                 self.timeouts += 1
             self._cmd = {"rudder": 0.0, "stern": 0.0}
         self._lock.tick += 1
-        odometry = self._integrate()
+        sent = self._integrate()
         if self.state == "running":
-            self._publish_tick(odometry)
+            self._publish_tick(sent)
 
     # -- status --------------------------------------------------------------------------------
     def _fault(self, reason: str) -> None:
