@@ -5,7 +5,9 @@ mission of ``--end-time`` s of sim time three ways, side by side in one run:
 
 * ``quiet``: no flood;
 * ``flood, sources open``: a flooder process publishes stale rudder commands (stamp 0, 0.2 rad)
-  at ``--rate`` Hz on the graph's domain and the simulator accepts any publisher
+  at ``--rate`` Hz on the graph's domain, with the graph's own local-only DDS profile (a
+  participant without it may not discover a local-only graph at all), and the simulator accepts
+  any publisher
   (``rudder_source:=''``), i.e. the stale commands reach the intake (a misbehaving source, or an
   open configuration): they must change nothing and cost little;
 * ``flood, default sources``: the same flooder against the default ``rudder_source``: the
