@@ -76,6 +76,11 @@ class Topic:
     doc: str
     """Meaning, frames, units and sign convention."""
 
+    def __hash__(self) -> int:
+        # Nodes key their publishers by topic and look them up every tick: the name alone
+        # (equal topics have equal names), not the generated hash of all five fields.
+        return hash(self.name)
+
 
 ODOM = Topic(
     "odom",

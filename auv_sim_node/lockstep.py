@@ -267,10 +267,11 @@ class Lockstep:
 
     def offer(self, name: str, stamp_ns: int, value: float) -> str:
         """Register an answer; returns ``accepted``, ``stale``, ``future`` or ``unexpected``."""
-        if stamp_ns < self.t_ns:
+        t_ns = self.tick * self.tick_ns
+        if stamp_ns < t_ns:
             self.stale += 1
             return "stale"
-        if stamp_ns > self.t_ns:
+        if stamp_ns > t_ns:
             self.protocol_errors += 1
             return "future"
         if name not in self.required() or name in self._answers:
@@ -298,8 +299,10 @@ class Lockstep:
 
     def ready(self) -> bool:
         """All required answers for the current tick are in."""
-        answers = self._answers
-        return all(n in answers for n in self.required())
+        answers, (tick, names) = self._answers, self._required
+        if tick != self.tick:  # the per-command path reads the cached tuple without a call
+            names = self.required()
+        return len(answers) >= len(names) and all(n in answers for n in names)
 
     def take(self) -> dict[str, float]:
         """The answers of the current tick, and move on to the next tick."""

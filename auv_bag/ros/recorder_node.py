@@ -345,14 +345,17 @@ class RecorderNode(Node):
             return
         self._last_msg_wall = time.monotonic()
         report = _status_report(data) if ch.status else None
-        if ch.clock and ch.stamped and data[:4] == _LE_HEAD and len(data) >= 12:
-            # the per-tick path (the simulator's own stamps): cdr_stamp_ns and _log_time inline
+        if ch.stamped and data[:4] == _LE_HEAD and len(data) >= 12:
+            # the per-tick path: cdr_stamp_ns and _log_time inline for a stamp on the clock
             sec, nanosec = _STAMP_LE.unpack_from(data, 4)
-            stamp = sec * 1_000_000_000 + nanosec
+            stamp, clock = sec * 1_000_000_000 + nanosec, self._sim_clock_ns
             if sec < 0 or nanosec >= 1_000_000_000:
                 stamp = self._log_time(ch, None)
-            elif self._sim_clock_ns is None or stamp > self._sim_clock_ns:
-                self._sim_clock_ns = stamp
+            elif ch.clock:
+                if clock is None or stamp > clock:
+                    self._sim_clock_ns = stamp
+            elif clock is None or not -self._tolerance_ns <= stamp - clock <= self._tolerance_ns:
+                stamp = self._log_time(ch, stamp)  # before the first tick, or off the clock
         else:
             stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
             stamp = self._log_time(ch, stamp)
@@ -383,7 +386,7 @@ class RecorderNode(Node):
 
     def _odometry_behind(self, stamp: int) -> bool:
         """Whether an odometry topic has not reached ``stamp`` yet (then no tick completes)."""
-        return any(c.last_ns < stamp for c in self._ack_channels()[0])
+        return any(c.last_ns < stamp for c in (self._ack_inputs or self._ack_channels())[0])
 
     def _ack_channels(self) -> tuple[list[_Channel], ...]:
         """``(odometry, clock and truth, fin state)`` channels, found once per subscription."""
@@ -399,7 +402,7 @@ class RecorderNode(Node):
         """The latest tick stamp [ns] up to which the tick's messages are written: odometry (both
         topics), ``/clock``, the truth topics and the fin state of the interval before it (each
         once seen)."""
-        odometry, clocks, fins = self._ack_channels()
+        odometry, clocks, fins = self._ack_inputs or self._ack_channels()
         if not odometry:
             return -1
         done, step = odometry[0].last_ns, 0

@@ -273,7 +273,9 @@ class Outlet:
             if not sent_ahead:
                 self.pub.publish(data)
             return
-        outside = self._outside_now()
+        if bus.epoch != self._epoch:
+            self._recount()
+        outside = self._outside
         if outside and not sent_ahead:
             self.pub.publish(data)
         bus.publish(self.topic_name, data, self.source, to_dds=outside)
@@ -283,16 +285,21 @@ class Outlet:
         process's own work on the tick; :meth:`publish` with ``sent_ahead`` gives the bus the
         same bytes later, in the bus's order (the simulator's odometry: a controllers process
         starts on it while the recorder here takes the tick's other messages)."""
-        if self.bus is None or self._outside_now():
+        bus = self.bus
+        if bus is None:
+            self.pub.publish(data)
+            return
+        if bus.epoch != self._epoch:
+            self._recount()
+        if self._outside:
             self.pub.publish(data)
 
-    def _outside_now(self) -> bool:
-        """Whether a DDS subscriber outside the bus is matched (counted once per bus refresh)."""
+    def _recount(self) -> None:
+        """Whether a DDS subscriber outside the bus is matched (counted once per bus refresh:
+        the per-message path compares the epoch inline)."""
         bus = self.bus
-        if bus.epoch != self._epoch:
-            self._epoch = bus.epoch
-            self._outside = self.pub.get_subscription_count() > bus.dds_readers(self.topic_name)
-        return self._outside
+        self._epoch = bus.epoch
+        self._outside = self.pub.get_subscription_count() > bus.dds_readers(self.topic_name)
 
     def get_subscription_count(self) -> int:
         """Subscribers of this topic: matched on DDS outside the bus, plus inlets on the bus."""

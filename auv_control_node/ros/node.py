@@ -172,8 +172,10 @@ class ControllerNode(Node):
         if stamp in self._odom and stamp in self._refs:
             meas, ref = self._odom.pop(stamp), self._refs.pop(stamp)
             depth_ref, depth_rate, yaw_ref, yaw_rate = ref
-            self._prune(stamp)
-            self._apply_pending(stamp)
+            if self._odom or self._refs:  # usually empty or the next tick's references only
+                self._prune(stamp)
+            if self._changed:  # the per-tick path: nothing was set since the last tick
+                self._apply_pending(stamp)
             angle = self.law.step(
                 meas, depth_ref, yaw_ref, depth_rate=depth_rate, yaw_rate=yaw_rate
             )
@@ -223,8 +225,6 @@ class ControllerNode(Node):
         self._changed = True  # after the bindings' own callbacks: their pending configs are set
 
     def _apply_pending(self, stamp: int) -> None:
-        if not self._changed:  # the per-tick path: nothing was set since the last tick
-            return
         self._changed = False
         cfg = self._axis_cfg.take_pending()
         if cfg is not None:

@@ -36,7 +36,6 @@ from auv_contract.interface import (
     RUDDER_CMD,
     SIM_STATUS,
     STERN_CMD,
-    Topic,
 )
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.bus import Inlet, Outlet, Source
@@ -63,7 +62,7 @@ INTAKE_COUNTS = (
 )
 """Command rejections counted by the node (``sim/status`` values; see SIM_STATUS)."""
 _WATCHDOG_PERIOD = 0.02  # wall [s]
-_Messages = list[tuple[Topic, bytes]]  # a tick's messages, in publish order
+_Messages = list[tuple[Outlet, bytes]]  # a tick's messages and their outlets, in publish order
 
 
 class SimNode(Node):
@@ -93,6 +92,12 @@ class SimNode(Node):
             t: Outlet(self, t)
             for t in (ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK)
         }  # the truth publishers always exist (a recorder waits for every topic's publisher)
+        pub = self._pub  # the per-tick outlets, looked up once
+        self._clock_out, self._fin_out = pub[CLOCK], pub[FIN_STATE]
+        self._odom_out, self._truth_out = (
+            (pub[ODOM_NED], pub[ODOM]),
+            (pub[ODOM_NED_TRUTH], pub[ODOM_TRUTH]),
+        )
         # Raw CDR: a command is decoded from its bytes (cheap to refuse in a flood). On a composed
         # graph's bus each command names its publisher; DDS commands are then taken only while
         # the source node is not on the bus (else they are foreign: never subscribed, counted).
@@ -264,10 +269,10 @@ class SimNode(Node):
             return None
         self._held_from_core()
         tick = self._tick_messages()
-        for topic, data in tick:  # a controllers process starts on it while this one works
-            self._pub[topic].send_ahead(data)
+        for outlet, data in tick:  # a controllers process starts on it while this one works
+            outlet.send_ahead(data)
         self._fin_bytes = convert.fin_state_bytes(applied.rudder, applied.stern, t_ns)
-        self._pub[FIN_STATE].publish(self._fin_bytes)
+        self._fin_out.publish(self._fin_bytes)
         self._apply_pending()
         if run.end_time > 0.0 and self._lock.t_ns >= round(run.end_time * 1e9):
             self._publish_tick(tick)
@@ -285,18 +290,18 @@ class SimNode(Node):
         computed and sent on DDS by :meth:`_integrate`; the bus gets them here, after the fin
         state of the interval)."""
         if sent is None:
-            for topic, data in self._tick_messages():
-                self._pub[topic].publish(data)
+            for outlet, data in self._tick_messages():
+                outlet.publish(data)
         else:
-            for topic, data in sent:
-                self._pub[topic].publish(data, sent_ahead=True)
+            for outlet, data in sent:
+                outlet.publish(data, sent_ahead=True)
         self._waiting_since = self._sent_at = time.monotonic()
 
     def _tick_messages(self) -> _Messages:
         """``/clock`` (with ``publish_clock``) and the odometry of the current tick."""
         if not self._run.current.publish_clock:
             return self._odometry()
-        return [(CLOCK, convert.clock_bytes(self._lock.t_ns)), *self._odometry()]
+        return [(self._clock_out, convert.clock_bytes(self._lock.t_ns)), *self._odometry()]
 
     def _odometry(self) -> _Messages:
         """The current tick's odometry messages in publish order: with the sensor options the
@@ -305,16 +310,17 @@ class SimNode(Node):
         messages: _Messages = []
         if self._sensors.enabled:
             ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
-            messages += [(ODOM_NED_TRUTH, ned), (ODOM_TRUTH, enu)]
+            messages += [(self._truth_out[0], ned), (self._truth_out[1], enu)]
             if self._measured[0] != self._lock.tick:
                 self._measured = (self._lock.tick, self._sensors.measure(state))
             state = self._measured[1]
         ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
-        return [*messages, (ODOM_NED, ned), (ODOM, enu)]
+        ned_out, enu_out = self._odom_out
+        return [*messages, (ned_out, ned), (enu_out, enu)]
 
     def _publish_odometry(self) -> None:
-        for topic, data in self._odometry():
-            self._pub[topic].publish(data)
+        for outlet, data in self._odometry():
+            outlet.publish(data)
 
     def _apply_pending(self) -> None:
         phys = self._phys.take_pending()
