@@ -295,8 +295,8 @@ class Outlet:
             self.pub.publish(data)
 
     def _recount(self) -> None:
-        """Whether a DDS subscriber outside the bus is matched (counted once per bus refresh:
-        the per-message path compares the epoch inline)."""
+        """Count again whether a DDS subscriber outside the bus is matched (once per bus
+        refresh: the per-message path compares the epoch inline)."""
         bus = self.bus
         self._epoch = bus.epoch
         self._outside = self.pub.get_subscription_count() > bus.dds_readers(self.topic_name)
