@@ -15,7 +15,11 @@ start-up (a one-tick mission of the same way estimates it); the ratio to the pla
 without start-up. The rounds are interleaved (plain, each way, again), the best of each counts,
 and the load average is printed before and after (the machines are shared).
 
-    python bench/bench_graph.py [--end-time 300] [--rates 20,50] [--repeat 3]
+    python bench/bench_graph.py [--end-time 300] [--rates 20,50] [--repeat 3] [--markdown FILE]
+
+``--markdown FILE`` also writes the rows as a markdown table between the markers
+``<!-- bench-graph:start -->`` and ``<!-- bench-graph:end -->`` of FILE (``docs/speed.md``), with
+the command and the load averages: the page always shows the table of the latest run.
 """
 
 from __future__ import annotations
@@ -23,6 +27,9 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
+import shlex
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -88,15 +95,41 @@ tuner's process-mode grouping (:data:`auv_launch.groups.TUNER_GROUPING`: simulat
 guidance + both controllers)."""
 
 
+MARKERS = ("<!-- bench-graph:start -->", "<!-- bench-graph:end -->")
+"""The block of a markdown page that ``--markdown`` rewrites."""
+
+
+def write_markdown(path: Path, rows: list[str], header: str) -> None:
+    """Replace the block between :data:`MARKERS` in ``path`` by ``header`` and ``rows``.
+
+    Raises:
+        SystemExit: the file lacks the markers.
+    """
+    text = path.read_text(encoding="utf-8")
+    start, end = (re.escape(m) for m in MARKERS)
+    table = [
+        "| rate | way | wall [s] | ticks/s | x real time | ticks/s w/o start-up | ratio to plain |",
+        "|---|---|---|---|---|---|---|",
+        *rows,
+    ]
+    block = "\n".join((MARKERS[0], header, "", *table, MARKERS[1]))
+    new, count = re.subn(f"{start}.*?{end}", lambda _: block, text, flags=re.S)
+    if count != 1:
+        raise SystemExit(f"{path}: needs one {MARKERS[0]} ... {MARKERS[1]} block")
+    path.write_text(new, encoding="utf-8")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--end-time", type=float, default=300.0)
     ap.add_argument("--rates", default="20", help="comma-separated tick/control rates [Hz]")
     ap.add_argument("--repeat", type=int, default=3, help="rounds (interleaved); best counts")
     ap.add_argument("--ways", default=",".join(WAYS), help=f"comma-separated, of {list(WAYS)}")
+    ap.add_argument("--markdown", type=Path, help="also write the table into this page's block")
     args = ap.parse_args()
     ways = [w for w in WAYS if w in args.ways.split(",")]
-    load = os.getloadavg()
+    rows: list[str] = []
+    load = load_before = os.getloadavg()
     print(
         f"300 s spiral dive (end_time {args.end_time} s), SIFOFLC working cascade set, best of "
         f"{args.repeat} interleaved rounds; 1/5/15-min load average before: "
@@ -125,8 +158,21 @@ def main() -> None:
                 f"{hz:6.0f} {label:>28} {wall:9.2f} {ticks / wall:9.0f} "
                 f"{args.end_time / wall:11.1f} {rate:21.0f} {plain_net / net:14.2f}x"
             )
+            rows.append(
+                f"| {hz:.0f} Hz | {label} | {wall:.2f} | {ticks / wall:.0f} | "
+                f"{args.end_time / wall:.1f} | {rate:.0f} | {plain_net / net:.2f}x |"
+            )
     load = os.getloadavg()
     print(f"load average after: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    if args.markdown:
+        command = shlex.join(["python", "bench/bench_graph.py", *sys.argv[1:]])
+        header = (
+            f"`{command}`: {args.end_time:g} s mission, best of {args.repeat} interleaved rounds "
+            f"on {os.cpu_count()} CPUs; 1-min load average {load_before[0]:.2f} before, "
+            f"{load[0]:.2f} after."
+        )
+        write_markdown(args.markdown, rows, header)
+        print(f"wrote the table into {args.markdown}")
 
 
 if __name__ == "__main__":
