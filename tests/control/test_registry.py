@@ -201,7 +201,7 @@ def _table_a1() -> dict:
 def test_table_a1_ranges_cover_table3_and_name_config_fields():
     doc = _table_a1()
     assert "Table A1" in doc["source"]
-    assert set(doc) - {"source", "note"} == set(CONTROLLER_TYPES)
+    assert set(doc) - {"source", "note"} == {t for t, _, _ in TABLE3}  # the paper's types
     for type_name, axis, values in TABLE3:
         ranges = doc[type_name][axis]
         assert set(ranges) == set(values)

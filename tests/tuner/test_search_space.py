@@ -13,15 +13,22 @@ from auv_control_node.axis import AxisConfig
 from auv_control_node.paramfile import load_param_file, validate_params
 from auv_control_node.registry import CONTROLLER_TYPES, make_config
 from tuner.mission import AxisSetup, MissionSpec, run_mission
+from tuner.search import space as space_module
 from tuner.search.space import (
     CASCADE_FILE,
+    PROJECT_FILE,
+    TABLE_A1_FILE,
     SearchSpaceError,
     build_space,
     dimensions_from,
     load_ranges,
+    range_file,
 )
 
 H, D = "heading_controller", "depth_controller"
+
+PAPER_TYPES = ("sifoflc", "fopid", "ts_flc")
+"""The three control systems of the paper's Table A1 (SIFOFLC, FOPID, T-S FLC)."""
 
 # Paper Appendix A, Table A1 (Searching range of parameters), one row per parameter and axis.
 TABLE_A1 = [
@@ -92,10 +99,41 @@ def test_cascade_stages_use_the_depth_sign_pattern(type_name: str):
             assert (d.lo, d.hi) == (0.1, 1.5), d.name
 
 
-def test_cascade_file_cites_its_source_and_covers_every_type():
+def test_cascade_file_cites_its_source_and_covers_the_papers_types():
     ranges = load_ranges(CASCADE_FILE)
-    assert set(ranges) == set(CONTROLLER_TYPES)
+    assert set(ranges) == set(PAPER_TYPES)
     assert all(set(v) == {"cascade_depth", "cascade_pitch"} for v in ranges.values())
+
+
+def test_the_table_a1_transcription_lists_the_papers_types_only():
+    assert set(load_ranges(TABLE_A1_FILE)) == set(PAPER_TYPES)
+
+
+@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
+def test_every_type_has_its_ranges_in_the_papers_files_or_the_projects(type_name: str):
+    paper, project = load_ranges(TABLE_A1_FILE), load_ranges(PROJECT_FILE)
+    assert (type_name in paper) != (type_name in project)
+    stages = ("heading", "depth", "cascade_depth", "cascade_pitch")
+    expected = (
+        [PROJECT_FILE] * 4 if type_name in project else [TABLE_A1_FILE] * 2 + [CASCADE_FILE] * 2
+    )
+    assert [range_file(type_name, s) for s in stages] == expected
+
+
+def test_the_project_file_cites_its_source_and_names_no_paper_type():
+    assert not set(load_ranges(PROJECT_FILE)) & set(PAPER_TYPES)
+
+
+def test_a_paper_type_in_the_project_file_is_refused(monkeypatch):
+    real = load_ranges
+
+    def ranges(file_name: str) -> dict:
+        extra = {"fopid": {"heading": {"kp": [0.0, 1.0]}}} if file_name == PROJECT_FILE else {}
+        return {**real(file_name), **extra}
+
+    monkeypatch.setattr(space_module, "load_ranges", ranges)
+    with pytest.raises(SearchSpaceError, match=r"project_ranges\.yaml: 'fopid' is a paper type"):
+        build_space("fopid")
 
 
 def test_fixed_overrides_select_the_type_on_both_nodes_and_the_structure():

@@ -9,7 +9,9 @@ files, never from code literals:
   SIFOFLC 4 dimensions (alpha, r per axis), FOPID 10 (kp, ki, kd, lam, mu per axis), T-S FLC 2 (r);
 * cascade structure: the heading axis from Table A1 and the two depth stages (``cascade_depth``:
   depth error -> pitch command, ``cascade_pitch``: pitch error -> stern plane) from
-  ``tuner/data/cascade_ranges.yaml`` (this project's ranges, reasons in the file).
+  ``tuner/data/cascade_ranges.yaml`` (this project's ranges, reasons in the file);
+* a controller type the paper does not have: every stage from ``tuner/data/project_ranges.yaml``
+  (the project's own ranges), so a new type never writes into a transcription of the paper.
 
 Dimension order: heading first, then the depth stages (outer before inner), fields in file order.
 Every range is checked against the controller config's own limits (paramspec ``lo``/``hi``), so
@@ -32,6 +34,14 @@ from auv_control_node.registry import CONTROLLER_TYPES, config_class
 
 TABLE_A1_FILE = "table_a1_ranges.yaml"
 CASCADE_FILE = "cascade_ranges.yaml"
+PROJECT_FILE = "project_ranges.yaml"
+PAPER_FILES = {
+    "heading": TABLE_A1_FILE,
+    "depth": TABLE_A1_FILE,
+    "cascade_depth": CASCADE_FILE,
+    "cascade_pitch": CASCADE_FILE,
+}
+"""The range file of each stage for the paper's controller types."""
 STRUCTURES = ("direct", "cascade")
 HEADING_NODE, DEPTH_NODE = "heading_controller", "depth_controller"
 """Controller node names of the default graph (``auv_launch/graphs/spiral_dive.yaml``)."""
@@ -148,6 +158,23 @@ def load_ranges(file_name: str) -> dict[str, Any]:
     return {k: v for k, v in doc.items() if k not in ("source", "note")}
 
 
+def range_file(type_name: str, stage: str) -> str:
+    """The range file that holds ``type_name``'s ``stage``: the paper's files (Table A1, and the
+    cascade file for the cascade stages) for the paper's types, :data:`PROJECT_FILE` for a type
+    the paper does not have.
+
+    Raises:
+        SearchSpaceError: the type is in both the paper's file and the project's.
+    """
+    paper, project = load_ranges(TABLE_A1_FILE), load_ranges(PROJECT_FILE)
+    if type_name in paper and type_name in project:
+        raise SearchSpaceError(
+            f"{PROJECT_FILE}: {type_name!r} is a paper type (in {TABLE_A1_FILE}); its ranges "
+            f"belong there"
+        )
+    return PAPER_FILES[stage] if type_name in paper else PROJECT_FILE
+
+
 def dimensions_from(
     ranges: Mapping[str, Any], file_name: str, type_name: str, stage: str, node: str
 ) -> list[Dimension]:
@@ -220,14 +247,11 @@ def build_space(
         )
     if structure not in STRUCTURES:
         raise SearchSpaceError(f"structure {structure!r}; expected one of: {', '.join(STRUCTURES)}")
-    a1 = load_ranges(TABLE_A1_FILE)
-    dims = dimensions_from(a1, TABLE_A1_FILE, controller_type, "heading", heading_node)
-    if structure == "direct":
-        dims += dimensions_from(a1, TABLE_A1_FILE, controller_type, "depth", depth_node)
-    else:
-        cascade = load_ranges(CASCADE_FILE)
-        for stage in ("cascade_depth", "cascade_pitch"):
-            dims += dimensions_from(cascade, CASCADE_FILE, controller_type, stage, depth_node)
+    depth = ("depth",) if structure == "direct" else ("cascade_depth", "cascade_pitch")
+    dims = []
+    for stage, node in (("heading", heading_node), *((s, depth_node) for s in depth)):
+        file_name = range_file(controller_type, stage)
+        dims += dimensions_from(load_ranges(file_name), file_name, controller_type, stage, node)
     fixed = (
         (f"{heading_node}.controller_type", controller_type),
         (f"{depth_node}.controller_type", controller_type),
