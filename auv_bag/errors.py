@@ -6,11 +6,13 @@ print ``error: <message>`` without a traceback.
 
 from __future__ import annotations
 
+from auv_contract.errors import AuvError
+
 __all__ = ["BagError", "TruncatedBagWarning"]
 
 
-class BagError(ValueError):
-    """A bag (or a message type it needs) cannot be written or read.
+class BagError(AuvError, ValueError):
+    """The bag package's root: a bag (or a message type it needs) cannot be written or read.
 
     Raised for: a missing file, a file that is not MCAP, a bag without messages, an unknown topic
     or message type, a channel without schema, a write after ``close()``, and invalid options.

@@ -18,7 +18,7 @@ from auv_launch.description import (
     parse_description,
 )
 from auv_launch.domains import DomainLease, allocate_domain
-from auv_launch.errors import GraphError, NoFreeDomainError
+from auv_launch.errors import GraphError, LaunchError, NoFreeDomainError
 from auv_launch.launch import launch
 from auv_launch.params import format_param_value, parse_override
 from auv_launch.result import GraphResult, GraphStatus, NodeResult
@@ -29,6 +29,7 @@ __all__ = [
     "GraphError",
     "GraphResult",
     "GraphStatus",
+    "LaunchError",
     "NoFreeDomainError",
     "NodeResult",
     "NodeSpec",

@@ -3,7 +3,7 @@ WebSocket protocol (pure cores: :mod:`.scene` geometry, :mod:`.live` server and 
 node: ``.ros.node``, ``auv-view`` / ``python -m auv_view``)."""
 
 from auv_view.config import ViewConfig
-from auv_view.errors import ServerError
+from auv_view.errors import ServerError, ViewError
 from auv_view.live import CHANNELS, LiveView, app_url, check_port, websocket_url
 from auv_view.scene import HullGeometry, PathTracker, Transform, tracking, vehicle_transforms
 
@@ -15,6 +15,7 @@ __all__ = [
     "ServerError",
     "Transform",
     "ViewConfig",
+    "ViewError",
     "app_url",
     "check_port",
     "tracking",

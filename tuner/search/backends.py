@@ -61,6 +61,8 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Protocol, TypeVar
 
+from tuner.errors import TunerError
+
 T = TypeVar("T")
 R = TypeVar("R")
 BACKENDS = ("inline", "local", "dask")
@@ -70,7 +72,7 @@ ORPHAN_GRACE = 2.5  # wall [s]: an orphaned worker's running task gets this long
 STOP_GRACE = 2.5  # wall [s]: terminate() waits this long after SIGTERM before SIGKILL
 
 
-class BackendError(RuntimeError):
+class BackendError(TunerError, RuntimeError):
     """A backend cannot start (missing package, bad address) or lost its workers for good."""
 
 

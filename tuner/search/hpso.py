@@ -43,13 +43,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_contract.paramspec import check_ranges, param
+from tuner.errors import TunerError
 
 LOCAL_BEST = ("personal_best", "current")
 BOUNDARY = ("clamp", "reflect")
 INIT_VELOCITY = ("zero", "uniform")
 
 
-class HpsoError(ValueError):
+class HpsoError(TunerError, ValueError):
     """Bad bounds, a fitness vector of the wrong shape, or ask/tell after the last generation."""
 
 

@@ -31,12 +31,14 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
+from tuner.errors import TunerError
+
 FORMAT = "remus-tuner-results/1"
 NO_METRIC_SET = "none (a header without a metric-set version)"
 """What :attr:`ResultsLog.metric_set` says for a file written before metric-set versions."""
 
 
-class ResultsError(ValueError):
+class ResultsError(TunerError, ValueError):
     """A results file that cannot be read, belongs to another config, or does not replay."""
 
 

@@ -31,6 +31,7 @@ from auv_contract.errors import ConfigError
 from auv_contract.paramspec import fields_of
 from auv_contract.yamlfile import YamlFileError, parse_yaml
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
+from tuner.errors import TunerError
 
 TABLE_A1_FILE = "table_a1_ranges.yaml"
 CASCADE_FILE = "cascade_ranges.yaml"
@@ -47,7 +48,7 @@ HEADING_NODE, DEPTH_NODE = "heading_controller", "depth_controller"
 """Controller node names of the default graph (``auv_launch/graphs/spiral_dive.yaml``)."""
 
 
-class SearchSpaceError(ConfigError):
+class SearchSpaceError(TunerError, ConfigError):
     """Unknown controller type or structure, or a malformed / out-of-limits range file."""
 
 

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from tuner.errors import TunerError
 from tuner.scoring import Metrics, MetricSet, fitness_terms
 from tuner.search.backends import Backend, make_backend
 from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate, make_task
@@ -43,7 +44,7 @@ from tuner.search.space import SearchSpace, build_space
 _logger = logging.getLogger("tuner.search")
 
 
-class TuneInterrupted(RuntimeError):
+class TuneInterrupted(TunerError, RuntimeError):
     """The run was interrupted (a signal to this process or to a graph); the results file is
     intact: resume it.
 
