@@ -5,7 +5,8 @@ The core (no rclpy): :func:`load_vehicle` reads the coefficient file
 the fast 12-state model (paper Eqs. 1-4) and :func:`derivatives_numpy` its matrix reference;
 :class:`VehicleSimulator` integrates it with RK4 under a :class:`PhysicsConfig`; :func:`trim_level`
 and :func:`linearize` give the straight-and-level trim and its Jacobians. The graph contract is in
-:mod:`auv_contract.interface`. The ROS node (``auv_sim_node.ros.node``) is not imported here.
+:mod:`auv_contract.interface`. Every error derives from :class:`SimError`. The ROS node
+(``auv_sim_node.ros.node``) is not imported here.
 """
 
 from __future__ import annotations
@@ -18,11 +19,10 @@ from auv_sim_node.dynamics import (
     derivatives_numpy,
     mass_matrix,
 )
-from auv_sim_node.errors import VehicleFileError
+from auv_sim_node.errors import SimError, TrimError, VehicleFileError
 from auv_sim_node.integrate import fin_step, rk4_step, rk4_step12, rk4_steps
 from auv_sim_node.simulator import AppliedFins, PhysicsConfig, VehicleSimulator
 from auv_sim_node.trim import (
-    TrimError,
     TrimPoint,
     cruise_speed,
     linearize,
@@ -46,6 +46,7 @@ __all__ = [
     "ConfigError",
     "PhysicsConfig",
     "RemusModel",
+    "SimError",
     "TrimError",
     "TrimPoint",
     "VehicleFileError",

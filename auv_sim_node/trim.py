@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from auv_sim_node.dynamics import STATE_INDEX, RemusModel
+from auv_sim_node.errors import TrimError
 from auv_sim_node.vehicle import with_ballast
 
 if TYPE_CHECKING:
@@ -33,10 +34,6 @@ LATERAL = ("v", "r", "psi", "p", "phi")
 """States of the sway-yaw-roll (heading) subsystem; its input is the rudder."""
 
 _TRIM_TOL = 1e-10
-
-
-class TrimError(RuntimeError):
-    """The trim solver did not find a steady straight-and-level state."""
 
 
 @dataclass(frozen=True)

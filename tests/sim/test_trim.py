@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from auv_sim_node.dynamics import STATE_INDEX
+from auv_sim_node.errors import TrimError
 from auv_sim_node.simulator import PhysicsConfig
-from auv_sim_node.trim import TrimError, TrimPoint, linearize, model_for, subsystem, trim_level
+from auv_sim_node.trim import TrimPoint, linearize, model_for, subsystem, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
 I = STATE_INDEX  # noqa: E741

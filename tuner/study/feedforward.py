@@ -14,8 +14,9 @@ import math
 import numpy as np
 
 from auv_sim_node.dynamics import RemusModel
+from auv_sim_node.errors import TrimError
 from auv_sim_node.simulator import PhysicsConfig
-from auv_sim_node.trim import TrimError, TrimPoint, trim_level
+from auv_sim_node.trim import TrimPoint, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
 
 _TOL = 1e-10
