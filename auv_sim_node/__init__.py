@@ -4,9 +4,9 @@ The core (no rclpy): :func:`load_vehicle` reads the coefficient file
 ``auv_sim_node/data/remus100_prestero.yaml`` into :class:`VehicleParams`; :class:`RemusModel` is
 the fast 12-state model (paper Eqs. 1-4) and :func:`derivatives_numpy` its matrix reference;
 :class:`VehicleSimulator` integrates it with RK4 under a :class:`PhysicsConfig`; :func:`trim_level`
-and :func:`linearize` give the straight-and-level trim and its Jacobians. The graph contract is in
-:mod:`auv_contract.interface`. Every error derives from :class:`SimError`. The ROS node
-(``auv_sim_node.ros.node``) is not imported here.
+and :func:`linearize` give the straight-and-level trim and its Jacobians. :class:`SimRunConfig`
+holds the node's run settings. Every error derives from :class:`SimError`. The graph contract is in
+:mod:`auv_contract.interface`. The ROS node (``auv_sim_node.ros.node``) is not imported here.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from auv_sim_node.dynamics import (
 )
 from auv_sim_node.errors import SimError, TrimError, VehicleFileError
 from auv_sim_node.integrate import fin_step, rk4_step, rk4_step12, rk4_steps
+from auv_sim_node.run_config import SimRunConfig
 from auv_sim_node.simulator import AppliedFins, PhysicsConfig, VehicleSimulator
 from auv_sim_node.trim import (
     TrimPoint,
@@ -47,6 +48,7 @@ __all__ = [
     "PhysicsConfig",
     "RemusModel",
     "SimError",
+    "SimRunConfig",
     "TrimError",
     "TrimPoint",
     "VehicleFileError",

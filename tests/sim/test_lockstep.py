@@ -6,13 +6,8 @@ import pytest
 
 from auv_contract.convert import decode_fin_command, fin_command, fin_command_value, time_msg
 from auv_contract.errors import ConfigError
-from auv_sim_node.lockstep import (
-    UNKNOWN_NODE,
-    Lockstep,
-    SimRunConfig,
-    realtime_verdict,
-    source_matches,
-)
+from auv_sim_node.lockstep import UNKNOWN_NODE, Lockstep, realtime_verdict, source_matches
+from auv_sim_node.run_config import SimRunConfig
 
 
 def test_tick_waits_for_every_required_input():
