@@ -86,7 +86,7 @@ class RemusModel:
     """The fast model: ``model.derivatives(x, delta_r, delta_s)`` returns a tuple of 12 floats.
 
     Args:
-        params: Vehicle parameters (ballast already chosen, see ``vehicle.with_ballast``).
+        params: Vehicle parameters (ballast already applied, see ``plant.ConfiguredVehicle``).
         x_prop: Propeller thrust [N]; ``None`` takes ``params.X_prop``.
         k_prop: Propeller torque [N m]; ``None`` takes ``params.K_prop``.
         current_ned: Constant ocean current in NED [m/s].

@@ -1,8 +1,10 @@
-"""The simulation core the ROS node wraps: configuration, command hygiene, fins, RK4 stepping.
+"""The simulation core the ROS node wraps: command hygiene, fins, RK4 stepping.
 
 :class:`VehicleSimulator` owns the time, the 12-state (see :mod:`auv_sim_node.dynamics`) and the
-actual fin angles. :meth:`VehicleSimulator.advance` integrates a whole number of RK4 steps with the
-fin commands of one control interval.
+actual fin angles; the vehicle it integrates is a :class:`auv_sim_node.plant.ConfiguredVehicle`
+(the vehicle file's parameters under a :class:`auv_sim_node.plant.PhysicsConfig`).
+:meth:`VehicleSimulator.advance` integrates a whole number of RK4 steps with the fin commands of
+one control interval.
 
 Command hygiene (per call and per fin): a NaN/inf command is rejected and counted, and the
 previous accepted command is held; a command beyond +-fin_limit is saturated to the limit and
@@ -18,72 +20,17 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from auv_contract.errors import ConfigError
-from auv_contract.interface import FIN_LIMIT_DEFAULT
-from auv_contract.paramspec import check_ranges, param
 from auv_sim_node.dynamics import STATE_NAMES
 from auv_sim_node.integrate import fin_step, rk4_step12
-from auv_sim_node.trim import cruise_speed, model_for, trim_level
-from auv_sim_node.vehicle import BALLAST_MODES, with_ballast
+from auv_sim_node.plant import ConfiguredVehicle
+from auv_sim_node.trim import trim_level
 
 if TYPE_CHECKING:
+    from auv_sim_node.plant import PhysicsConfig
     from auv_sim_node.vehicle import VehicleParams
-
-INITIAL_MODES = ("rest", "cruise", "cruise_trimmed")
-"""Initial conditions: ``rest`` (all velocities and angles 0), ``cruise`` (u = sqrt(X_prop /
--X_u|u|), level), ``cruise_trimmed`` (the full straight-and-level trim, see ``trim.trim_level``:
-speed, roll offset, pitch, sway/heave and the trim fin angles, which are also the initial held
-commands)."""
 
 DURATION_TOL = 1e-9
 """Tolerance [s] on ``duration`` being a whole multiple of ``dt`` (see ``advance``)."""
-
-
-@dataclass(frozen=True, kw_only=True)
-class PhysicsConfig:
-    """Settings of the vehicle simulation (validated on construction, see ``paramspec``).
-
-    Propeller thrust and torque are vehicle properties: they come from the vehicle file
-    (``X_prop``, ``K_prop``) and nowhere else; run with another thrust by pointing the simulator's
-    ``vehicle_file`` at an edited copy.
-    """
-
-    dt: float = param(
-        0.01,
-        "RK4 step; halving it moves the 300 s spiral trajectory by < 1 mm (tests/sim)",
-        unit="s",
-        lo=1e-4,
-        hi=0.05,
-    )
-    fin_limit: float = param(
-        FIN_LIMIT_DEFAULT,
-        "Fin saturation, applied to commands and to the actual angle",
-        unit="rad",
-        lo=0.0,
-        hi=0.8,
-    )
-    fin_time_constant: float = param(
-        0.0, "Fin first-order lag time constant, 0 = off", unit="s", lo=0.0, hi=10.0
-    )
-    fin_rate_limit: float = param(0.0, "Fin rate limit, 0 = off", unit="rad/s", lo=0.0, hi=20.0)
-    ballast: str = param(
-        "neutral", "neutral: B = W | thesis: B from the vehicle file", choices=BALLAST_MODES
-    )
-    current_ned: tuple[float, float, float] = param(
-        (0.0, 0.0, 0.0),
-        "Constant ocean current (north, east, down)",
-        unit="m/s",
-        lo=-5.0,
-        hi=5.0,
-        length=3,
-    )
-    initial: str = param("cruise", "Initial condition at reset", choices=INITIAL_MODES)
-    initial_depth: float = param(0.0, "Initial depth (NED z)", unit="m", lo=0.0, hi=6000.0)
-    initial_yaw: float = param(
-        0.0, "Initial yaw (NED heading)", unit="rad", lo=-2 * math.pi, hi=2 * math.pi
-    )
-
-    def __post_init__(self) -> None:
-        check_ranges(self)
 
 
 @dataclass(frozen=True)
@@ -101,14 +48,12 @@ class VehicleSimulator:
     """Prestero's REMUS-100 integrated with fixed-step RK4.
 
     Args:
-        vehicle: Vehicle parameters as loaded (``cfg.ballast`` is applied here).
+        vehicle: Vehicle parameters as loaded (``ConfiguredVehicle`` applies ``cfg.ballast``).
         cfg: Physics configuration.
     """
 
     def __init__(self, vehicle: VehicleParams, cfg: PhysicsConfig) -> None:
-        self._loaded = vehicle
-        self._cfg = cfg
-        self._rebuild()
+        self._configure(ConfiguredVehicle(vehicle, cfg))
         self.reset()
 
     # -- read-only views ------------------------------------------------------------------------
@@ -118,9 +63,14 @@ class VehicleSimulator:
         return self._cfg
 
     @property
+    def configured(self) -> ConfiguredVehicle:
+        """The configured vehicle in use."""
+        return self._configured
+
+    @property
     def vehicle(self) -> VehicleParams:
         """The vehicle parameters in use (ballast applied)."""
-        return self._vehicle
+        return self._configured.vehicle
 
     @property
     def t(self) -> float:
@@ -167,9 +117,9 @@ class VehicleSimulator:
         x = [0.0] * 12
         x[2], x[5] = cfg.initial_depth, cfg.initial_yaw
         if cfg.initial == "cruise":
-            x[6] = cruise_speed(self._vehicle)
+            x[6] = self._configured.cruise_speed
         elif cfg.initial == "cruise_trimmed":
-            trim = trim_level(self._vehicle, cfg)
+            trim = trim_level(self._configured)
             x = list(trim.state)
             lim = cfg.fin_limit
             rudder, stern = _clip(trim.rudder, lim), _clip(trim.stern, lim)
@@ -189,8 +139,7 @@ class VehicleSimulator:
         and ``initial_yaw``, which apply at the next :meth:`reset`.
         """
         self._t_base, self._steps = self.t, 0
-        self._cfg = cfg
-        self._rebuild()
+        self._configure(self._configured.with_config(cfg))
 
     def last_command(self, name: str) -> float:
         """The held (last accepted, saturated) command of ``"rudder"`` or ``"stern"`` [rad]."""
@@ -243,9 +192,8 @@ class VehicleSimulator:
         return AppliedFins(self._fin_r, self._fin_s)
 
     # -- internals ------------------------------------------------------------------------------
-    def _rebuild(self) -> None:
-        self._vehicle = with_ballast(self._loaded, self._cfg.ballast)
-        self._model = model_for(self._loaded, self._cfg)
+    def _configure(self, configured: ConfiguredVehicle) -> None:
+        self._configured, self._cfg, self._model = configured, configured.cfg, configured.model
 
     def _accept(self, command: float, held: float) -> float:
         value = float(command)

@@ -1,6 +1,8 @@
 """Steady straight-and-level trim and numeric linearisation of the 12-state model.
 
-scipy is imported inside :func:`trim_level` only, so importing this module stays light.
+Both take a :class:`auv_sim_node.plant.ConfiguredVehicle`, the vehicle as configured (ballast
+applied there, never again here). scipy is imported inside :func:`trim_level` only, so importing
+this module stays light.
 """
 
 from __future__ import annotations
@@ -14,11 +16,9 @@ import numpy as np
 
 from auv_sim_node.dynamics import STATE_INDEX, RemusModel
 from auv_sim_node.errors import TrimError
-from auv_sim_node.vehicle import with_ballast
 
 if TYPE_CHECKING:
-    from auv_sim_node.simulator import PhysicsConfig
-    from auv_sim_node.vehicle import VehicleParams
+    from auv_sim_node.plant import ConfiguredVehicle
 
 JACOBIAN_STEP = 1e-6
 """Relative central-difference step: h_j = JACOBIAN_STEP * (1 + |x_j|) [state or input units].
@@ -66,39 +66,26 @@ class TrimPoint:
         return self.state[STATE_INDEX["theta"]]
 
 
-def cruise_speed(vehicle: VehicleParams) -> float:
-    """Surge balance X_u|u| u|u| + X_prop = 0: u = sqrt(X_prop / -X_u|u|) [m/s] (W = B, level)."""
-    if vehicle.Xuu >= 0.0 or vehicle.X_prop < 0.0:
-        raise ValueError(f"no surge balance for Xuu = {vehicle.Xuu}, X_prop = {vehicle.X_prop}")
-    return math.sqrt(vehicle.X_prop / -vehicle.Xuu)
-
-
-def model_for(vehicle: VehicleParams, cfg: PhysicsConfig) -> RemusModel:
-    """The fast model for ``vehicle`` (its thrust and torque) with the ballast and current of
-    ``cfg``."""
-    return RemusModel(with_ballast(vehicle, cfg.ballast), current_ned=cfg.current_ned)
-
-
-def trim_level(vehicle: VehicleParams, cfg: PhysicsConfig) -> TrimPoint:
+def trim_level(configured: ConfiguredVehicle) -> TrimPoint:
     """Solve the full nonlinear model for steady straight-and-level flight.
 
     Unknowns: u, v, w, phi, theta, delta_r, delta_s; equations: the six body accelerations and the
     depth rate are zero, with p = q = r = 0 (Newton-type ``scipy.optimize.root``, method ``hybr``).
-    The trim is relative to the water: ``cfg.current_ned`` is ignored here. Fin angles are not
-    limited; compare them with ``cfg.fin_limit``.
+    The trim is relative to the water: the configured current is ignored here. Fin angles are not
+    limited; compare them with ``configured.cfg.fin_limit``.
 
     Args:
-        vehicle: Vehicle parameters (``cfg.ballast`` is applied).
-        cfg: Ballast, initial depth and yaw (thrust and torque are the vehicle's).
+        configured: The configured vehicle (its ballast, thrust and torque) and, from its
+            configuration, the initial depth and yaw of the returned state.
 
     Raises:
         TrimError: The solver did not converge to a residual below 1e-10.
     """
     from scipy.optimize import root  # imported here: keeps scipy out of the package import
 
-    params = with_ballast(vehicle, cfg.ballast)
-    f = RemusModel(params).derivatives
-    depth, yaw = cfg.initial_depth, cfg.initial_yaw
+    params = configured.vehicle
+    f = RemusModel(params).derivatives  # in still water (configured.model carries the current)
+    depth, yaw = configured.cfg.initial_depth, configured.cfg.initial_yaw
 
     def state_of(z: Sequence[float]) -> list[float]:
         u, v, w, phi, theta = z[:5]
@@ -110,7 +97,7 @@ def trim_level(vehicle: VehicleParams, cfg: PhysicsConfig) -> TrimPoint:
 
     sin_phi = params.K_prop / (params.zg * params.W) if params.zg > 0.0 else 0.0
     phi0 = math.asin(max(-1.0, min(1.0, sin_phi)))
-    guess = [cruise_speed(params), 0.0, 0.0, phi0, 0.0, 0.0, 0.0]
+    guess = [configured.cruise_speed, 0.0, 0.0, phi0, 0.0, 0.0, 0.0]
     sol = root(residual, guess, method="hybr", tol=1e-14)
     worst = max(abs(e) for e in residual(sol.x))
     if not worst < _TRIM_TOL:
@@ -121,16 +108,13 @@ def trim_level(vehicle: VehicleParams, cfg: PhysicsConfig) -> TrimPoint:
 
 
 def linearize(
-    vehicle: VehicleParams,
-    cfg: PhysicsConfig,
-    x0: Sequence[float],
-    u0: Sequence[float],
+    configured: ConfiguredVehicle, x0: Sequence[float], u0: Sequence[float]
 ) -> tuple[np.ndarray, np.ndarray]:
     """Numeric Jacobians of the 12-state model by central differences (step :data:`JACOBIAN_STEP`).
 
     Args:
-        vehicle: Vehicle parameters (``cfg.ballast``, thrust, torque and current are applied).
-        cfg: Physics configuration.
+        configured: The configured vehicle; its model (ballast, thrust, torque, current) is the one
+            differentiated.
         x0: Operating state (12) [SI].
         u0: Operating inputs ``(delta_r, delta_s)`` [rad].
 
@@ -138,7 +122,7 @@ def linearize(
         ``(A, B)``: d x_dot / d x (12 x 12) [1/s] and d x_dot / d (delta_r, delta_s) (12 x 2)
         [state units/(rad s)].
     """
-    f = model_for(vehicle, cfg).derivatives
+    f = configured.model.derivatives
     x = [float(v) for v in x0]
     u = [float(v) for v in u0]
     if len(x) != 12 or len(u) != 2:

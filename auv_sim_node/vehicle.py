@@ -285,7 +285,8 @@ def _bounds(bounds: Any, name: str, where: str) -> tuple[float, float]:
 
 
 def with_ballast(params: VehicleParams, mode: str) -> VehicleParams:
-    """The vehicle with the chosen ballast.
+    """The vehicle with the chosen ballast (the simulator's one caller:
+    :class:`auv_sim_node.plant.ConfiguredVehicle`).
 
     Args:
         params: Loaded parameters.

@@ -31,7 +31,7 @@ from auv_control_node.paramfile import packaged_param_file
 from auv_launch import load_description
 from auv_launch.groups import TUNER_GROUPING, TUNER_OVERRIDES
 from auv_launch.launch import launch
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.plant import PhysicsConfig
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 
 GRAPH = Path(__file__).resolve().parents[1] / "auv_launch" / "graphs" / "spiral_dive.yaml"

@@ -18,9 +18,9 @@ import numpy as np
 
 from auv_sim_node.dynamics import RemusModel, derivatives_numpy
 from auv_sim_node.integrate import rk4_step, rk4_step12
-from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
-from auv_sim_node.trim import cruise_speed
-from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
+from auv_sim_node.simulator import VehicleSimulator
+from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
 DT = 0.01
 FIN = math.radians(1.0)
@@ -74,8 +74,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="timed runs per variant (best)")
     args = parser.parse_args(argv)
     n, n_np = args.steps, max(1, args.steps // 10)
-    params = with_ballast(load_vehicle(), "neutral")
-    x0 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, cruise_speed(params, params.X_prop), 0, 0, 0, 0, 0)
+    configured = ConfiguredVehicle(load_vehicle(), PhysicsConfig(ballast="neutral"))
+    params = configured.vehicle
+    x0 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, configured.cruise_speed, 0, 0, 0, 0, 0)
     x0 = tuple(float(v) for v in x0)
 
     t_fast, t_gen, t_sim, t_np = _best(

@@ -24,8 +24,9 @@ from rclpy.parameter import Parameter
 from auv_contract import convert
 from auv_contract.interface import FIN_RUDDER, FIN_STERN, ODOM_NED, RUDDER_CMD, STERN_CMD
 from auv_contract.ros.qos import msg_class, qos_profile
+from auv_sim_node.plant import PhysicsConfig
 from auv_sim_node.ros.node import SimNode
-from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.simulator import VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
 

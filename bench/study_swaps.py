@@ -38,7 +38,7 @@ import tuner.mission as mission
 from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.axis import AxisController
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.plant import PhysicsConfig
 from tuner.mission import MissionRecord, MissionSpec, axis_setup_from_files
 
 WINDOW = 10.0

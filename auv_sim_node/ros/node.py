@@ -43,9 +43,10 @@ from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import qos_profile
 from auv_contract.ros.spin import run_command_line
 from auv_sim_node.lockstep import UNKNOWN_NODE, Lockstep, realtime_verdict, source_matches
+from auv_sim_node.plant import PhysicsConfig
 from auv_sim_node.run_config import SimRunConfig
 from auv_sim_node.sensors import SENSOR_PREFIX, SensorConfig, SensorModel
-from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.simulator import VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
 EXIT_FAULT = 3

@@ -16,8 +16,8 @@ from auv_contract.nodecli import NodeCommand, command_line, split_ros_args
 from auv_contract.paramspec import fields_of
 from auv_control_node.axis import AxisConfig
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
+from auv_sim_node.plant import PhysicsConfig
 from auv_sim_node.run_config import SimRunConfig
-from auv_sim_node.simulator import PhysicsConfig
 from guidance_node.profiles import GuidanceConfig
 
 ROOT = Path(__file__).resolve().parents[2]

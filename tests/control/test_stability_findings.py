@@ -14,7 +14,7 @@ import pytest
 
 from auv_control_node.paramfile import load_param_file, packaged_param_file
 from auv_control_node.registry import CONTROLLER_TYPES, make_controller
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
 from auv_sim_node.trim import trim_level
 from auv_sim_node.vehicle import load_vehicle
 from tuner.mission import axis_setup_from_files
@@ -126,7 +126,7 @@ def test_working_files_load_and_are_linearly_stable_from_10_to_100_hz(type_name,
 
 def _trim_speed() -> float:
     """Straight-and-level speed of the loaded vehicle at the missions' neutral ballast [m/s]."""
-    return trim_level(load_vehicle(), PhysicsConfig(ballast="neutral")).u
+    return trim_level(ConfiguredVehicle(load_vehicle(), PhysicsConfig(ballast="neutral"))).u
 
 
 def test_working_cascade_sifoflc_tracks_the_spiral():

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from auv_sim_node.dynamics import STATE_INDEX, RemusModel, derivatives_numpy, mass_matrix
-from auv_sim_node.trim import cruise_speed
+from auv_sim_node.plant import cruise_speed
 from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
 
 I = STATE_INDEX  # noqa: E741

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from auv_sim_node.dynamics import STATE_INDEX
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
 from auv_sim_node.trim import linearize, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
@@ -55,14 +55,14 @@ def test_chosen_values(vehicle: VehicleParams, name: str, value: float):
 
 def test_neutral_trim_is_the_papers_cruise(vehicle: VehicleParams):
     # Prestero Table 8.1 / the paper: 1.54 m/s; Prestero's -5.3 deg roll offset at sea.
-    trim = trim_level(vehicle, PhysicsConfig(ballast="neutral"))
+    trim = trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(ballast="neutral")))
     assert trim.u == pytest.approx(1.5436, abs=1e-4)
     assert math.degrees(trim.phi) == pytest.approx(-5.32, abs=0.01)
 
 
 def test_buoyant_trim(vehicle: VehicleParams):
     # threepp Remus.trim at B = 306 N: u = 1.477 m/s, theta = -2.69 deg, stern -9.3 deg.
-    t = trim_level(vehicle, PhysicsConfig(ballast="thesis"))
+    t = trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(ballast="thesis")))
     assert t.u == pytest.approx(1.4766, abs=1e-4)
     assert math.degrees(t.theta) == pytest.approx(-2.685, abs=1e-3)
     assert math.degrees(t.stern) == pytest.approx(-9.338, abs=1e-3)
@@ -71,9 +71,9 @@ def test_buoyant_trim(vehicle: VehicleParams):
 
 
 def _eig(vehicle: VehicleParams, ballast: str, idx: list[int] | None = None) -> np.ndarray:
-    cfg = PhysicsConfig(ballast=ballast)
-    trim = trim_level(vehicle, cfg)
-    a, _ = linearize(vehicle, cfg, trim.state, (trim.rudder, trim.stern))
+    configured = ConfiguredVehicle(vehicle, PhysicsConfig(ballast=ballast))
+    trim = trim_level(configured)
+    a, _ = linearize(configured, trim.state, (trim.rudder, trim.stern))
     if idx is not None:
         a = a[np.ix_(idx, idx)]
     eig = np.linalg.eigvals(a)
@@ -102,9 +102,9 @@ def test_unstable_open_loop_roots(vehicle, ballast: str, idx, expected: list[com
 
 
 def test_neutral_roll_oscillation(vehicle: VehicleParams):
-    cfg = PhysicsConfig(ballast="neutral")
-    trim = trim_level(vehicle, cfg)
-    a, _ = linearize(vehicle, cfg, trim.state, (trim.rudder, trim.stern))
+    configured = ConfiguredVehicle(vehicle, PhysicsConfig(ballast="neutral"))
+    trim = trim_level(configured)
+    a, _ = linearize(configured, trim.state, (trim.rudder, trim.stern))
     roll = np.linalg.eigvals(a)
     roll = roll[abs(roll.imag) > 1.0]
     assert roll.real == pytest.approx([-0.0078] * 2, abs=0.001)

@@ -12,7 +12,8 @@ from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_contract.paramspec import config_from_mapping, fields_of
 from auv_sim_node.dynamics import STATE_INDEX
 from auv_sim_node.integrate import fin_step
-from auv_sim_node.simulator import AppliedFins, PhysicsConfig, VehicleSimulator
+from auv_sim_node.plant import PhysicsConfig
+from auv_sim_node.simulator import AppliedFins, VehicleSimulator
 from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
 
 I = STATE_INDEX  # noqa: E741

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from auv_sim_node.dynamics import STATE_INDEX
-from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.plant import PhysicsConfig
+from auv_sim_node.simulator import VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
 I = STATE_INDEX  # noqa: E741

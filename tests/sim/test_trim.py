@@ -10,8 +10,8 @@ import pytest
 
 from auv_sim_node.dynamics import STATE_INDEX
 from auv_sim_node.errors import TrimError
-from auv_sim_node.simulator import PhysicsConfig
-from auv_sim_node.trim import TrimPoint, linearize, model_for, subsystem, trim_level
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
+from auv_sim_node.trim import TrimPoint, linearize, subsystem, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
 I = STATE_INDEX  # noqa: E741
@@ -24,11 +24,15 @@ def vehicle() -> VehicleParams:
 
 @pytest.fixture(scope="module")
 def trims(vehicle: VehicleParams) -> dict[str, TrimPoint]:
-    return {b: trim_level(vehicle, PhysicsConfig(ballast=b)) for b in ("neutral", "thesis")}
+    return {
+        b: trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(ballast=b)))
+        for b in ("neutral", "thesis")
+    }
 
 
 def _jacobians(vehicle: VehicleParams, trim: TrimPoint, ballast: str):
-    return linearize(vehicle, PhysicsConfig(ballast=ballast), trim.state, (trim.rudder, trim.stern))
+    configured = ConfiguredVehicle(vehicle, PhysicsConfig(ballast=ballast))
+    return linearize(configured, trim.state, (trim.rudder, trim.stern))
 
 
 def test_neutral_trim_is_the_surge_balance_and_the_roll_offset(vehicle: VehicleParams, trims: dict):
@@ -55,12 +59,13 @@ def test_buoyant_trim_flies_nose_down_with_stern_plane(vehicle: VehicleParams, t
 @pytest.mark.parametrize("ballast", ["neutral", "thesis"])
 def test_trim_is_an_equilibrium(vehicle: VehicleParams, trims: dict, ballast: str):
     t = trims[ballast]
-    xd = model_for(vehicle, PhysicsConfig(ballast=ballast)).derivatives(t.state, t.rudder, t.stern)
+    model = ConfiguredVehicle(vehicle, PhysicsConfig(ballast=ballast)).model
+    xd = model.derivatives(t.state, t.rudder, t.stern)
     assert max(abs(v) for v in xd[2:]) < 1e-10  # level, no rotation, no acceleration
 
 
 def test_trim_uses_initial_depth_and_yaw(vehicle: VehicleParams):
-    t = trim_level(vehicle, PhysicsConfig(initial_depth=12.0, initial_yaw=1.0))
+    t = trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(initial_depth=12.0, initial_yaw=1.0)))
     assert (t.state[I["z"]], t.state[I["psi"]]) == (12.0, 1.0)
 
 
@@ -68,7 +73,7 @@ def test_trim_failure_is_reported(vehicle: VehicleParams):
     # No thrust and positive buoyancy: no level flight exists.
     floating = dataclasses.replace(vehicle, X_prop=0.0, B=vehicle.W + 7.0)
     with pytest.raises(TrimError, match="trim did not converge"):
-        trim_level(floating, PhysicsConfig(ballast="thesis"))
+        trim_level(ConfiguredVehicle(floating, PhysicsConfig(ballast="thesis")))
 
 
 def test_jacobian_matches_the_model(vehicle: VehicleParams, trims: dict):
@@ -76,7 +81,7 @@ def test_jacobian_matches_the_model(vehicle: VehicleParams, trims: dict):
     a, b = _jacobians(vehicle, t, "neutral")
     assert a.shape == (12, 12)
     assert b.shape == (12, 2)
-    model = model_for(vehicle, PhysicsConfig())
+    model = ConfiguredVehicle(vehicle, PhysicsConfig()).model
     # d(u_dot)/du = [M^-1]_uu * 2 X_u|u| u at the neutral trim (all other X, Z, M terms vanish).
     assert a[I["u"], I["u"]] == pytest.approx(
         model.mass_inverse[0, 0] * 2 * vehicle.Xuu * t.u, rel=1e-7

@@ -13,7 +13,8 @@ import yaml
 from auv_contract.errors import ConfigError
 from auv_sim_node.dynamics import STATE_INDEX
 from auv_sim_node.errors import VehicleFileError
-from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
+from auv_sim_node.simulator import VehicleSimulator
 from auv_sim_node.trim import trim_level
 from auv_sim_node.vehicle import (
     VehicleParams,
@@ -78,8 +79,10 @@ def test_thrust_comes_from_the_file(tmp_path: Path, raw: dict, scale: float):
     data = {**raw, "X_prop": {**raw["X_prop"], "value": raw["X_prop"]["value"] * scale}}
     edited = load_vehicle(_write(tmp_path, data))
     cfg = PhysicsConfig()
-    u0 = trim_level(load_vehicle(), cfg).u
-    assert trim_level(edited, cfg).u == pytest.approx(u0 * math.sqrt(scale), rel=1e-9)
+    u0 = trim_level(ConfiguredVehicle(load_vehicle(), cfg)).u
+    assert trim_level(ConfiguredVehicle(edited, cfg)).u == pytest.approx(
+        u0 * math.sqrt(scale), rel=1e-9
+    )
     u_start = VehicleSimulator(edited, cfg).state[STATE_INDEX["u"]]
     assert u_start == pytest.approx(u0 * math.sqrt(scale), rel=1e-12)
 

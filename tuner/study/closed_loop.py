@@ -35,7 +35,7 @@ import numpy as np
 from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.axis import AxisConfig
 from auv_control_node.paramfile import load_param_file
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.plant import PhysicsConfig
 from auv_sim_node.vehicle import VehicleParams
 from guidance_node.profiles import GuidanceConfig
 from tuner.mission import AxisSetup, MissionRecord, MissionSpec, axis_setup_from_files, run_mission

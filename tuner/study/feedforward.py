@@ -15,9 +15,9 @@ import numpy as np
 
 from auv_sim_node.dynamics import RemusModel
 from auv_sim_node.errors import TrimError
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
 from auv_sim_node.trim import TrimPoint, trim_level
-from auv_sim_node.vehicle import VehicleParams, load_vehicle, with_ballast
+from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
 _TOL = 1e-10
 
@@ -42,9 +42,9 @@ def steady_spiral(
     from scipy.optimize import root  # imported here: keeps scipy out of the module import
 
     vehicle = vehicle if vehicle is not None else load_vehicle()
-    cfg = cfg if cfg is not None else PhysicsConfig()
-    f = RemusModel(with_ballast(vehicle, cfg.ballast)).derivatives
-    level = trim_level(vehicle, cfg)
+    configured = ConfiguredVehicle(vehicle, cfg if cfg is not None else PhysicsConfig())
+    f = RemusModel(configured.vehicle).derivatives
+    level = trim_level(configured)
 
     def state_of(z: np.ndarray) -> list[float]:
         u, v, w, phi, theta = (float(c) for c in z[:5])

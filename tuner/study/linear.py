@@ -55,7 +55,8 @@ from auv_control_node.tracking import (
     STERN_SIGN_DIRECT,
 )
 from auv_sim_node.dynamics import STATE_INDEX
-from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
+from auv_sim_node.simulator import VehicleSimulator
 from auv_sim_node.trim import TrimPoint, linearize, subsystem, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
@@ -113,8 +114,9 @@ def cruise_model(
     cfg = cfg if cfg is not None else PhysicsConfig()
     if decoupled:
         vehicle = dataclasses.replace(vehicle, K_prop=0.0)
-    trim = trim_level(vehicle, cfg)
-    a, b = linearize(vehicle, cfg, trim.state, (trim.rudder, trim.stern))
+    configured = ConfiguredVehicle(vehicle, cfg)
+    trim = trim_level(configured)
+    a, b = linearize(configured, trim.state, (trim.rudder, trim.stern))
     a_lon, b_lon = subsystem(a, b, "longitudinal")
     a_lat, b_lat = subsystem(a, b, "lateral")
     return CruiseModel(vehicle, cfg, trim, a, b, a_lon, b_lon, a_lat, b_lat)
