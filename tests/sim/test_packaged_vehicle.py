@@ -70,6 +70,30 @@ def test_buoyant_trim(vehicle: VehicleParams):
     assert math.degrees(t.phi) == pytest.approx(-5.322, abs=1e-3)
 
 
+TRIMS = {
+    "neutral": (1.5436048877166448, 0.0, 0.0, -0.09278888270051956, 0.0, 0.0, 0.0),
+    "thesis": (
+        1.4765720250218146,
+        0.006128236094899898,
+        -0.06898682482126572,
+        -0.09289119006871577,
+        -0.0468701287552956,
+        -0.016205250114212696,
+        -0.16297664452283311,
+    ),
+}
+"""The straight-and-level trims (u, v, w [m/s], phi, theta, rudder, stern [rad]) to round-off."""
+
+
+@pytest.mark.parametrize("ballast", sorted(TRIMS))
+def test_trims_to_round_off(vehicle: VehicleParams, ballast: str):
+    # The configured vehicle's trim, digit for digit: how the ballast is applied and the model
+    # built may move nothing.
+    t = trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(ballast=ballast)))
+    got = (t.u, t.state[I["v"]], t.state[I["w"]], t.phi, t.theta, t.rudder, t.stern)
+    assert got == pytest.approx(TRIMS[ballast], rel=1e-12, abs=1e-15)
+
+
 def _eig(vehicle: VehicleParams, ballast: str, idx: list[int] | None = None) -> np.ndarray:
     configured = ConfiguredVehicle(vehicle, PhysicsConfig(ballast=ballast))
     trim = trim_level(configured)
