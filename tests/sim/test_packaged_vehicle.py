@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from auv_sim_node.dynamics import STATE_INDEX
-from auv_sim_node.simulator import PhysicsConfig
+from auv_sim_node.plant import ConfiguredVehicle, PhysicsConfig
 from auv_sim_node.trim import linearize, trim_level
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
@@ -55,14 +55,14 @@ def test_chosen_values(vehicle: VehicleParams, name: str, value: float):
 
 def test_neutral_trim_is_the_papers_cruise(vehicle: VehicleParams):
     # Prestero Table 8.1 / the paper: 1.54 m/s; Prestero's -5.3 deg roll offset at sea.
-    trim = trim_level(vehicle, PhysicsConfig(ballast="neutral"))
+    trim = trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(ballast="neutral")))
     assert trim.u == pytest.approx(1.5436, abs=1e-4)
     assert math.degrees(trim.phi) == pytest.approx(-5.32, abs=0.01)
 
 
 def test_buoyant_trim(vehicle: VehicleParams):
     # threepp Remus.trim at B = 306 N: u = 1.477 m/s, theta = -2.69 deg, stern -9.3 deg.
-    t = trim_level(vehicle, PhysicsConfig(ballast="thesis"))
+    t = trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(ballast="thesis")))
     assert t.u == pytest.approx(1.4766, abs=1e-4)
     assert math.degrees(t.theta) == pytest.approx(-2.685, abs=1e-3)
     assert math.degrees(t.stern) == pytest.approx(-9.338, abs=1e-3)
@@ -70,10 +70,34 @@ def test_buoyant_trim(vehicle: VehicleParams):
     assert math.degrees(t.phi) == pytest.approx(-5.322, abs=1e-3)
 
 
+TRIMS = {
+    "neutral": (1.5436048877166448, 0.0, 0.0, -0.09278888270051956, 0.0, 0.0, 0.0),
+    "thesis": (
+        1.4765720250218146,
+        0.006128236094899898,
+        -0.06898682482126572,
+        -0.09289119006871577,
+        -0.0468701287552956,
+        -0.016205250114212696,
+        -0.16297664452283311,
+    ),
+}
+"""The straight-and-level trims (u, v, w [m/s], phi, theta, rudder, stern [rad]) to round-off."""
+
+
+@pytest.mark.parametrize("ballast", sorted(TRIMS))
+def test_trims_to_round_off(vehicle: VehicleParams, ballast: str):
+    # The configured vehicle's trim, digit for digit: how the ballast is applied and the model
+    # built may move nothing.
+    t = trim_level(ConfiguredVehicle(vehicle, PhysicsConfig(ballast=ballast)))
+    got = (t.u, t.state[I["v"]], t.state[I["w"]], t.phi, t.theta, t.rudder, t.stern)
+    assert got == pytest.approx(TRIMS[ballast], rel=1e-12, abs=1e-15)
+
+
 def _eig(vehicle: VehicleParams, ballast: str, idx: list[int] | None = None) -> np.ndarray:
-    cfg = PhysicsConfig(ballast=ballast)
-    trim = trim_level(vehicle, cfg)
-    a, _ = linearize(vehicle, cfg, trim.state, (trim.rudder, trim.stern))
+    configured = ConfiguredVehicle(vehicle, PhysicsConfig(ballast=ballast))
+    trim = trim_level(configured)
+    a, _ = linearize(configured, trim.state, (trim.rudder, trim.stern))
     if idx is not None:
         a = a[np.ix_(idx, idx)]
     eig = np.linalg.eigvals(a)
@@ -102,9 +126,9 @@ def test_unstable_open_loop_roots(vehicle, ballast: str, idx, expected: list[com
 
 
 def test_neutral_roll_oscillation(vehicle: VehicleParams):
-    cfg = PhysicsConfig(ballast="neutral")
-    trim = trim_level(vehicle, cfg)
-    a, _ = linearize(vehicle, cfg, trim.state, (trim.rudder, trim.stern))
+    configured = ConfiguredVehicle(vehicle, PhysicsConfig(ballast="neutral"))
+    trim = trim_level(configured)
+    a, _ = linearize(configured, trim.state, (trim.rudder, trim.stern))
     roll = np.linalg.eigvals(a)
     roll = roll[abs(roll.imag) > 1.0]
     assert roll.real == pytest.approx([-0.0078] * 2, abs=0.001)
