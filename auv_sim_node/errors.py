@@ -7,10 +7,10 @@ Each error keeps the builtin base its callers catch it by as a second base (``Co
 
 from __future__ import annotations
 
-from auv_contract.errors import ConfigError
+from auv_contract.errors import AuvError, ConfigError
 
 
-class SimError(Exception):
+class SimError(AuvError):
     """Root of the simulator package's errors."""
 
 

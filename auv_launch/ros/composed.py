@@ -53,6 +53,7 @@ from auv_contract.ros.bus import LocalBus, attach_bus, detach_bus
 from auv_contract.ros.spin import spin_nodes
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, NodeSpec
+from auv_launch.errors import LaunchError
 from auv_launch.processes import discovery_env
 from auv_launch.result import GraphResult, GraphStatus, NodeResult, interim_result
 
@@ -62,7 +63,9 @@ DRAIN_WAIT = 5.0  # wall [s]: after the end node finishes, wait this long for ``
 _SCRIPT_LOCK = threading.Lock()
 
 
-class _NodeFailedError(Exception):
+class _NodeFailedError(LaunchError):
+    """A node of the composed graph could not be loaded or created (ends the graph)."""
+
     def __init__(self, name: str, code: int, message: str) -> None:
         super().__init__(message)
         self.name, self.code = name, code

@@ -24,7 +24,7 @@ def test_every_error_of_the_package_is_a_sim_error():
     ("error", "builtin"), [(VehicleFileError, ConfigError), (TrimError, RuntimeError)]
 )
 def test_each_error_keeps_its_builtin_base(error: type[Exception], builtin: type[Exception]):
-    assert error.__mro__[1:3] == (SimError, builtin)
+    assert error.__mro__[1] is SimError and issubclass(error, builtin)
 
 
 def test_a_bad_vehicle_file_is_caught_by_either_base(tmp_path):
