@@ -10,7 +10,7 @@ turns these records into Foxglove messages).
 * Hull: a cylinder of the vehicle's length and diameter along the body x axis, ending in a nose
   sphere and a tail cone, and the four fins at the fin post, turned by the applied fin angles.
 * Desired path: the path the vehicle would trace if it held the yaw and depth references exactly
-  at its own measured horizontal speed (as in :mod:`tuner.report.plots`, the paper's Fig. 13):
+  at its own measured horizontal speed (as in :mod:`auv_score.plots`, the paper's Fig. 13):
   each tick's horizontal advance ``hypot(dx, dy)`` is laid out along the yaw reference, and the
   depth is the depth reference.
 * Tracking errors: ``e_z = z_ref - z`` [m] and ``e_psi = wrap(psi_ref - psi)`` [rad], the signs of

@@ -5,8 +5,8 @@ Run: ``.venv/bin/python bench/bench_scoring.py BAG [--repeat 3]`` (make a 300 s 
 ``bags/benchbag/spiral_dive.mcap``). Timed, in turn and R times (interleaved, so load drifts
 of a shared machine hit all), best of R kept:
 
-* ``scoring``: :func:`tuner.scoring.bagdata.load_run` (fixed-layout field decoding) and
-  :func:`tuner.report.summary.summarize` (metrics, fitness): what ``auv-tuner score`` does in
+* ``scoring``: :func:`auv_score.bagdata.load_run` (fixed-layout field decoding) and
+  :func:`auv_score.summary.summarize` (metrics, fitness): what ``auv-tuner score`` does in
   process;
 * ``scoring, generic decode``: the same with every message decoded from the bag's own schema
   (``generic=True``, the path for unknown layouts);
@@ -25,8 +25,8 @@ import os
 import time
 from pathlib import Path
 
-from tuner.report.summary import summarize
-from tuner.scoring.bagdata import load_run
+from auv_score.bagdata import load_run
+from auv_score.summary import summarize
 
 TOPICS = ("/odom_ned", "/guidance/reference", "/fins/state")
 

@@ -3,7 +3,7 @@
 Run: ``.venv/bin/python bench/bench_tuner.py [--evaluations N] [--workers 1,2] [--repeat R]
 [--end-time 300] [--mode composed]``. Each setting evaluates the same N particles (the seeded
 initial swarm of the SIFOFLC search space, Table A1) as full spiral-dive graph runs - launch,
-lockstep simulation, recorder bag, :func:`tuner.scoring.bagdata.load_run`, Eq. 12 fitness -
+lockstep simulation, recorder bag, :func:`auv_score.bagdata.load_run`, Eq. 12 fitness -
 through the local process pool (:class:`tuner.search.backends.LocalBackend`). The pool is started
 and warmed up before the clock starts, as in a tuning where it lives for all generations. The
 settings are run in turn, R times (interleaved, so that load drifts of a shared machine hit all),

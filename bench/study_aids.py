@@ -18,8 +18,8 @@ from pathlib import Path
 from auv_control_node.axis import INTEGRAL
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
+from auv_score.summary import summarize
 from tuner.mission import AxisSetup, MissionSpec, axis_setup_from_files, run_mission
-from tuner.report.summary import summarize
 
 PARAMS = Path(str(resources.files("auv_control_node") / "params"))
 AIDS = PARAMS / "aids.yaml"

@@ -24,8 +24,8 @@ import numpy as np
 from auv_control_node.paramfile import packaged_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_launch.launch import launch
-from tuner.scoring.bagdata import RunData, load_run
-from tuner.scoring.fitness import yaw_error
+from auv_score.bagdata import RunData, load_run
+from auv_score.fitness import yaw_error
 from tuner.spiral_graph import spiral_dive_graph
 
 CHATTER_STEP = math.radians(0.01)

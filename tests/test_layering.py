@@ -25,6 +25,7 @@ DEPENDS: dict[str, frozenset[str]] = {
     "auv_bag": CONTRACT,
     "auv_launch": CONTRACT,
     "auv_view": CONTRACT,
+    "auv_score": frozenset({"auv_contract", "auv_bag", "guidance_node"}),
     "tuner": frozenset(
         {
             "auv_contract",
@@ -34,6 +35,7 @@ DEPENDS: dict[str, frozenset[str]] = {
             "auv_bag",
             "auv_launch",
             "auv_view",
+            "auv_score",
         }
     ),
 }

@@ -11,9 +11,9 @@ from auv_contract.errors import ConfigError
 from auv_contract.yamlfile import YamlFileError, parse_yaml, read_yaml
 from auv_control_node.paramfile import load_param_file, packaged_param_file
 from auv_launch import GraphError, load_description
+from auv_score.fitness import load_targets
 from auv_sim_node.vehicle import PACKAGED_FILE, load_vehicle
 from tuner.commands import load_profile
-from tuner.scoring.fitness import load_targets
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -58,7 +58,7 @@ CASES = [
     ("vehicle", _packaged_vehicle, load_vehicle),
     ("controller", lambda: Path(str(packaged_param_file("sifoflc"))).read_text(), load_param_file),
     ("profile", lambda: (ROOT / "guidance_node/params/guidance.yaml").read_text(), load_profile),
-    ("targets", lambda: (ROOT / "tuner/data/table_a2_targets.yaml").read_text(), load_targets),
+    ("targets", lambda: (ROOT / "auv_score/data/table_a2_targets.yaml").read_text(), load_targets),
     (
         "graph",
         lambda: (ROOT / "auv_launch/graphs/spiral_dive.yaml").read_text(),

@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 from auv_contract.errors import ConfigError
 from auv_contract.nodecli import ArgumentParser
 from auv_control_node.registry import CONTROLLER_TYPES
-from tuner.scoring.fitness import BAND_BASES, OSCILLATION_MODES, ScoringOptions
+from auv_score.fitness import BAND_BASES, OSCILLATION_MODES, ScoringOptions
 
 MIN_END_TIME = ScoringOptions().steady_window
 """Shortest mission that can be scored [s]: the Eq. 12 steady value needs a window of T_w."""

@@ -28,13 +28,13 @@ from auv_control_node.registry import CONTROLLER_TYPES
 from auv_launch import GraphError, GraphStatus
 from auv_launch.domains import allocate_domain
 from auv_launch.launch import launch
+from auv_score import ScoringOptions
+from auv_score.bagdata import Gap, load_run, window_options
+from auv_score.fitness import MetricsError
+from auv_score.metrics import SignalError
+from auv_score.run_status import RunStatus, run_status
+from auv_score.summary import RunSummary, format_summary, summarize
 from guidance_node.profiles import GuidanceConfig
-from tuner.report.summary import RunSummary, format_summary, summarize
-from tuner.scoring import ScoringOptions
-from tuner.scoring.bagdata import Gap, load_run, window_options
-from tuner.scoring.fitness import MetricsError
-from tuner.scoring.metrics import SignalError
-from tuner.scoring.run_status import RunStatus, run_status
 from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
@@ -150,7 +150,7 @@ def run(
             return result.exit_code or 2
         pngs = []
         if plots:
-            from tuner.report.plots import write_plots
+            from auv_score.plots import write_plots
 
             title = f"{controller} ({param_file.stem})"
             pngs = write_plots(data, run_dir, stem="spiral_dive", title=title)
@@ -302,7 +302,7 @@ def score(
                     )
                 )
                 if plot is not None:
-                    from tuner.report.plots import write_plots  # matplotlib only when asked
+                    from auv_score.plots import write_plots  # matplotlib only when asked
 
                     stem = str(Path(_label(path)).with_suffix("")).replace("/", "_")
                     for figure in write_plots(data, Path(plot), stem=stem, title=_label(path)):

@@ -28,11 +28,11 @@ import numpy as np
 from auv_contract.frames import euler_from_quat, quat_from_euler
 from auv_control_node.axis import AxisConfig, AxisController, Measurement
 from auv_control_node.paramfile import load_param_file
+from auv_score.bagdata import RunData
 from auv_sim_node.sensors import SensorConfig, SensorModel
 from auv_sim_node.simulator import PhysicsConfig, VehicleSimulator
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 from guidance_node.profiles import GuidanceConfig, SpiralReference
-from tuner.scoring.bagdata import RunData
 
 AXIS_RUN_KEYS = tuple(f.name for f in dataclasses.fields(AxisConfig))
 """Run settings of a controller parameter file that the plain loop applies (as the node)."""

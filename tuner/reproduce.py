@@ -17,13 +17,13 @@ from pathlib import Path
 from auv_control_node.paramfile import packaged_param_file
 from auv_control_node.registry import display_name
 from auv_launch.launch import launch
+from auv_score import load_paper_table4
+from auv_score.bagdata import load_run
+from auv_score.plots import plot_rates, plot_states, plot_trajectory
+from auv_score.summary import summarize
 from tuner.mission import MissionSpec, axis_setup_from_files
-from tuner.report.plots import plot_rates, plot_states, plot_trajectory
 from tuner.report.results_page import TYPES, Run, render
 from tuner.report.studies import run_studies, studies_markdown, studies_minutes
-from tuner.report.summary import summarize
-from tuner.scoring import load_paper_table4
-from tuner.scoring.bagdata import load_run
 from tuner.spiral_graph import spiral_dive_graph
 from tuner.study.robustness import current_cases, distribution, run_case, uncertainty_cases
 

@@ -36,7 +36,7 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
 * **What the bag should hold**: on finishing, an MCAP metadata record ``auv_bag/expected``
   (:meth:`RecorderNode.expected`: tick period, the run's span from ``sim/status`` or the
   odometry stamps, ticks per one-message-per-tick topic); fewer ticks written is logged as an
-  ``incomplete bag``. The scorer compares the odometry with it (``tuner.scoring.bagdata``).
+  ``incomplete bag``. The scorer compares the odometry with it (``auv_score.bagdata``).
 * **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
   by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
   what it has. ``auv_bag.repair`` turns a killed recorder's file into a finished one.

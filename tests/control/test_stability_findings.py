@@ -153,8 +153,8 @@ def test_the_paper_sifoflc_set_is_a_bang_bang_limit_cycle():
 
 def test_the_study_summary_is_the_main_jobs_record():
     """One record: a mission's study summary is :func:`summarize` of the same record."""
+    from auv_score.summary import summarize
     from tuner.mission import run_mission
-    from tuner.report.summary import summarize
 
     heading, depth = cl.working_set("fopid").setups(0.05)
     rec = run_mission(cl.mission_spec(heading, depth, end_time=60.0))

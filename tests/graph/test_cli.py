@@ -177,8 +177,8 @@ def test_fixed_layout_decoding_is_bit_identical_on_a_recorded_bag(short_run):
     """The fast path (fields straight from the CDR bytes) against the bag's own schema."""
     import numpy as np
 
-    from tuner.report.summary import summarize
-    from tuner.scoring.bagdata import load_run
+    from auv_score.bagdata import load_run
+    from auv_score.summary import summarize
 
     folder, record = short_run
     bag = folder / "spiral_dive.mcap"

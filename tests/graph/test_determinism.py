@@ -12,8 +12,8 @@ from auv_bag import open_bag
 from auv_control_node.paramfile import packaged_param_file
 from auv_launch import load_description
 from auv_launch.launch import launch
+from auv_score.bagdata import load_run
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
-from tuner.scoring.bagdata import load_run
 
 pytestmark = pytest.mark.graph
 

@@ -18,11 +18,11 @@ from auv_contract.interface import ODOM_NED_TRUTH
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_launch import load_description
 from auv_launch.launch import launch
+from auv_score.bagdata import load_run
+from auv_score.summary import summarize
 from auv_sim_node.ros.node import SimNode
 from auv_sim_node.sensors import SensorConfig
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
-from tuner.report.summary import summarize
-from tuner.scoring.bagdata import load_run
 from tuner.study.closed_loop import param_file
 from tuner.study.sensors import sensor_overrides
 

@@ -20,7 +20,7 @@ import pytest
 from conftest import wait_for
 
 from auv_control_node.paramfile import load_param_file
-from tuner.scoring import ScoringOptions
+from auv_score import ScoringOptions
 from tuner.search import EvaluationOptions, EvaluationTask, evaluate, read_results, tune
 from tuner.search.tune import TuneResult
 

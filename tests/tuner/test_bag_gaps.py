@@ -12,8 +12,8 @@ from test_bagdata import TICK_NS, mission  # noqa: F401 (fixture)
 from auv_bag import BagWriter, open_bag
 from auv_contract.convert import odometry_ned_bytes
 from auv_contract.interface import ODOM_NED
+from auv_score.bagdata import Gap, find_gaps, load_run
 from tuner import cli
-from tuner.scoring.bagdata import Gap, find_gaps, load_run
 from tuner.search.evaluate import EvaluationOptions, _check_run
 
 TICKS = 401  # the 20 s mission, ticks 0 .. 400

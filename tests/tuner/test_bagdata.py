@@ -19,12 +19,12 @@ from auv_bag import BagError, BagWriter, message_definition, open_bag
 from auv_contract.convert import odometry_enu_bytes, odometry_ned_bytes
 from auv_contract.interface import FIN_STATE, ODOM, ODOM_NED, REFERENCE
 from auv_control_node.paramfile import packaged_param_file
+from auv_score import ScoringOptions
+from auv_score.bagdata import load_run, uses_fixed_layout, window_options
+from auv_score.fitness import wrap_angle
+from auv_score.summary import summarize
 from tuner import cli
 from tuner.mission import MissionRecord, MissionSpec, axis_setup_from_files, run_mission
-from tuner.report.summary import summarize
-from tuner.scoring import ScoringOptions
-from tuner.scoring.bagdata import load_run, uses_fixed_layout, window_options
-from tuner.scoring.fitness import wrap_angle
 
 EPOCH_NS = 1_700_000_000_123_456_789  # a wall-clock stamp (2023) with every digit used
 TICK_NS = 50_000_000

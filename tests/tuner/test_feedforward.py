@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from auv_control_node.paramfile import packaged_param_file
+from auv_score.summary import summarize
 from auv_sim_node.dynamics import STATE_INDEX
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
-from tuner.report.summary import summarize
 from tuner.study.feedforward import steady_spiral, yaw_rate_ff_gain
 
 I = STATE_INDEX  # noqa: E741

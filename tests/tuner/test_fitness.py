@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from auv_contract.paramspec import ConfigError, config_from_mapping
-from tuner.scoring import (
+from auv_score import (
     Metrics,
     MetricsError,
     ScoringFileError,
@@ -48,7 +48,7 @@ def _metrics(*values: float) -> Metrics:
 
 def test_targets_are_table_a2():
     targets = load_targets()
-    # pins the packaged data on purpose: Table A2 in the order of tuner/data/metrics.yaml
+    # pins the packaged data on purpose: Table A2 in the order of auv_score/data/metrics.yaml
     assert tuple(targets.values()) == (6.0, 4.0, 2.0, 5.0, 5.0, 5.0, 5.0, 5.0)
     assert NAMES[0] == "p_vibration" and NAMES[-1] == "psi_itae"
     assert tuple(targets) == NAMES == targets.names()

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tuner.scoring import (
+from auv_score import (
     Metrics,
     ScoringFileError,
     ScoringOptions,
@@ -23,7 +23,7 @@ from tuner.scoring import (
     settling_time,
 )
 
-DATA = Path(str(files("tuner") / "data"))
+DATA = Path(str(files("auv_score") / "data"))
 NEW_METRIC = """  - name: z_ts
     paper: false
     unit: s
@@ -84,8 +84,8 @@ def test_a_new_metric_flows_through_scoring_without_a_paper_value(tmp_path: Path
 
 
 def test_a_summary_carries_the_new_metric(tmp_path: Path):
+    from auv_score.summary import summarize
     from tuner.mission import MissionSpec, run_mission
-    from tuner.report.summary import summarize
 
     path = copied_set(tmp_path)
     run = run_mission(MissionSpec(end_time=30.0)).to_run()

@@ -1,11 +1,11 @@
-"""Response metrics on analytic signals with known answers (tuner.scoring.metrics)."""
+"""Response metrics on analytic signals with known answers (auv_score.metrics)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from tuner.scoring.metrics import (
+from auv_score.metrics import (
     SignalError,
     itae,
     oscillation_count,

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tuner.report.plots import plot_errors, write_plots
-from tuner.scoring.bagdata import RunData
+from auv_score.bagdata import RunData
+from auv_score.plots import plot_errors, write_plots
 
 
 def _run(n: int = 201) -> RunData:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tuner.scoring import ScoringOptions, default_metric_set
+from auv_score import ScoringOptions, default_metric_set
 from tuner.search.evaluate import EvaluationOptions
 from tuner.search.results import (
     EvaluationRecord,
@@ -163,7 +163,7 @@ def test_a_missing_file_is_an_error(tmp_path: Path):
 
 def _one_more_metric(folder: Path) -> Path:
     """A copy of the packaged metric file with a metric the paper does not have (z_ts)."""
-    data = Path(str(files("tuner") / "data"))
+    data = Path(str(files("auv_score") / "data"))
     shutil.copy(data / "table_a2_targets.yaml", folder / "table_a2_targets.yaml")
     path = folder / "metrics.yaml"
     path.write_text(

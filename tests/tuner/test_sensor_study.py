@@ -11,9 +11,9 @@ import pytest
 import yaml
 
 from auv_contract.yamlfile import read_yaml
+from auv_score.summary import summarize
 from auv_sim_node.sensors import SensorConfig
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
-from tuner.report.summary import summarize
 from tuner.search import EvaluationOptions, EvaluationTask, evaluate
 from tuner.study import sensors as st
 from tuner.study.closed_loop import param_file

@@ -1,5 +1,4 @@
-"""Run summaries and plots (pure: numpy and matplotlib, no rclpy)."""
+"""The results page of ``auv-tuner reproduce`` and its studies section (pure, no rclpy).
 
-from tuner.report.summary import RunSummary, summarize
-
-__all__ = ["RunSummary", "summarize"]
+Run summaries and run figures are scoring's: :mod:`auv_score.summary`, :mod:`auv_score.plots`.
+"""

@@ -12,9 +12,9 @@ import numpy as np
 
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES, display_name
-from tuner.report.summary import RunSummary
-from tuner.scoring import default_metric_set, yaw_error
-from tuner.scoring.bagdata import RunData
+from auv_score import default_metric_set, yaw_error
+from auv_score.bagdata import RunData
+from auv_score.summary import RunSummary
 
 TYPES = CONTROLLER_TYPES
 """The controller types on the page: every registered type, in registry order."""

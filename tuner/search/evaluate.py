@@ -4,8 +4,8 @@ Engines (``EvaluationOptions.engine``):
 
 * ``graph`` (the tuner's): :func:`auv_launch.launch` of the spiral-dive graph (composed mode by
   default, process mode as an option) with the particle's overrides, in its own ROS domain and
-  run folder; the recorded bag is read with :func:`tuner.scoring.bagdata.load_run` and scored
-  with :func:`tuner.report.summary.summarize`. rclpy is imported by the launcher only when a
+  run folder; the recorded bag is read with :func:`auv_score.bagdata.load_run` and scored
+  with :func:`auv_score.summary.summarize`. rclpy is imported by the launcher only when a
   graph runs, never by this module.
 * ``mission``: the same mission in :func:`tuner.mission.run_mission` (plain loop, no ROS, no
   bag; about 1 s per 300 s mission) with the controller settings the graph description gives its
@@ -19,7 +19,7 @@ Failures never stop the search. A run that does not give a fitness gets ``penalt
 can never look better than a flown one. Statuses: ``ok``; ``diverged`` (non-finite state, or
 |z_ref - z| > ``max_depth_error`` anywhere); ``timeout`` (the wall-clock limit passed); ``failed``
 (a node died or faulted, the bag is missing or short or has gaps - ticks the recorder lost, see
-:attr:`tuner.scoring.bagdata.RunData.gaps` -, scoring raised, any other exception);
+:attr:`auv_score.bagdata.RunData.gaps` -, scoring raised, any other exception);
 ``interrupted`` (the graph was stopped by a signal: the search stops, the point is re-run on
 resume). ``timeout`` and ``failed`` are retried ``retries`` times (default once); a divergence
 is a deterministic property of the parameters and is not retried. Every attempt is returned;
@@ -44,8 +44,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from auv_contract.paramspec import check_ranges, param
-from tuner.scoring import ScoringOptions
-from tuner.scoring.bagdata import RunData
+from auv_score import ScoringOptions
+from auv_score.bagdata import RunData
 from tuner.search.results import EvaluationRecord
 
 if TYPE_CHECKING:
@@ -125,7 +125,7 @@ def _check_run(run: RunData, options: EvaluationOptions) -> tuple[str, str]:
 def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData | None, str | None]:
     from auv_launch import GraphStatus, launch
     from auv_launch.groups import TUNER_GROUPING, TUNER_OVERRIDES
-    from tuner.scoring.bagdata import load_run
+    from auv_score.bagdata import load_run
 
     opts = task.options
     if run_dir.exists():  # a run of this attempt cut short earlier (killed, then resumed)
@@ -201,7 +201,7 @@ def _run_mission(task: EvaluationTask) -> tuple[str, str, RunData | None, str | 
 
 
 def _attempt(task: EvaluationTask, attempt: int) -> EvaluationRecord:
-    from tuner.report.summary import summarize
+    from auv_score.summary import summarize
 
     opts, t0 = task.options, time.monotonic()
     status, message, bag, metrics, summary = "failed", "", None, None, {}

@@ -3,7 +3,7 @@
 Line kinds (``"kind"``):
 
 * ``header`` - the first line: format, tuner version, the ``metric_set`` version the fitnesses
-  were scored with (:attr:`tuner.scoring.MetricSet.version`), the run ``config`` (tuner version,
+  were scored with (:attr:`auv_score.MetricSet.version`), the run ``config`` (tuner version,
   seed, search space with the controller type and structure, HPSO options, evaluation options but
   the wall-clock timeout) and its SHA-256. A resume (or a replay) refuses a file of another
   metric set, naming both versions, and a file whose config differs from the new run's (another

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from tuner.scoring import Metrics, MetricSet, fitness_terms
+from auv_score import Metrics, MetricSet, fitness_terms
 from tuner.search.backends import Backend, make_backend
 from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate, make_task
 from tuner.search.hpso import GenerationRecord, Hpso, HpsoOptions

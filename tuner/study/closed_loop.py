@@ -35,11 +35,11 @@ import numpy as np
 from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.axis import AxisConfig
 from auv_control_node.paramfile import load_param_file
+from auv_score.summary import RMS_WINDOW, RunSummary, saturation, summarize
 from auv_sim_node.simulator import PhysicsConfig
 from auv_sim_node.vehicle import VehicleParams
 from guidance_node.profiles import GuidanceConfig
 from tuner.mission import AxisSetup, MissionRecord, MissionSpec, axis_setup_from_files, run_mission
-from tuner.report.summary import RMS_WINDOW, RunSummary, saturation, summarize
 
 RATES_HZ = (10, 20, 50, 100)
 """Control rates of the rate study [Hz]."""

@@ -66,9 +66,9 @@ import numpy as np
 import yaml
 
 from auv_control_node.registry import CONTROLLER_TYPES, display_name
+from auv_score.bagdata import RunData
+from auv_score.summary import RunSummary
 from tuner.report.results_page import table
-from tuner.report.summary import RunSummary
-from tuner.scoring.bagdata import RunData
 from tuner.search.evaluate import EvaluationOptions
 from tuner.search.results import ResultsError, read_results
 from tuner.search.space import build_space
@@ -418,8 +418,8 @@ def rerun(
     the tuner's scoring (:func:`~tuner.scoring.bagdata.load_run`, :func:`summarize`); ``mission``:
     the same stack in :func:`tuner.mission.run_mission`.
     """
+    from auv_score.summary import RMS_WINDOW, summarize
     from tuner.report.results_page import Run, claims
-    from tuner.report.summary import RMS_WINDOW, summarize
 
     if engine not in RERUN_ENGINES:
         raise ValueError(f"engine {engine!r}; expected one of: {', '.join(RERUN_ENGINES)}")
@@ -436,7 +436,7 @@ def rerun(
 
 def _graph_data(type_name: str, files: Sequence[Path], run_dir: Path, end_time: float) -> RunData:
     from auv_launch.launch import launch
-    from tuner.scoring.bagdata import load_run
+    from auv_score.bagdata import load_run
     from tuner.spiral_graph import spiral_dive_graph
 
     desc, overrides = spiral_dive_graph(type_name, Path(files[-1]), end_time)

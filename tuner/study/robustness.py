@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_score import ScoringOptions
+from auv_score.summary import RunSummary, summarize
 from auv_sim_node.vehicle import VehicleParams
 from tuner.mission import MissionSpec, run_mission
-from tuner.report.summary import RunSummary, summarize
-from tuner.scoring import ScoringOptions
 
 HYDRODYNAMIC = (
     "Xuu", "Xud", "Xwq", "Xqq", "Xvr", "Xrr",

@@ -1,14 +1,14 @@
-"""The metric set as data: names, order, units, measurement, targets (``tuner/data/metrics.yaml``).
+"""The metric set as data: names, order, units, measurement, targets (``data/metrics.yaml``).
 
 Pure yaml/numpy (no rclpy). :func:`load_metric_set` reads a metric file (default: the packaged
-``tuner/data/metrics.yaml``); each entry names a metric, its unit, how it is measured (``kind`` on
-a ``signal``), where it is defined and whether it is one of the paper's Eq. 12 terms. The target
-of a paper metric is read from the paper's Table A2 file (``paper_targets``, kept with its own
-``source:``); any other metric carries its own ``target: {value, source}``, so a metric the paper
-does not have needs no invented paper value. :class:`Metrics` is the measured record: a read-only
-mapping keyed by the set's names, in the set's order. :attr:`MetricSet.version` (count and a
-hash of names, units, measurement and targets) is written into results files; files of another
-version are refused, not misread.
+``auv_score/data/metrics.yaml``); each entry names a metric, its unit, how it is measured
+(``kind`` on a ``signal``), where it is defined and whether it is one of the paper's Eq. 12 terms.
+The target of a paper metric is read from the paper's Table A2 file (``paper_targets``, kept with
+its own ``source:``); any other metric carries its own ``target: {value, source}``, so a metric the
+paper does not have needs no invented paper value. :class:`Metrics` is the measured record: a
+read-only mapping keyed by the set's names, in the set's order. :attr:`MetricSet.version` (count
+and a hash of names, units, measurement and targets) is written into results files; files of
+another version are refused, not misread.
 """
 
 from __future__ import annotations
@@ -25,8 +25,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from auv_contract.errors import ConfigError
 from auv_contract.yamlfile import YamlFileError, parse_yaml
+from auv_score.errors import MetricsError, ScoringFileError
 
 if TYPE_CHECKING:
     from numpy.typing import NDArray
@@ -38,26 +38,18 @@ KIND_UNITS = {"oscillation_count": "1", "settling_time": "s", "itae": "{signal}*
 """Measurement kinds and the unit each gives (``{signal}``: the signal's unit)."""
 
 
-class MetricsError(ValueError):
-    """A metric or target value is not a finite number >= 0 (targets: > 0), or names mismatch."""
-
-
-class ScoringFileError(ConfigError):
-    """A scoring data file (metric set, targets, paper table) is missing, malformed or bad."""
-
-
 def read_data(name: str, path: str | Path | None) -> tuple[str, dict[str, Any]]:
-    """``(where, mapping)`` of a data file (packaged ``tuner/data/<name>`` if ``path`` is None).
+    """``(where, mapping)`` of a data file (packaged ``auv_score/data/<name>`` if ``path`` is None).
 
     Raises:
         ScoringFileError: unreadable, malformed, or no ``source:`` string.
     """
-    where = str(path) if path is not None else f"tuner/data/{name}"
+    where = str(path) if path is not None else f"auv_score/data/{name}"
     try:
         text = (
             Path(path).read_text(encoding="utf-8")
             if path is not None
-            else (files("tuner") / "data" / name).read_text(encoding="utf-8")
+            else (files("auv_score") / "data" / name).read_text(encoding="utf-8")
         )
     except OSError as err:
         raise ScoringFileError(f"{where}: cannot read ({err.strerror or err})") from err
@@ -267,7 +259,7 @@ def read_paper_targets(
     """``(where, {metric: x0})`` of the paper metrics from a Table A2 file (entries {value, unit}).
 
     Args:
-        path: The Table A2 file; None = the packaged ``tuner/data/<name>``.
+        path: The Table A2 file; None = the packaged ``auv_score/data/<name>``.
         units: Unit by paper metric name; entries of other names are ignored.
         name: Packaged file name when ``path`` is None.
 
@@ -322,9 +314,10 @@ def _with_targets(
 
 
 def load_metric_set(path: str | Path | None = None) -> MetricSet:
-    """Read a metric file (default: the packaged ``tuner/data/metrics.yaml``, read once).
+    """Read a metric file (default: the packaged ``auv_score/data/metrics.yaml``, read once).
 
-    ``paper_targets`` names the Table A2 file, next to the metric file (packaged: ``tuner/data``).
+    ``paper_targets`` names the Table A2 file, next to the metric file (packaged:
+    ``auv_score/data``).
 
     Raises:
         ScoringFileError: naming the file and key.

@@ -1,7 +1,7 @@
 """The paper's Eq. 12 fitness ``F = sum ln(1 + x_i / x0_i)`` over the metric set.
 
 Pure numpy/yaml (no rclpy). The metrics, their order and their targets are data
-(:mod:`tuner.scoring.metric_set`, ``tuner/data/metrics.yaml``). :func:`compute_metrics` turns one
+(:mod:`auv_score.metric_set`, ``auv_score/data/metrics.yaml``). :func:`compute_metrics` turns one
 closed-loop record (body rates and tracking errors on a common time grid) into :class:`Metrics`
 of that set; :func:`fitness` scores them against the targets from :func:`load_targets` (the
 paper's Table A2 for the paper's terms). Every choice the paper leaves open is a field of
@@ -21,19 +21,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from auv_contract.paramspec import ConfigError, check_ranges, param
-from tuner.scoring.metric_set import (
-    Metrics,
-    MetricsError,
-    MetricSet,
-    ScoringFileError,
-    load_metric_set,
-    read_data,
-)
-from tuner.scoring.metrics import (
+from auv_score.errors import MetricsError, ScoringFileError, SignalError
+from auv_score.metric_set import Metrics, MetricSet, load_metric_set, read_data
+from auv_score.metrics import (
     BAND_BASES,
     OSCILLATION_MODES,
     Band,
-    SignalError,
     itae,
     oscillation_count,
     settling_band,
@@ -70,7 +63,7 @@ class ScoringOptions:
     """How a record is turned into :class:`Metrics` (every open reading of Eq. 12 is a field)."""
 
     metric_file: str = param(
-        "", "Metric set file (shape of tuner/data/metrics.yaml); empty = the packaged set"
+        "", "Metric set file (shape of auv_score/data/metrics.yaml); empty = the packaged set"
     )
 
     t0: float = param(0.0, "Manoeuvre start (command time); metrics use t >= t0", unit="s", lo=0.0)
@@ -288,7 +281,7 @@ def load_targets(path: str | Path | None = None, *, metric_set: MetricSet | None
 
     Args:
         path: A Table A2 file for the paper metrics' targets; default the one the metric set
-            names (packaged: ``tuner/data/table_a2_targets.yaml``). Other metrics' targets come
+            names (packaged: ``auv_score/data/table_a2_targets.yaml``). Other metrics' targets come
             from the metric file.
         metric_set: Default: the packaged set.
 
@@ -307,7 +300,7 @@ def load_paper_table4(
     A row holds exactly the paper metrics of the set; metrics the paper does not have are absent.
 
     Args:
-        path: A table YAML file; default the packaged ``tuner/data/table4_paper.yaml``.
+        path: A table YAML file; default the packaged ``auv_score/data/table4_paper.yaml``.
         metric_set: Default: the packaged set.
 
     Raises:

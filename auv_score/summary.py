@@ -1,10 +1,10 @@
 """The one run-summary record: tracking, speed, attitude, fins and the metric set's fitness.
 
-Every figure a run is judged by (the main job's printout, ``auv-tuner score``, the tuner's
+Every figure a run is judged by (the main job's printout, ``auv-score``, the tuner's
 results lines, the robustness and stability studies) is a field of :class:`RunSummary`, computed
 by :func:`summarize` with these definitions:
 
-* errors: depth e_z = z_ref - z [m]; yaw e_psi = :func:`~tuner.scoring.yaw_error` (continuous,
+* errors: depth e_z = z_ref - z [m]; yaw e_psi = :func:`~auv_score.fitness.yaw_error` (continuous,
   unwrapped) [deg]; final value, max |.| over the finite samples, RMS over the last
   :data:`RMS_WINDOW` s;
 * cruise speed: mean |(u, v, w)| from :data:`CRUISE_FROM` s on [m/s] (the odometry's body
@@ -12,7 +12,7 @@ by :func:`summarize` with these definitions:
 * peak |pitch| and |roll| over the finite samples [deg];
 * fin saturation: time with |fin| >= fin_limit - :data:`SAT_TOL` over the recorded intervals
   [s, % of the recorded time];
-* the metrics of the metric set (:mod:`tuner.scoring.metric_set`), which rates did not settle,
+* the metrics of the metric set (:mod:`auv_score.metric_set`), which rates did not settle,
   and the fitness.
 
 A record that stopped on a non-finite state cannot be scored: ``summarize(..., scored=False)``
@@ -28,10 +28,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from auv_contract.interface import FIN_LIMIT_DEFAULT
-from tuner.scoring import ScoringOptions, compute_report, fitness, yaw_error
+from auv_score.fitness import ScoringOptions, compute_report, fitness, yaw_error
 
 if TYPE_CHECKING:
-    from tuner.scoring.bagdata import RunData
+    from auv_score.bagdata import RunData
 
 CRUISE_FROM = 30.0
 """Cruise speed is averaged from this sim time on [s] (after the start-up transient)."""

@@ -26,15 +26,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from auv_score.errors import SignalError
+
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike, NDArray
 
 BAND_BASES = ("max", "steady", "excursion")
 OSCILLATION_MODES = ("crossings", "half_crossings")
-
-
-class SignalError(ValueError):
-    """A signal cannot be scored: empty, too short, NaN/inf, mismatched or non-increasing times."""
 
 
 @dataclass(frozen=True)

@@ -56,7 +56,7 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
     from auv_bag import BagReader
-    from tuner.scoring import ScoringOptions
+    from auv_score.fitness import ScoringOptions
 
 ODOMETRY = "nav_msgs/msg/Odometry"
 JOINT_STATE = "sensor_msgs/msg/JointState"

@@ -17,8 +17,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from auv_contract.interface import FIN_LIMIT_DEFAULT
-from tuner.scoring import yaw_error
-from tuner.scoring.bagdata import RunData
+from auv_score.bagdata import RunData
+from auv_score.fitness import yaw_error
 
 
 def desired_path(run: RunData) -> np.ndarray:
