@@ -3,7 +3,7 @@
 <package format="3">
   <name>tuner</name>
   <version>0.1.0</version>
-  <description>auv-tuner: runs the REMUS-100 spiral dive as a recorded ROS 2 graph, scores bags with the paper's Eq. 12, tunes the controllers with HPSO over graph runs, and reproduces the paper's results.</description>
+  <description>auv-tuner: runs the REMUS-100 spiral dive as a recorded ROS 2 graph and scores it with auv_score (the paper's Eq. 12; also its score command), tunes the controllers with HPSO over graph runs, and reproduces the paper's results.</description>
   <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -14,6 +14,7 @@
   <exec_depend>auv_bag</exec_depend>
   <exec_depend>auv_launch</exec_depend>
   <exec_depend>auv_view</exec_depend>
+  <exec_depend>auv_score</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
