@@ -15,6 +15,12 @@ axis). :func:`command_line` splits ``argv`` that way:
   ``error: ...`` line to stderr and returns 2;
 * otherwise it returns a :class:`NodeCommand`: the choice, and the argv for ``rclpy.init`` (the
   program name and the ROS arguments; malformed ROS arguments are rcl's to report).
+
+The executables that are not nodes (``auv-launch``, ``auv-tuner``, ``auv-score``) use argparse
+through :class:`ArgumentParser`. :func:`add_config_options` gives such a parser one option per
+field of a config dataclass, from the same field metadata and in the same words as a node's
+parameter list, and :func:`config_from_options` builds the config from what was given, so a
+field added to the class is an option with its help at once.
 """
 
 from __future__ import annotations
@@ -24,10 +30,10 @@ import sys
 import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TypeVar
 
 from auv_contract.interface import Topic
-from auv_contract.paramspec import ParamInfo, fields_of
+from auv_contract.paramspec import ParamInfo, config_from_mapping, fields_of
 
 __all__ = [
     "HELP_FLAGS",
@@ -35,7 +41,9 @@ __all__ = [
     "NodeCommand",
     "NodeUsage",
     "ParamGroup",
+    "add_config_options",
     "command_line",
+    "config_from_options",
     "param_group",
     "render_usage",
     "split_ros_args",
@@ -45,6 +53,9 @@ HELP_FLAGS = ("-h", "--help")
 _WIDTH = 100
 _INDENT = 6
 _ROS_TYPE = {float: "double", int: "integer", bool: "bool", str: "string", tuple: "double[]"}
+_METAVAR = {float: "X", int: "N", tuple: "X"}
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -276,3 +287,64 @@ class ArgumentParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         """Print ``error: <message> (see <prog> --help)`` to stderr and exit with code 2."""
         self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
+def _option(info: ParamInfo) -> str:
+    return "--" + info.name.replace("_", "-")
+
+
+def add_config_options(
+    parser: argparse.ArgumentParser, cls: type, *, title: str, description: str | None = None
+) -> argparse._ArgumentGroup:
+    """Add one ``--<field-name>`` option (underscores as dashes) per paramspec field of config
+    class ``cls``, in declaration order, as an argument group.
+
+    Each option's help is what a node's ``--help`` says of the parameter (description, unit,
+    range, choices) and its default. A string field with choices takes one of them; numbers are
+    parsed as numbers (metavar ``X``, integers ``N``); any other string is ``FILE`` when the field
+    name ends in ``file``, else ``TEXT``; a ``bool`` field is ``--name`` / ``--no-name``; a tuple
+    field takes its numbers as separate arguments. Every option defaults to ``None`` (not given):
+    :func:`config_from_options` leaves those fields at the class defaults and range-checks the
+    rest with the class's own checks.
+
+    Args:
+        parser: The parser (or subparser) to extend.
+        cls: A paramspec config dataclass.
+        title: The group's heading in ``--help``, e.g. ``"scoring options (ScoringOptions)"``.
+        description: A paragraph under the heading.
+
+    Returns:
+        The argument group.
+    """
+    group = parser.add_argument_group(title, description)
+    for info in fields_of(cls):
+        help_text = f"{_describe(info)}; default {_default(info)}".replace("%", "%%")
+        kwargs: dict[str, Any] = {"dest": info.name, "default": None, "help": help_text}
+        if info.kind is bool:
+            kwargs["action"] = argparse.BooleanOptionalAction
+        elif info.choices:
+            kwargs["choices"] = info.choices
+        elif info.kind is str:
+            kwargs["metavar"] = "FILE" if info.name.endswith("file") else "TEXT"
+        else:
+            kwargs["type"] = int if info.kind is int else float
+            kwargs["metavar"] = _METAVAR[info.kind]
+            if info.kind is tuple:
+                kwargs["nargs"] = info.length if info.length is not None else "+"
+        group.add_argument(_option(info), **kwargs)
+    return group
+
+
+def config_from_options(cls: type[T], args: argparse.Namespace) -> T:
+    """The config of class ``cls`` from options added by :func:`add_config_options`: the fields
+    given on the command line, the class defaults for the rest.
+
+    Raises:
+        ConfigError: A value is out of range or inconsistent (the config class's own checks).
+    """
+    values = {
+        info.name: getattr(args, info.name)
+        for info in fields_of(cls)
+        if getattr(args, info.name, None) is not None
+    }
+    return config_from_mapping(cls, values)
