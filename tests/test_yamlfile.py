@@ -11,9 +11,9 @@ from auv_contract.errors import ConfigError
 from auv_contract.yamlfile import YamlFileError, parse_yaml, read_yaml
 from auv_control_node.paramfile import load_param_file, packaged_param_file
 from auv_launch import GraphError, load_description
+from auv_score.command import load_profile
 from auv_score.fitness import load_targets
 from auv_sim_node.vehicle import PACKAGED_FILE, load_vehicle
-from tuner.commands import load_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 

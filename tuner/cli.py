@@ -1,4 +1,8 @@
-"""``auv-tuner`` / ``python -m tuner``: argparse only; the work is in :mod:`tuner.commands`."""
+"""``auv-tuner`` / ``python -m tuner``: argparse only; the work is in :mod:`tuner.commands`.
+
+``auv-tuner score`` is ``auv-score`` (:mod:`auv_score.cli`): the same arguments and the same
+function.
+"""
 
 from __future__ import annotations
 
@@ -6,10 +10,13 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-from auv_contract.errors import ConfigError
 from auv_contract.nodecli import ArgumentParser
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_score.fitness import BAND_BASES, OSCILLATION_MODES, ScoringOptions
+from auv_score.cli import DESCRIPTION as SCORE_DESCRIPTION
+from auv_score.cli import PROG as SCORE_PROG
+from auv_score.cli import add_arguments as add_score_arguments
+from auv_score.cli import run as run_score
+from auv_score.fitness import ScoringOptions
 
 MIN_END_TIME = ScoringOptions().steady_window
 """Shortest mission that can be scored [s]: the Eq. 12 steady value needs a window of T_w."""
@@ -97,70 +104,8 @@ def _parser() -> argparse.ArgumentParser:
         help="add the live view for Foxglove (WebSocket on 127.0.0.1:PORT, default 8765)",
     )
 
-    score = sub.add_parser("score", help="score rosbag2 MCAP bags with the paper's Eq. 12")
-    score.add_argument("bags", nargs="+", metavar="BAG")
-    score.add_argument("--odom-topic", default="/odom_ned")
-    score.add_argument(
-        "--frame",
-        choices=("ned", "enu"),
-        default="ned",
-        help="frame convention of the odometry topic (default ned)",
-    )
-    score.add_argument(
-        "--reference-topic",
-        default="/guidance/reference",
-        help="references (JointState depth, yaw) at any rate, interpolated onto the odometry "
-        "stamps; absent: the profile",
-    )
-    score.add_argument(
-        "--no-reference-topic",
-        action="store_true",
-        help="ignore references in the bag; use the profile",
-    )
-    score.add_argument(
-        "--fins-topic",
-        default="/fins/state",
-        help="applied fins (JointState rudder, stern_plane), optional (default /fins/state)",
-    )
-    score.add_argument(
-        "--profile",
-        metavar="FILE",
-        help="reference profile for bags without references: a guidance parameter file "
-        "(default: the paper's mission, as guidance_node/params/guidance.yaml)",
-    )
-    score.add_argument(
-        "--t0",
-        type=float,
-        help="manoeuvre start [s] from the first odometry stamp (default 0: that stamp, inclusive)",
-    )
-    score.add_argument(
-        "--t-end", type=float, help="end of the scoring window [s] (default: end of the record)"
-    )
-    score.add_argument(
-        "--absolute-time",
-        action="store_true",
-        help="--t0, --t-end and the profile in the bag's own clock instead of from its first "
-        "odometry stamp",
-    )
-    score.add_argument("--steady-window", type=float)
-    score.add_argument("--band-fraction", type=float)
-    score.add_argument("--band-basis", choices=BAND_BASES)
-    score.add_argument("--oscillation-mode", choices=OSCILLATION_MODES)
-    score.add_argument("--itae-horizon", type=float)
-    score.add_argument("--yaw-itae-unit", choices=("rad", "deg"))
-    score.add_argument("--json", action="store_true")
-    score.add_argument(
-        "--allow-gaps",
-        action="store_true",
-        help="exit 0 for bags whose odometry has gaps (ticks the recorder lost; listed as gap "
-        "lines either way)",
-    )
-    score.add_argument(
-        "--plot",
-        metavar="DIR",
-        help="also write each bag's figures (trajectory, states, rates, fins, tracking errors "
-        "vs time) to DIR as <bag stem>_<figure>.png",
-    )
+    score = sub.add_parser("score", help=f"{SCORE_DESCRIPTION} (as {SCORE_PROG})")
+    add_score_arguments(score)
 
     bag = sub.add_parser("bag", help="bag tools: repair a killed recorder's bag")
     bag_sub = bag.add_subparsers(dest="bag_command", required=True)
@@ -246,23 +191,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             resume=args.resume, keep_bags=args.keep_bags, end_time=args.end_time,
             mode=args.mode, progress=not args.no_progress,
         )  # fmt: skip
-    try:
-        options = commands.scoring_options(
-            t0=args.t0, t_end=args.t_end, steady_window=args.steady_window,
-            band_fraction=args.band_fraction, band_basis=args.band_basis,
-            oscillation_mode=args.oscillation_mode, itae_horizon=args.itae_horizon,
-            yaw_itae_unit=args.yaw_itae_unit,
-        )  # fmt: skip
-    except ConfigError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    return commands.score(
-        bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
-        reference_topic=None if args.no_reference_topic else args.reference_topic,
-        fins_topic=args.fins_topic, profile=args.profile, options=options,
-        absolute_time=args.absolute_time, as_json=args.json, plot=args.plot,
-        allow_gaps=args.allow_gaps,
-    )  # fmt: skip
+    return run_score(args)
 
 
 if __name__ == "__main__":

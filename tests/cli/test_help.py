@@ -16,6 +16,7 @@ from auv_contract.nodecli import NodeCommand, command_line, split_ros_args
 from auv_contract.paramspec import fields_of
 from auv_control_node.axis import AxisConfig
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
+from auv_score.fitness import ScoringOptions
 from auv_sim_node.lockstep import SimRunConfig
 from auv_sim_node.simulator import PhysicsConfig
 from guidance_node.profiles import GuidanceConfig
@@ -42,6 +43,10 @@ def _names(*classes: type, prefix: str = "") -> list[str]:
     return [prefix + info.name for cls in classes for info in fields_of(cls)]
 
 
+SCORING_OPTIONS = ["--" + name.replace("_", "-") for name in _names(ScoringOptions)]
+"""Every field of ScoringOptions is an option of the score command (and of any later field)."""
+
+
 HELP_CASES = {
     "auv_sim_node": (["-m", "auv_sim_node"], "auv-sim", _names(SimRunConfig, PhysicsConfig)),
     "guidance_node": (["-m", "guidance_node"], "auv-guidance", _names(GuidanceConfig)),
@@ -63,6 +68,8 @@ HELP_CASES = {
     "auv_launch": (["-m", "auv_launch"], "auv-launch", ["--mode", "--run-dir"]),
     "tuner": (["-m", "tuner"], "auv-tuner", ["run", "score", "tune"]),
     "tuner run": (["-m", "tuner", "run"], "auv-tuner run", ["--end-time", "--controller"]),
+    "auv_score": (["-m", "auv_score"], "auv-score", ["--profile", "--plot", *SCORING_OPTIONS]),
+    "tuner score": (["-m", "tuner", "score"], "auv-tuner score", SCORING_OPTIONS),
 }
 
 
@@ -111,6 +118,10 @@ BAD_ARGS = [
     (["-m", "tuner", "run", "--end-time", "5"], "shorter than the 10 s steady window"),
     (["-m", "tuner", "tune", "--workers", "0"], "'0' must be >= 1"),
     (["-m", "tuner", "bogus"], "invalid choice: 'bogus'"),
+    (["-m", "auv_score"], "the following arguments are required: BAG"),
+    (["-m", "auv_score", "x.mcap", "--band-basis", "no_such_basis"], "invalid choice"),
+    (["-m", "auv_score", "x.mcap", "--steady-window", "0"], "steady_window = 0.0 s is outside"),
+    (["-m", "tuner", "score", "x.mcap", "--t0", "no_such_time"], "invalid float value"),
     (["-m", "auv_launch"], "required: description"),
     (["-m", "auv_launch", "--bogus", "x.yaml"], "unrecognized arguments: --bogus"),
 ]

@@ -1,0 +1,109 @@
+"""``auv-score BAG...`` / ``python -m auv_score``: argparse only; the work is in
+:mod:`auv_score.command`.
+
+The scoring options are generated from :class:`~auv_score.fitness.ScoringOptions`: one
+``--<field>`` option per field, its help from the field's description, unit, range and choices
+(:func:`auv_contract.nodecli.add_config_options`), so every field, and any field added later, is
+an option. ``auv-tuner score`` is this parser and this function (:func:`add_arguments`,
+:func:`run`) under the tuner's command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from auv_contract.errors import ConfigError
+from auv_contract.nodecli import ArgumentParser, add_config_options, config_from_options
+from auv_score.command import score
+from auv_score.fitness import ScoringOptions
+
+PROG = "auv-score"
+DESCRIPTION = "score rosbag2 bags (MCAP or sqlite3) with the paper's Eq. 12"
+SCORING_GROUP = "scoring options (ScoringOptions)"
+SCORING_NOTE = (
+    "Times (t0, t_end and the profile) count from each bag's first odometry stamp (t0 = 0: that "
+    "stamp, inclusive) unless --absolute-time."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Add the score command's arguments to ``parser`` (``auv-score`` or ``auv-tuner score``)."""
+    parser.add_argument("bags", nargs="+", metavar="BAG")
+    parser.add_argument("--odom-topic", default="/odom_ned")
+    parser.add_argument(
+        "--frame",
+        choices=("ned", "enu"),
+        default="ned",
+        help="frame convention of the odometry topic (default ned)",
+    )
+    parser.add_argument(
+        "--reference-topic",
+        default="/guidance/reference",
+        help="references (JointState depth, yaw) at any rate, interpolated onto the odometry "
+        "stamps; absent: the profile",
+    )
+    parser.add_argument(
+        "--no-reference-topic",
+        action="store_true",
+        help="ignore references in the bag; use the profile",
+    )
+    parser.add_argument(
+        "--fins-topic",
+        default="/fins/state",
+        help="applied fins (JointState rudder, stern_plane), optional (default /fins/state)",
+    )
+    parser.add_argument(
+        "--profile",
+        metavar="FILE",
+        help="reference profile for bags without references: a guidance parameter file "
+        "(default: the paper's mission, as guidance_node/params/guidance.yaml)",
+    )
+    parser.add_argument(
+        "--absolute-time",
+        action="store_true",
+        help="--t0, --t-end and the profile in the bag's own clock instead of from its first "
+        "odometry stamp",
+    )
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument(
+        "--allow-gaps",
+        action="store_true",
+        help="exit 0 for bags whose odometry has gaps (ticks the recorder lost; listed as gap "
+        "lines either way)",
+    )
+    parser.add_argument(
+        "--plot",
+        metavar="DIR",
+        help="also write each bag's figures (trajectory, states, rates, fins, tracking errors "
+        "vs time) to DIR as <bag stem>_<figure>.png",
+    )
+    add_config_options(parser, ScoringOptions, title=SCORING_GROUP, description=SCORING_NOTE)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Score the bags of parsed arguments (from :func:`add_arguments`); returns the exit code."""
+    try:
+        options = config_from_options(ScoringOptions, args)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    return score(
+        bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
+        reference_topic=None if args.no_reference_topic else args.reference_topic,
+        fins_topic=args.fins_topic, profile=args.profile, options=options,
+        absolute_time=args.absolute_time, as_json=args.json, plot=args.plot,
+        allow_gaps=args.allow_gaps,
+    )  # fmt: skip
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``auv-score``; returns the exit code."""
+    parser = ArgumentParser(prog=PROG, description=DESCRIPTION)
+    return run(add_arguments(parser).parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,221 @@
+"""The score command: recorded bags in, the metric table (or ``--json``) out, an exit code.
+
+:func:`score` is ``auv-score BAG...`` (and ``auv-tuner score``); :mod:`auv_score.cli` only parses
+the command line. Project errors print ``error: ...`` (no traceback); ``--json`` prints the same
+result rows as the table, as strict JSON (:func:`strict_json`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+from auv_bag import BagError, TruncatedBagWarning
+from auv_contract.errors import ConfigError
+from auv_contract.paramspec import config_from_mapping
+from auv_contract.yamlfile import parse_yaml
+from auv_score.bagdata import Gap, load_run, window_options
+from auv_score.fitness import ScoringOptions
+from auv_score.run_status import RunStatus, run_status
+from auv_score.summary import RunSummary, summarize
+from guidance_node.profiles import GuidanceConfig
+
+__all__ = ["load_profile", "score", "strict_json"]
+
+
+def load_profile(path: str) -> GuidanceConfig:
+    """The reference profile of a guidance parameter file (``guidance_node/params/guidance.yaml``
+    shape: one node entry with ``ros__parameters``; run settings such as ``time_mode`` ignored)."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read profile file ({err.strerror or err})") from err
+    doc = parse_yaml(text, where=str(path))  # YamlFileError is a ConfigError
+    if not isinstance(doc, dict) or len(doc) != 1:
+        raise ConfigError(f"{path}: expected exactly one node entry such as '/**:'")
+    body = next(iter(doc.values()))
+    params = body.get("ros__parameters") if isinstance(body, dict) else None
+    if not isinstance(params, dict):
+        raise ConfigError(f"{path}: no 'ros__parameters:' mapping")
+    fields = {f.name for f in dataclasses.fields(GuidanceConfig)}
+    return config_from_mapping(
+        GuidanceConfig, {k: v for k, v in params.items() if k in fields}, source=path
+    )
+
+
+def strict_json(value: Any, **kwargs: Any) -> str:
+    """JSON text without ``NaN``/``Infinity`` (not JSON; many parsers refuse them): non-finite
+    floats become ``null``."""
+
+    def clean(v: Any) -> Any:
+        if isinstance(v, float):
+            return v if math.isfinite(v) else None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [clean(x) for x in v]
+        return v
+
+    return json.dumps(clean(value), allow_nan=False, **kwargs)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Scored:
+    """One bag of ``score``: its summary and where its references came from, or the error."""
+
+    bag: str
+    summary: RunSummary | None = None
+    references: str = ""
+    reference_note: str = ""
+    t_origin_ns: int = 0
+    error: str = ""
+    status: RunStatus | None = None
+    gaps: tuple[Gap, ...] = ()
+
+    def as_dict(self) -> dict[str, Any]:
+        if self.summary is None:
+            return {"bag": self.bag, "summary": None, "error": self.error}
+        return {
+            "bag": self.bag,
+            "summary": self.summary.as_dict(),
+            "references": self.references,
+            "reference_note": self.reference_note,
+            "t_origin_ns": self.t_origin_ns,
+            "run_status": dataclasses.asdict(self.status) if self.status else None,
+            "gaps": [g.as_dict() for g in self.gaps],
+        }
+
+
+def score(
+    *,
+    bags: list[str],
+    odom_topic: str = "/odom_ned",
+    frame: str = "ned",
+    reference_topic: str | None = "/guidance/reference",
+    fins_topic: str | None = "/fins/state",
+    profile: str | None = None,
+    options: ScoringOptions | None = None,
+    absolute_time: bool = False,
+    as_json: bool = False,
+    plot: str | None = None,
+    allow_gaps: bool = False,
+) -> int:
+    """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
+    write each bag's run figures (trajectory, states, rates, fins, tracking errors vs time) as
+    ``<plot>/<bag stem>_<figure>.png``.
+
+    A bag whose odometry has gaps (ticks the recorder lost) is scored and listed with a
+    ``gap: <topic> missing a .. b s (n ticks)`` line, and the exit code is 2 unless
+    ``allow_gaps``.
+
+    Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
+    unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
+    """
+    opts = options if options is not None else ScoringOptions()
+    try:
+        guidance = load_profile(profile) if profile else None
+        opts.metric_set()  # a bad metric file is one error, not one per bag
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    rows: list[_Scored] = []
+    with warnings.catch_warnings():  # the table says which bags are truncated
+        warnings.simplefilter("ignore", TruncatedBagWarning)
+        for path in bags:
+            try:
+                data = load_run(
+                    path, odom_topic=odom_topic, frame=frame, reference_topic=reference_topic,
+                    fins_topic=fins_topic, profile=guidance, absolute_time=absolute_time,
+                )  # fmt: skip
+                window = window_options(data, opts, absolute=absolute_time)
+                summary = summarize(data, options=window)
+                rows.append(
+                    _Scored(
+                        path,
+                        summary,
+                        data.reference_source,
+                        data.reference_note,
+                        data.t_origin_ns,
+                        status=run_status(path),
+                        gaps=data.gaps,
+                    )
+                )
+                if plot is not None:
+                    from auv_score.plots import write_plots  # matplotlib only when asked
+
+                    stem = str(Path(_label(path)).with_suffix("")).replace("/", "_")
+                    for figure in write_plots(data, Path(plot), stem=stem, title=_label(path)):
+                        print(f"wrote {figure}", file=sys.stderr)
+            except (BagError, ValueError) as err:
+                rows.append(_Scored(path, error=str(err)))
+    if as_json:
+        print(strict_json([r.as_dict() for r in rows], indent=2))
+    else:
+        print(_score_table(rows))
+    gaps = any(r.gaps for r in rows)
+    if gaps and not allow_gaps and not as_json:
+        print(
+            "error: bags with gaps are not complete runs (--allow-gaps to accept)", file=sys.stderr
+        )
+    return 0 if all(r.summary is not None for r in rows) and (allow_gaps or not gaps) else 2
+
+
+def _reference_kind(source: str) -> str:
+    return "profile" if source == "profile" else "resampled" if "resampled" in source else "topic"
+
+
+def _score_table(rows: list[_Scored]) -> str:
+    scored = [r for r in rows if r.summary is not None]
+    ok = [(_label(r.bag), r.summary) for r in scored]
+    lines = []
+    if ok:
+        keys = list(ok[0][1].metrics)
+        width = max(12, *(len(p) for p, _ in ok))
+        lines.append(" " * 22 + "".join(f"{p:>{width + 2}}" for p, _ in ok))
+        for key in keys:
+            lines.append(f"{key:22}" + "".join(f"{s.metrics[key]:>{width + 2}.4g}" for _, s in ok))
+        for label, attr in (
+            ("fitness (Eq. 12)", "fitness"),
+            ("final depth err [m]", "final_depth_error_m"),
+            ("final yaw err [deg]", "final_yaw_error_deg"),
+            ("cruise speed [m/s]", "cruise_speed_mps"),
+            ("peak |pitch| [deg]", "peak_abs_pitch_deg"),
+            ("stern saturated [%]", "stern_saturated_pct"),
+        ):
+            lines.append(
+                f"{label:22}" + "".join(f"{getattr(s, attr):>{width + 2}.4g}" for _, s in ok)
+            )
+        lines.append(
+            f"{'references':22}"
+            + "".join(f"{_reference_kind(r.references):>{width + 2}}" for r in scored)
+        )
+        trunc = [p for p, s in ok if s.truncated]
+        if trunc:
+            lines.append(f"truncated (scored on what they hold): {', '.join(trunc)}")
+        lines += [
+            f"warning: {_label(r.bag)}: the run faulted at t = {r.status.t:.2f} s "
+            f"({r.status.message}); scored on the record up to the fault"
+            for r in scored
+            if r.status is not None and r.status.faulted
+        ]
+        lines += [
+            f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
+        ]
+        lines += [f"gap: {g} in {p}" for (p, _), r in zip(ok, scored, strict=True) for g in r.gaps]
+    lines += [
+        f"error: {r.error if r.bag in r.error else f'{r.bag}: {r.error}'}"
+        for r in rows
+        if r.summary is None
+    ]
+    return "\n".join(lines)
+
+
+def _label(path: str) -> str:
+    """A short column label: the bag's folder and name (run folders hold spiral_dive.mcap)."""
+    p = Path(path)
+    return f"{p.parent.name}/{p.name}" if p.parent.name else p.name
