@@ -1,4 +1,5 @@
-"""Shared fixtures: an isolated ROS domain per graph test, and a polling ``wait_for``."""
+"""Shared fixtures: an isolated ROS domain per graph test, a polling ``wait_for``, and the 20 s
+mission the bag tests write (``mission_bags.py``)."""
 
 from __future__ import annotations
 
@@ -60,3 +61,11 @@ def wait_for(
         else:
             time.sleep(poll)
     return cond()
+
+
+@pytest.fixture(scope="module")
+def mission() -> object:
+    """The 20 s plain-loop mission of the working SIFOFLC set (a ``MissionRecord``)."""
+    from mission_bags import working_mission
+
+    return working_mission()

@@ -10,11 +10,10 @@ import pytest
 from mcap.reader import make_reader
 from mcap.records import ChunkIndex
 from mcap.writer import CompressionType, IndexType, Writer
-from rclpy.serialization import serialize_message
+from mission_bags import joint_bytes
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Rosbag2Writer
 from rosbags.typesys import Stores, get_typestore
-from sensor_msgs.msg import JointState
 
 from auv_bag import BagError, BagWriter, open_bag
 from auv_bag.chunks import chunk_span
@@ -22,13 +21,6 @@ from auv_contract.convert import odometry_ned_bytes
 from auv_contract.interface import FIN_STATE, ODOM_NED, REFERENCE
 
 TICK_NS = 50_000_000
-
-
-def joint_bytes(names: list[str], values: list[float], t_ns: int) -> bytes:
-    msg = JointState(name=names, position=values)
-    msg.velocity = msg.effort = [0.0] * len(names)
-    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
-    return serialize_message(msg)
 
 
 def write_bag(path: Path, ticks: int = 200, *, origin_ns: int = 0, **options: object) -> Path:

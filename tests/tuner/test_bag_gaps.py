@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_bagdata import TICK_NS, mission  # noqa: F401 (fixture)
+from mission_bags import TICK_NS
 
 from auv_bag import BagWriter, open_bag
 from auv_contract.convert import odometry_ned_bytes
@@ -39,7 +39,7 @@ def _expected(end_tick: int = TICKS - 1) -> dict[str, str]:
             "source": "sim/status (finished)", "/odom_ned": str(end_tick + 1)}  # fmt: skip
 
 
-def test_a_complete_bag_has_no_gaps(tmp_path, mission):  # noqa: F811
+def test_a_complete_bag_has_no_gaps(tmp_path, mission):
     path = write_odometry(tmp_path / "full.mcap", mission, expected=_expected())
     assert open_bag(path).metadata_record("auv_bag/expected") == _expected()
     assert load_run(path, reference_topic=None, fins_topic=None).gaps == ()
@@ -48,7 +48,7 @@ def test_a_complete_bag_has_no_gaps(tmp_path, mission):  # noqa: F811
 @pytest.mark.parametrize("with_metadata", [True, False])
 def test_a_gap_in_the_middle_is_found_with_or_without_the_metadata(
     tmp_path,
-    mission,  # noqa: F811
+    mission,
     with_metadata,
 ):
     path = write_odometry(
@@ -62,7 +62,7 @@ def test_a_gap_in_the_middle_is_found_with_or_without_the_metadata(
     assert str(run.gaps[0]) == "/odom_ned missing 6.00 .. 9.95 s (80 ticks)"
 
 
-def test_a_lost_tail_or_head_needs_the_metadata(tmp_path, mission):  # noqa: F811
+def test_a_lost_tail_or_head_needs_the_metadata(tmp_path, mission):
     path = write_odometry(tmp_path / "tail.mcap", mission, drop=range(300, TICKS),
                           expected=_expected())  # fmt: skip
     assert load_run(path, reference_topic=None, fins_topic=None).gaps == (
@@ -75,7 +75,7 @@ def test_a_lost_tail_or_head_needs_the_metadata(tmp_path, mission):  # noqa: F81
     assert find_gaps(stamps, "/x") == ()  # evenly spaced: nothing to see without the metadata
 
 
-def test_score_prints_the_gap_and_exits_non_zero_unless_allowed(tmp_path, mission, capsys):  # noqa: F811
+def test_score_prints_the_gap_and_exits_non_zero_unless_allowed(tmp_path, mission, capsys):
     path = write_odometry(tmp_path / "gap.mcap", mission, drop=range(120, 200),
                           expected=_expected())  # fmt: skip
     args = ["score", str(path), "--no-reference-topic"]
@@ -90,7 +90,7 @@ def test_score_prints_the_gap_and_exits_non_zero_unless_allowed(tmp_path, missio
     assert row["gaps"] == [{"topic": "/odom_ned", "start_s": 6.0, "end_s": 9.95, "ticks": 80}]
 
 
-def test_the_tuner_fails_a_run_with_gaps(tmp_path, mission):  # noqa: F811
+def test_the_tuner_fails_a_run_with_gaps(tmp_path, mission):
     path = write_odometry(tmp_path / "gap.mcap", mission, drop=range(120, 200),
                           expected=_expected())  # fmt: skip
     run = load_run(path, reference_topic=None, fins_topic=None)

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
+from mission_bags import joint_bytes
 from rosbags.highlevel import AnyReader
-from test_bag_chunks import joint_bytes
 
 from auv_bag import BagError, BagWriter, TruncatedBagWarning, open_bag, repair
 from auv_bag.chunks import read_chunk

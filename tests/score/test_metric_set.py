@@ -1,4 +1,4 @@
-"""The metric set as data (scoring.metric_set): a new metric needs no paper value."""
+"""The metric set as data (auv_score.metric_set): a new metric needs no paper value."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ NEW_METRIC = """  - name: z_ts
     kind: settling_time
     signal: e_z
     target: {value: 20, source: "test: a settling time of the depth error"}
-    definition: tests/tuner/test_metric_set.py
+    definition: tests/score/test_metric_set.py
 """
 
 
@@ -99,7 +99,7 @@ def test_a_summary_carries_the_new_metric(tmp_path: Path):
 def test_the_version_follows_the_content(tmp_path: Path):
     a = load_metric_set(copied_set(tmp_path))
     b = load_metric_set(copied_set(tmp_path, NEW_METRIC.replace("value: 20", "value: 25")))
-    c = load_metric_set(copied_set(tmp_path, NEW_METRIC.replace("tests/tuner", "elsewhere")))
+    c = load_metric_set(copied_set(tmp_path, NEW_METRIC.replace("tests/score", "elsewhere")))
     assert a.version != b.version  # a target is part of the set
     assert a.version == c.version  # a definition reference is documentation only
 
@@ -107,8 +107,10 @@ def test_the_version_follows_the_content(tmp_path: Path):
 @pytest.mark.parametrize(
     ("extra", "match"),
     [
-        (NEW_METRIC.replace("settling_time", "peak"), "'metrics.z_ts.kind' 'peak' is not one of"),
-        (NEW_METRIC.replace("e_z", "theta"), "'metrics.z_ts.signal' 'theta' is not one of"),
+        (NEW_METRIC.replace("settling_time", "no_such_kind"),
+         "'metrics.z_ts.kind' 'no_such_kind' is not one of"),
+        (NEW_METRIC.replace("e_z", "no_such_signal"),
+         "'metrics.z_ts.signal' 'no_such_signal' is not one of"),
         (NEW_METRIC.replace("unit: s", "unit: m"), "'metrics.z_ts' has unit 'm', expected 's'"),
         (NEW_METRIC.replace("paper: false", "paper: true"), "paper metric: its target is in"),
         (NEW_METRIC.replace("    target: {value: 20, source: \"test: a settling time of the "
@@ -116,7 +118,7 @@ def test_the_version_follows_the_content(tmp_path: Path):
         (NEW_METRIC.replace("value: 20", "value: 0"), r"'metrics.z_ts.target.z_ts' must be > 0"),
         (NEW_METRIC.replace("name: z_ts", "name: p_ts"), "metric 'p_ts' is listed twice"),
         (NEW_METRIC.replace("    paper: false\n", ""), "'metrics.z_ts.paper' must be true or"),
-        (NEW_METRIC + "    weight: 2\n", r"unknown keys \['weight'\]"),
+        (NEW_METRIC + "    no_such_key: 2\n", r"unknown keys \['no_such_key'\]"),
     ],
 )  # fmt: skip
 def test_metric_file_errors(tmp_path: Path, extra: str, match: str):

@@ -10,66 +10,23 @@ from pathlib import Path
 import numpy as np
 import pytest
 from mcap.writer import Writer
+from mission_bags import TICK_NS, joint_bytes, write_run
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Rosbag2Writer
 from rosbags.typesys import Stores, get_typestore
-from test_bag_chunks import joint_bytes
 
 from auv_bag import BagError, BagWriter, message_definition, open_bag
-from auv_contract.convert import odometry_enu_bytes, odometry_ned_bytes
-from auv_contract.interface import FIN_STATE, ODOM, ODOM_NED, REFERENCE
-from auv_control_node.paramfile import packaged_param_file
-from auv_score import ScoringOptions
+from auv_contract.convert import odometry_ned_bytes
+from auv_contract.interface import ODOM_NED, REFERENCE
+from auv_score import ScoringOptions, cli
 from auv_score.bagdata import load_run, uses_fixed_layout, window_options
-from auv_score.fitness import wrap_angle
 from auv_score.summary import summarize
-from tuner import cli
-from tuner.mission import MissionRecord, MissionSpec, axis_setup_from_files, run_mission
 
 EPOCH_NS = 1_700_000_000_123_456_789  # a wall-clock stamp (2023) with every digit used
-TICK_NS = 50_000_000
-
-
-@pytest.fixture(scope="module")
-def mission() -> MissionRecord:
-    f = packaged_param_file("sifoflc").with_name("sifoflc_cascade.yaml")
-    spec = MissionSpec(
-        heading=axis_setup_from_files(f), depth=axis_setup_from_files(f), end_time=20
-    )
-    return run_mission(spec)
-
-
-def write_run(
-    path: Path,
-    rec: MissionRecord,
-    *,
-    origin_ns: int = 0,
-    ref_every: int = 1,
-    wrap_yaw: bool = False,
-    fins: bool = True,
-) -> Path:
-    """The mission as a bag of another stack: stamps from ``origin_ns``, references every
-    ``ref_every`` ticks (optionally with a wrapped heading)."""
-    with BagWriter(path) as writer:
-        for name, topic in (("/odom_ned", ODOM_NED), ("/odom", ODOM), ("/fins/state", FIN_STATE),
-                            ("/guidance/reference", REFERENCE)):  # fmt: skip
-            writer.add_topic(name, topic.msg_type, topic.qos)
-        for k, state in enumerate(rec.state):
-            t = origin_ns + k * TICK_NS
-            writer.write("/odom_ned", t, odometry_ned_bytes(state, t))
-            writer.write("/odom", t, odometry_enu_bytes(state, t))
-            if k % ref_every == 0:
-                yaw = float(wrap_angle(rec.yaw_ref[k])) if wrap_yaw else rec.yaw_ref[k]
-                writer.write("/guidance/reference", t,
-                             joint_bytes(["depth", "yaw"], [rec.depth_ref[k], yaw], t))  # fmt: skip
-            if fins:
-                fin = joint_bytes(["rudder", "stern_plane"], [rec.rudder[k], rec.stern[k]], t)
-                writer.write("/fins/state", t, fin)
-    return path
 
 
 def score_json(capsys: pytest.CaptureFixture[str], *args: str) -> list[dict]:
-    code = cli.main(["score", *args, "--json"])
+    code = cli.main([*args, "--json"])
     out = capsys.readouterr()
     assert code == 0, out.out + out.err
     return json.loads(out.out, parse_constant=_refuse)
@@ -110,7 +67,7 @@ def test_t0_equal_to_the_first_stamp_is_inside_the_window(tmp_path, mission, cap
 
 def test_t0_outside_the_record_is_still_an_error(tmp_path, mission, capsys):
     epoch = write_run(tmp_path / "epoch.mcap", mission, origin_ns=EPOCH_NS)
-    assert cli.main(["score", str(epoch), "--t0", "-0.5", "--json"]) == 2
+    assert cli.main([str(epoch), "--t0", "-0.5", "--json"]) == 2
     assert "t0" in capsys.readouterr().err
 
 
@@ -131,7 +88,7 @@ def test_references_at_another_rate_are_resampled_onto_the_odometry(
     assert np.allclose(half.depth_ref, full.depth_ref, rtol=0, atol=1e-12)
     assert np.allclose(half.yaw_ref, full.yaw_ref, rtol=0, atol=1e-12)
     assert summarize(half).fitness == pytest.approx(summarize(full).fitness, rel=1e-9)
-    assert cli.main(["score", str(path), str(tmp_path / "full.mcap")]) == 0
+    assert cli.main([str(path), str(tmp_path / "full.mcap")]) == 0
     table = capsys.readouterr().out
     refs = next(line for line in table.splitlines() if line.startswith("references "))
     assert refs.split()[1:] == ["resampled", "topic"]

@@ -1,4 +1,4 @@
-"""Eq. 12 fitness, packaged paper tables, options and yaw-error helpers (scoring.fitness)."""
+"""Eq. 12 fitness, packaged paper tables, options and yaw-error helpers (auv_score.fitness)."""
 
 from __future__ import annotations
 
@@ -89,8 +89,9 @@ def test_metrics_validation():
         _metrics("3", 0, 0, 0, 0, 0, 0, 0)
     with pytest.raises(MetricsError, match=r"target r_ts = 0\.0: expected a value > 0"):
         fitness(load_targets(), _metrics(1, 1, 1, 1, 1, 0, 1, 1))
-    with pytest.raises(MetricsError, match=r"missing \['psi_itae'\] / have unknown \['psi'\]"):
-        Metrics({**dict.fromkeys(NAMES[:-1], 1.0), "psi": 1.0})
+    unknown = r"missing \['psi_itae'\] / have unknown \['no_such_metric'\]"
+    with pytest.raises(MetricsError, match=unknown):
+        Metrics({**dict.fromkeys(NAMES[:-1], 1.0), "no_such_metric": 1.0})
 
 
 def _record(options: ScoringOptions | None = None):
@@ -158,10 +159,10 @@ def test_options_defaults_and_validation():
     assert config_from_mapping(ScoringOptions, {"steady_window": 5}).steady_window == 5.0
     with pytest.raises(ConfigError, match=r"band_fraction = 0\.9 is outside"):
         ScoringOptions(band_fraction=0.9)
-    with pytest.raises(ConfigError, match="oscillation_mode = 'peaks' is not one of"):
-        ScoringOptions(oscillation_mode="peaks")
-    with pytest.raises(ConfigError, match="yaw_itae_unit = 'grad' is not one of"):
-        ScoringOptions(yaw_itae_unit="grad")
+    with pytest.raises(ConfigError, match="oscillation_mode = 'no_such_mode' is not one of"):
+        ScoringOptions(oscillation_mode="no_such_mode")
+    with pytest.raises(ConfigError, match="yaw_itae_unit = 'no_such_unit' is not one of"):
+        ScoringOptions(yaw_itae_unit="no_such_unit")
     with pytest.raises(ConfigError, match="leaves less than steady_window"):
         ScoringOptions(t0=50.0, t_end=55.0)
 
@@ -198,8 +199,8 @@ def test_yaw_error_initial_offset_of_whole_turns_is_removed():
 def test_yaw_error_rejects_bad_input():
     with pytest.raises(SignalError, match="must be 1-D of equal length"):
         yaw_error(np.zeros(3), np.zeros(4))
-    with pytest.raises(SignalError, match="yaw error method 'mod' is not one of"):
-        yaw_error(np.zeros(3), np.zeros(3), method="mod")
+    with pytest.raises(SignalError, match="yaw error method 'no_such_method' is not one of"):
+        yaw_error(np.zeros(3), np.zeros(3), method="no_such_method")
 
 
 TARGETS_OK = """
@@ -243,8 +244,8 @@ def test_load_targets_from_a_file_and_missing_file(tmp_path):
     path = tmp_path / "targets.yaml"
     path.write_text(TARGETS_OK + "  extra: {value: 1, unit: s}\n")  # not in the set: ignored
     assert load_targets(path) == load_targets()
-    with pytest.raises(ScoringFileError, match=r"nope\.yaml: cannot read"):
-        load_targets(tmp_path / "nope.yaml")
+    with pytest.raises(ScoringFileError, match=r"no_such_file\.yaml: cannot read"):
+        load_targets(tmp_path / "no_such_file.yaml")
 
 
 def test_load_table4_errors(tmp_path):

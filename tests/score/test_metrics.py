@@ -196,10 +196,10 @@ def test_invalid_windows_and_options():
         itae(T, x, t_end=61.0)
     with pytest.raises(SignalError, match=r"scoring window \[60.0, 60.0\] s"):
         itae(T, x, t0=60.0)
-    with pytest.raises(SignalError, match="oscillation mode 'peaks' is not one of"):
-        oscillation_count(T, x, mode="peaks")
-    with pytest.raises(SignalError, match="band basis 'mean' is not one of"):
-        settling_band(T, x, basis="mean")
+    with pytest.raises(SignalError, match="oscillation mode 'no_such_mode' is not one of"):
+        oscillation_count(T, x, mode="no_such_mode")
+    with pytest.raises(SignalError, match="band basis 'no_such_basis' is not one of"):
+        settling_band(T, x, basis="no_such_basis")
     with pytest.raises(SignalError, match="need fraction > 0"):
         settling_band(T, x, fraction=0.0)
     with pytest.raises(SignalError, match="give a floor > 0"):
