@@ -6,7 +6,7 @@ Run: ``.venv/bin/python bench/bench_scoring.py BAG [--repeat 3]`` (make a 300 s 
 of a shared machine hit all), best of R kept:
 
 * ``scoring``: :func:`auv_score.bagdata.load_run` (fixed-layout field decoding) and
-  :func:`auv_score.summary.summarize` (metrics, fitness): what ``auv-tuner score`` does in
+  :func:`auv_score.summary.summarize` (metrics, fitness): what ``auv-score`` does in
   process;
 * ``scoring, generic decode``: the same with every message decoded from the bag's own schema
   (``generic=True``, the path for unknown layouts);
