@@ -27,8 +27,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from auv_score import Metrics, MetricSet, fitness_terms
 from tuner.errors import TunerError
-from tuner.scoring import Metrics, MetricSet, fitness_terms
 from tuner.search.backends import Backend, make_backend
 from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate, make_task
 from tuner.search.hpso import GenerationRecord, Hpso, HpsoOptions
