@@ -1,6 +1,6 @@
 """Errors of the scoring package: one root, :class:`ScoreError`, under which every other sits.
 
-Each class keeps the builtin base it had before the package had a root of its own (a signal or a
+Each class keeps a builtin base as a second one (a signal or a
 value that cannot be scored is a ``ValueError``; a bad scoring data file is a
 :class:`~auv_contract.errors.ConfigError`), so callers that catch those keep working. Every
 message names the signal, metric or file and says what was expected, so a command line can print
@@ -9,12 +9,12 @@ message names the signal, metric or file and says what was expected, so a comman
 
 from __future__ import annotations
 
-from auv_contract.errors import ConfigError
+from auv_contract.errors import AuvError, ConfigError
 
 __all__ = ["MetricsError", "ScoreError", "ScoringFileError", "SignalError"]
 
 
-class ScoreError(Exception):
+class ScoreError(AuvError):
     """Root of the errors of :mod:`auv_score`: a record, metric or scoring file is unusable."""
 
 
