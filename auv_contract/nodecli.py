@@ -20,7 +20,10 @@ The executables that are not nodes (``auv-launch``, ``auv-tuner``, ``auv-score``
 through :class:`ArgumentParser`. :func:`add_config_options` gives such a parser one option per
 field of a config dataclass, from the same field metadata and in the same words as a node's
 parameter list, and :func:`config_from_options` builds the config from what was given, so a
-field added to the class is an option with its help at once.
+field added to the class is an option with its help at once. :func:`run_command` runs such a
+tool's command: a project error (:class:`~auv_contract.errors.AuvError`) or an OS error on a
+user's file is one ``error: ...`` line and exit 2; any other exception is a bug and keeps its
+traceback.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, NoReturn, TypeVar
 
+from auv_contract.errors import AuvError
 from auv_contract.interface import Topic
 from auv_contract.paramspec import ParamInfo, config_from_mapping, fields_of
 
@@ -46,6 +50,7 @@ __all__ = [
     "config_from_options",
     "param_group",
     "render_usage",
+    "run_command",
     "split_ros_args",
 ]
 
@@ -348,3 +353,18 @@ def config_from_options(cls: type[T], args: argparse.Namespace) -> T:
         if getattr(args, info.name, None) is not None
     }
     return config_from_mapping(cls, values)
+
+
+def run_command(command: Callable[[], int]) -> int:
+    """Run a command-line tool's command and return its exit code.
+
+    A project error (:class:`~auv_contract.errors.AuvError`: the user's input, file, bag or graph)
+    or an :class:`OSError` (a file that cannot be read or written) prints ``error: <message>`` on
+    stderr and returns 2. Any other exception is a bug in the code and propagates with its
+    traceback, so it never looks like a user's mistake.
+    """
+    try:
+        return command()
+    except (AuvError, OSError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2

@@ -32,11 +32,12 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any, TextIO
 
+from auv_contract.errors import AuvError
 from auv_contract.nodecli import ArgumentParser
 from auv_contract.stop import StopRequest
 from auv_launch.description import GraphDescription, load_description
 from auv_launch.domains import allocate_domain
-from auv_launch.errors import GraphError, NoFreeDomainError
+from auv_launch.errors import GraphError
 from auv_launch.groups import parse_group_option, with_groups
 from auv_launch.params import parse_override
 from auv_launch.result import GraphResult, GraphStatus
@@ -280,7 +281,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             bus=args.bus,
             groups={k: v for g in args.group for k, v in parse_group_option(g).items()},
         )
-    except (GraphError, NoFreeDomainError) as err:
+    except (AuvError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     if args.json:

@@ -15,7 +15,12 @@ import sys
 from collections.abc import Sequence
 
 from auv_contract.errors import ConfigError
-from auv_contract.nodecli import ArgumentParser, add_config_options, config_from_options
+from auv_contract.nodecli import (
+    ArgumentParser,
+    add_config_options,
+    config_from_options,
+    run_command,
+)
 from auv_score.command import score
 from auv_score.fitness import ScoringOptions
 
@@ -102,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``auv-score``; returns the exit code."""
     parser = ArgumentParser(prog=PROG, description=DESCRIPTION)
-    return run(add_arguments(parser).parse_args(argv))
+    args = add_arguments(parser).parse_args(argv)
+    return run_command(lambda: run(args))
 
 
 if __name__ == "__main__":

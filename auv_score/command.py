@@ -15,8 +15,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from auv_bag import BagError, TruncatedBagWarning
-from auv_contract.errors import ConfigError
+from auv_bag import TruncatedBagWarning
+from auv_contract.errors import AuvError, ConfigError
 from auv_contract.paramspec import config_from_mapping
 from auv_contract.yamlfile import parse_yaml
 from auv_score.bagdata import Gap, load_run, window_options
@@ -151,7 +151,7 @@ def score(
                     stem = str(Path(_label(path)).with_suffix("")).replace("/", "_")
                     for figure in write_plots(data, Path(plot), stem=stem, title=_label(path)):
                         print(f"wrote {figure}", file=sys.stderr)
-            except (BagError, ValueError) as err:
+            except (AuvError, OSError) as err:
                 rows.append(_Scored(path, error=str(err)))
     if as_json:
         print(strict_json([r.as_dict() for r in rows], indent=2))

@@ -10,7 +10,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-from auv_contract.nodecli import ArgumentParser
+from auv_contract.nodecli import ArgumentParser, run_command
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_score.cli import DESCRIPTION as SCORE_DESCRIPTION
 from auv_score.cli import PROG as SCORE_PROG
@@ -163,8 +163,13 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit code."""
+    """Entry point; returns the exit code (:func:`~auv_contract.nodecli.run_command`: a project
+    error is one ``error:`` line, exit 2; anything else is a bug with its traceback)."""
     args = _parser().parse_args(argv)
+    return run_command(lambda: _dispatch(args))
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     from tuner import commands
 
     if args.command == "run":

@@ -17,10 +17,9 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from auv_bag import BagError
-from auv_contract.errors import ConfigError
+from auv_contract.errors import AuvError
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_launch import GraphError, GraphStatus
+from auv_launch import GraphStatus
 from auv_launch.domains import allocate_domain
 from auv_launch.launch import launch
 from auv_score.bagdata import load_run
@@ -146,7 +145,7 @@ def run(
 
             title = f"{controller} ({param_file.stem})"
             pngs = write_plots(data, run_dir, stem="spiral_dive", title=title)
-    except (ConfigError, GraphError, BagError, OSError) as err:
+    except (AuvError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     record = {
@@ -184,7 +183,7 @@ def bag_repair(*, source: str, output: str, as_json: bool = False) -> int:
 
     try:
         report = repair(source, output)
-    except (BagError, OSError) as err:
+    except (AuvError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     if as_json:
@@ -240,7 +239,6 @@ def tune(
     progress: bool = True,
 ) -> int:
     """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search)."""
-    from tuner.search.backends import BackendError
     from tuner.search.evaluate import EvaluationOptions
     from tuner.search.tune import TuneInterrupted
     from tuner.search.tune import tune as run_tune
@@ -276,7 +274,7 @@ def tune(
     except TuneInterrupted as err:
         print(f"interrupted after {err.evaluations} evaluations; resume with --resume", file=log)
         return 130
-    except (ConfigError, ValueError, OSError, BackendError) as err:
+    except (AuvError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     print(result.summary_path.read_text())

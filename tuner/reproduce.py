@@ -21,6 +21,7 @@ from auv_score import load_paper_table4
 from auv_score.bagdata import load_run
 from auv_score.plots import plot_rates, plot_states, plot_trajectory
 from auv_score.summary import summarize
+from tuner.errors import TunerError
 from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.report.results_page import TYPES, Run, render
 from tuner.report.studies import run_studies, studies_markdown, studies_minutes
@@ -42,7 +43,7 @@ def _graph_run(
         shutil.rmtree(folder)
     result = launch(desc, mode="composed", overrides=overrides, run_dir=folder)
     if not result.ok:
-        raise RuntimeError(f"{label}: {result.message}")
+        raise TunerError(f"{label}: {result.message}")
     data = load_run(folder / "spiral_dive.mcap")
     return Run(label, controller, params, data, summarize(data))
 

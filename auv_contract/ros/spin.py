@@ -23,7 +23,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from auv_contract.errors import ConfigError
+from auv_contract.errors import AuvError
 from auv_contract.nodecli import command_line
 from auv_contract.stop import StopRequest
 
@@ -104,7 +104,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]], argv: Sequence[str] | Non
         try:
             try:
                 nodes = [make() for make in factories]
-            except ConfigError as err:
+            except AuvError as err:
                 print(f"error: {err}", file=sys.stderr)
                 return 2
             spin_nodes(nodes, stop=stop)
