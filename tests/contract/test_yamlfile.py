@@ -15,7 +15,7 @@ from auv_score.command import load_profile
 from auv_score.fitness import load_targets
 from auv_sim_node.vehicle import PACKAGED_FILE, load_vehicle
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_duplicate_key_names_key_and_line():
