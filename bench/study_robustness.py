@@ -15,7 +15,7 @@ from auv_control_node.paramfile import packaged_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_sim_node.vehicle import load_vehicle
 from tuner.mission import MissionSpec, axis_setup_from_files
-from tuner.study.robustness import current_cases, distribution, run_case, uncertainty_cases
+from tuner.robustness import current_cases, distribution, run_case, uncertainty_cases
 
 
 def main() -> None:

@@ -22,10 +22,10 @@ from tuner.report.plots import plot_rates, plot_states, plot_trajectory
 from tuner.report.results_page import TYPES, Run, render
 from tuner.report.studies import run_studies, studies_markdown, studies_minutes
 from tuner.report.summary import summarize
+from tuner.robustness import current_cases, distribution, run_case, uncertainty_cases
 from tuner.scoring import load_paper_table4
 from tuner.scoring.bagdata import load_run
 from tuner.spiral_graph import spiral_dive_graph
-from tuner.study.robustness import current_cases, distribution, run_case, uncertainty_cases
 
 STUDIES_INTRO = (
     "Each study below is one script; its output file is shown verbatim, with the command that "

@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 
 from tuner.mission import MissionSpec, run_mission
-from tuner.study.robustness import current_ned
+from tuner.robustness import current_ned
 
 
 def _run(current: tuple[float, float, float]):

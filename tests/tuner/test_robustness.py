@@ -11,7 +11,7 @@ import pytest
 from auv_control_node.paramfile import packaged_param_file
 from auv_sim_node.vehicle import load_vehicle
 from tuner.mission import MissionSpec, axis_setup_from_files
-from tuner.study.robustness import (
+from tuner.robustness import (
     HYDRODYNAMIC,
     current_cases,
     current_ned,

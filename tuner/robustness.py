@@ -1,13 +1,15 @@
 """Robustness of a controller set beyond the paper: ocean currents and coefficient uncertainty.
 
-Runs the spiral dive in the plain loop (:func:`tuner.mission.run_mission`, identical to the graph)
-under conditions the paper ignores:
+The off-nominal checks of a set: the results page of ``auv-tuner reproduce`` shows them for the
+working sets (:func:`tuner.reproduce.robustness`), and ``python -m auv_studies.robustness``
+prints their full distributions. Each case is the spiral dive in the plain loop
+(:func:`tuner.mission.run_mission`, identical to the graph) under conditions the paper ignores:
 
 * a constant ocean current (NED, m/s) from several directions and at several speeds, and
   vertical currents. The hydrodynamics see the water-relative velocity, so a uniform horizontal
   current only carries the vehicle along: depth, attitude, rates and hence every Eq. 12 metric
-  are exactly those of the still-water run (Galilean invariance; the bench shows it). The state's
-  body velocity is ground-relative: the cruise speed figure is over ground
+  are exactly those of the still-water run (Galilean invariance; the robustness study shows
+  it). The state's body velocity is ground-relative: the cruise speed figure is over ground
   (``MissionRecord.water_speed`` is the speed through the water). A vertical
   current changes the depth loop's task and is the case that tests it;
 * Monte Carlo uncertainty of the hydrodynamic coefficients: every drag, added-mass, lift and
