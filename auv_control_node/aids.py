@@ -18,7 +18,7 @@ equal terms. Each is an option of the axis, off in the paper's structure:
   ``theta_ff = -asin(z_dot_ref / u)`` (NED: descending, ``z_dot_ref > 0``, needs nose down; the
   flight-path relation z_dot = -u sin(theta) at zero angle of attack), and the rudder gets
   ``yaw_rate_ff_gain * r_ref`` from the heading ramp's rate (the gain is the rudder a steady turn
-  needs per unit yaw rate, a property of the vehicle: ``tuner.study.feedforward.yaw_rate_ff_gain``
+  needs per unit yaw rate, a property of the vehicle: ``auv_studies.feedforward.yaw_rate_ff_gain``
   solves the nonlinear model for the mission's steady spiral).
 
 Both act on top of any controller type and survive a type swap (one integral per stage, not per

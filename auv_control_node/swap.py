@@ -22,7 +22,7 @@ Why second order with the slope, and not the plain o0 exp(-s): exp(-s) starts wi
 -o0/tau, a kink in the pitch command at t_s, and the inner stages differentiate their error with
 order 1.4 (SIFOFLC alpha, FOPID mu of the cascade sets). The response of D^1.4 to a kink grows
 like t^-0.4, so the kink came out as a 4 deg stern step on the tick after a FOPID -> SIFOFLC swap
-(8 deg with tau = 1 s; ``bench/study_swaps.py``). (1 + s) exp(-s) starts flat; matching the
+(8 deg with tau = 1 s; ``python -m auv_studies.swaps``). (1 + s) exp(-s) starts flat; matching the
 slope also removes the kink of a law whose own slope differs (an integrating FOPID starts
 ramping the pitch command at Ki e = 0.4 deg/s on the error a FLC leaves: 1.2-1.3 deg of stern on
 the next tick without the r0 term).

@@ -42,7 +42,7 @@ class TrimError(RuntimeError):
 @dataclass(frozen=True)
 class TrimPoint:
     """A steady flight condition and its fin angles: straight and level (:func:`trim_level`:
-    p = q = r = 0, depth rate 0) or a steady helix (``tuner.study.feedforward.steady_spiral``)."""
+    p = q = r = 0, depth rate 0) or a steady helix (``auv_studies.feedforward.steady_spiral``)."""
 
     state: tuple[float, ...]
     """Full 12-state (position from the config's initial depth and yaw) [SI]."""

@@ -195,7 +195,13 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument("--mode", choices=("composed", "process"), default="composed")
     tune.add_argument("--no-progress", action="store_true")
 
-    rep = sub.add_parser("reproduce", help="regenerate docs/results.md and its figures")
+    rep = sub.add_parser(
+        "reproduce",
+        help="regenerate docs/results.md and its figures",
+        description="Regenerate the paper-reproduction page docs/results.md and its figures. "
+        "The page ends with a link to the studies page docs/studies.md; the studies beyond the "
+        "paper are not rerun here: python -m auv_studies reruns them and writes that page.",
+    )
     rep.add_argument("--seed", type=int, default=1)
     rep.add_argument("--workers", type=_count(1), default=2)
     rep.add_argument(
@@ -207,12 +213,6 @@ def _parser() -> argparse.ArgumentParser:
         "--quick",
         action="store_true",
         help="a smoke test: 2 particles x 1 generation, 20 s missions, 1 sample",
-    )
-    rep.add_argument(
-        "--studies",
-        action="store_true",
-        help="also rerun the studies beyond the paper (tuner.report.studies; about 2.4 h); "
-        "without it the page shows their last outputs",
     )
     return top
 
@@ -236,7 +236,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         quick = {"generations": 1, "particles": 2, "end_time": 20.0, "samples": 1}
         return reproduce(
             out=args.out, work=args.work, seed=args.seed, workers=args.workers,
-            studies=args.studies, **(quick if args.quick else {"samples": args.samples}),
+            **(quick if args.quick else {"samples": args.samples}),
         )  # fmt: skip
     if args.command == "tune":
         return commands.tune(

@@ -5,6 +5,10 @@ budget), run the paper's Table 3 sets, the tuned sets and the working cascade se
 graphs, plot them in the manner of Figs. 10-16, check the paper's Sect. 5 claims, run the
 robustness study, and write the page. Work files (results files, bags) go under ``bags/`` and are
 not committed; an existing results file of the same configuration is replayed, not re-run.
+
+The page ends with a link to the studies page (``docs/studies.md``): the studies beyond the paper
+are not part of the product and are not rerun here; ``python -m auv_studies`` (the studies
+package, run from the repository root) reruns them and writes that page.
 """
 
 from __future__ import annotations
@@ -20,17 +24,19 @@ from auv_launch.launch import launch
 from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.report.plots import plot_rates, plot_states, plot_trajectory
 from tuner.report.results_page import TYPES, Run, render
-from tuner.report.studies import run_studies, studies_markdown, studies_minutes
 from tuner.report.summary import summarize
 from tuner.robustness import current_cases, distribution, run_case, uncertainty_cases
 from tuner.scoring import load_paper_table4
 from tuner.scoring.bagdata import load_run
 from tuner.spiral_graph import spiral_dive_graph
 
-STUDIES_INTRO = (
-    "Each study below is one script; its output file is shown verbatim, with the command that "
-    "wrote it (`auv-tuner reproduce --studies` reruns them all before writing this page).\n\n"
+STUDIES_LINK = (
+    "\n## Beyond the paper: the studies\n\n"
+    "The studies beyond the paper (structural aids, tuning on equal terms, the control rate, "
+    "sensors that lie) are on a page of their own, [studies.md](studies.md), written from their "
+    "output files by `python -m auv_studies` (which also reruns them).\n"
 )
+"""The last section of the results page: where the studies are."""
 
 
 def _graph_run(
@@ -96,10 +102,9 @@ def reproduce(
     end_time: float = 300.0,
     generations: int = 20,
     particles: int = 10,
-    studies: bool = False,
 ) -> int:
-    """Regenerate the results page; returns the exit code. ``studies``: rerun the studies
-    beyond the paper too (:mod:`tuner.report.studies`), else show their last outputs."""
+    """Regenerate the results page; returns the exit code. The studies beyond the paper are
+    rerun by ``python -m auv_studies``, not here: the page links to their page."""
     from tuner.search.evaluate import EvaluationOptions
     from tuner.search.tune import tune
 
@@ -111,12 +116,8 @@ def reproduce(
         f"reproduce: {len(TYPES)} HPSO runs of {particles * (generations + 1)} graph evaluations "
         f"(about 3 min each with 2 workers on a 2-core machine; an existing results file is "
         f"replayed), {3 * len(TYPES)} recorded runs, {len(TYPES) * (12 + 2 * samples)} robustness "
-        f"missions: expect 12-15 min from nothing"
-        + (
-            f", then the studies beyond the paper, about {studies_minutes() / 60:.1f} h."
-            if studies
-            else "; the studies beyond the paper are shown as last run (--studies reruns them)."
-        ),
+        f"missions: expect 12-15 min from nothing (the studies beyond the paper: "
+        f"python -m auv_studies)",
         file=sys.stderr,
     )
     tuned = {}
@@ -163,8 +164,6 @@ def reproduce(
             plot_trajectory(run.data, out_dir / f"trajectory_sifoflc_{kind}.png", title)
             plot_states(run.data, out_dir / f"states_sifoflc_{kind}.png", title)
     rob = robustness(samples, seed, end_time)
-    if studies:
-        run_studies()
     page = render(
         tuned=tuned,
         runs=runs,
@@ -177,7 +176,7 @@ def reproduce(
         generations=generations,
         end_time=end_time,
     )
-    page += "\n## Beyond the paper: the studies\n\n" + STUDIES_INTRO + studies_markdown()
+    page += STUDIES_LINK
     (out_dir.parent / "results.md").write_text(page)
     print(
         f"wrote {out_dir.parent / 'results.md'} and {out_dir}/*.png in "

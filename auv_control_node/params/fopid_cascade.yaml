@@ -6,8 +6,8 @@
 # +-11 deg pitch limit cycle. Oustaloup N = 4 on [0.001, 1000] rad/s (direct form) and
 # fin_limit = 13.8 deg are the code defaults. Signs: tracking.py (cascade stages r < 0 pattern).
 # Chosen by linear analysis (modulus margin at the fin over 10-100 Hz) and spiral missions:
-#   .venv/bin/python bench/study_stability.py      (linear margins, 20 Hz mission table)
-#   .venv/bin/python bench/study_control_rate.py   (10/20/50/100 Hz mission table)
+#   python -m auv_studies.stability      (linear margins, 20 Hz mission table)
+#   python -m auv_studies.control_rate   (10/20/50/100 Hz mission table)
 # Key figures (300 s spiral, 20 Hz): depth error 0.001 m RMS over the last 200 s, yaw error
 # 0.001 deg RMS, U = 1.533 m/s, peak pitch 6.1 deg, stern at the limit 0.1 % of the time (first
 # second only), no fin chatter; cascade modulus margin 0.57 / 0.74 at 10 / 20 Hz.

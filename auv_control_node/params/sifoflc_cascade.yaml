@@ -7,8 +7,8 @@
 # fin_limit = 13.8 deg keep their code defaults (the paper's); pitch_limit = 20 deg.
 # Signs: tracking.py (heading r > 0; cascade stages use the depth pattern r < 0).
 # Chosen by linear analysis (modulus margin at the fin over 10-100 Hz) and spiral missions:
-#   .venv/bin/python bench/study_stability.py      (linear margins, 20 Hz mission table)
-#   .venv/bin/python bench/study_control_rate.py   (10/20/50/100 Hz mission table)
+#   python -m auv_studies.stability      (linear margins, 20 Hz mission table)
+#   python -m auv_studies.control_rate   (10/20/50/100 Hz mission table)
 # Key figures (300 s spiral, 20 Hz): depth error 0.074 m RMS over the last 200 s (no integral
 # action: the ramp needs about -4 deg of pitch), yaw error 0.228 deg RMS, U = 1.533 m/s, peak
 # pitch 5.8 deg, stern at the limit 0.1 % of the time (first second only), no fin chatter;

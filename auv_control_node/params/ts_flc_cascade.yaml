@@ -5,8 +5,8 @@
 # more pitch-rate damping against the Munk-unstable heave-pitch pair). k_e = 1, breakpoints,
 # singletons, S-shaped end sets and fin_limit = 13.8 deg keep their code defaults.
 # Chosen by linear analysis (modulus margin at the fin over 10-100 Hz) and spiral missions:
-#   .venv/bin/python bench/study_stability.py      (linear margins, 20 Hz mission table)
-#   .venv/bin/python bench/study_control_rate.py   (10/20/50/100 Hz mission table)
+#   python -m auv_studies.stability      (linear margins, 20 Hz mission table)
+#   python -m auv_studies.control_rate   (10/20/50/100 Hz mission table)
 # Key figures (300 s spiral, 20 Hz): depth error 0.083 m RMS over the last 200 s (no integral
 # action), yaw error 0.323 deg RMS, U = 1.533 m/s, peak pitch 4.9 deg, no fin saturation, no fin
 # chatter; cascade modulus margin 0.38 / 0.58 at 10 / 20 Hz.

@@ -12,8 +12,8 @@ from auv_control_node.axis import AxisConfig, AxisController, Measurement
 from auv_control_node.fopid import Fopid, FopidConfig
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_control_node.swap import RATE_PEAK, StageTransfer, missing_stages, refusal
+from auv_studies.missions import param_file
 from tuner.mission import axis_setup_from_files
-from tuner.study.closed_loop import param_file
 
 H = 0.05
 DEG = math.radians(1.0)

@@ -3,7 +3,7 @@
 ``tuner.mission.run_mission`` with both axes given the three shipped cascade files (the active
 type's last) and one ``controller_type`` change at t = 100 s, applied before that tick's step as
 the node applies it. Bounds: the fin moves <= 1 deg at the swap tick (measured: <= 0.002 deg,
-``bench/study_swaps.py``), no fin at the 13.8 deg limit in the 10 s after (measured max |fin|
+``python -m auv_studies.swaps``), no fin at the 13.8 deg limit in the 10 s after (measured max |fin|
 0.74 deg), pitch within 6 deg (measured peak 4.24 deg; 3.97 deg before the swap), depth error
 below 0.15 m (measured 0.083 m). Before the bumpless transfer: 12.5 deg rudder and 13-14 deg stern
 jumps, the stern at the limit for 1.1 s, pitch 15.8 deg after a swap to FOPID.
@@ -23,7 +23,7 @@ import tuner.mission as mission
 from auv_contract.interface import FIN_LIMIT_DEFAULT
 from auv_control_node.axis import AxisController
 from auv_control_node.registry import CONTROLLER_TYPES
-from tuner.study.closed_loop import param_file
+from auv_studies.missions import param_file
 
 T_SWAP, WINDOW, H = 100.0, 10.0, 0.05
 

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from tuner.reproduce import STUDIES_LINK
+
 pytestmark = pytest.mark.graph
 
 
@@ -29,6 +31,8 @@ def test_quick_reproduction_writes_the_page_and_every_figure(tmp_path: Path):
         "## Robustness",
     ):
         assert heading in page
+    assert page.endswith(STUDIES_LINK)  # the studies are on their own page (python -m auv_studies)
+    assert not (tmp_path / "docs" / "studies.md").exists()  # reproduce does not write it
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", page)
     assert len(images) == 3 + 3 + 3 + 9
     assert all((tmp_path / "docs" / img).stat().st_size > 5_000 for img in images)

@@ -20,11 +20,11 @@ from auv_launch import load_description
 from auv_launch.launch import launch
 from auv_sim_node.ros.node import SimNode
 from auv_sim_node.sensors import SensorConfig
+from auv_studies.missions import param_file
+from auv_studies.sensor_runs import sensor_overrides
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 from tuner.report.summary import summarize
 from tuner.scoring.bagdata import load_run
-from tuner.study.closed_loop import param_file
-from tuner.study.sensors import sensor_overrides
 
 pytestmark = pytest.mark.graph
 

@@ -29,8 +29,13 @@ pytestmark = pytest.mark.colcon
 
 ROOT = Path(__file__).resolve().parents[2]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+PIP_ONLY = {"auv_studies"}
+"""Installed by pip only, not a ROS package: the studies beyond the paper (their optional extra
+``studies``, python-control, has no rosdep key); a ROS install ships the product."""
 PACKAGES = sorted(
-    p.rstrip("*") for p in PYPROJECT["tool"]["setuptools"]["packages"]["find"]["include"]
+    p.rstrip("*")
+    for p in PYPROJECT["tool"]["setuptools"]["packages"]["find"]["include"]
+    if p.rstrip("*") not in PIP_ONLY
 )
 SCRIPTS: dict[str, str] = PYPROJECT["project"]["scripts"]
 PACKAGE_DATA: dict[str, list[str]] = PYPROJECT["tool"]["setuptools"]["package-data"]

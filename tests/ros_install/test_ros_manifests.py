@@ -20,8 +20,13 @@ from catkin_pkg.package import parse_package
 ROOT = Path(__file__).resolve().parents[2]
 ROS = ROOT / "ros_packages"
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+PIP_ONLY = {"auv_studies"}
+"""Installed by pip only, not a ROS package: the studies beyond the paper (their optional extra
+``studies``, python-control, has no rosdep key); a ROS install ships the product."""
 PACKAGES = sorted(
-    p.rstrip("*") for p in PYPROJECT["tool"]["setuptools"]["packages"]["find"]["include"]
+    p.rstrip("*")
+    for p in PYPROJECT["tool"]["setuptools"]["packages"]["find"]["include"]
+    if p.rstrip("*") not in PIP_ONLY
 )
 
 ROSDEP_KEYS = {

@@ -197,8 +197,8 @@ def test_latency_delays_the_noisy_measurement_itself():
 
 # ---- the plain loop -------------------------------------------------------------------------
 def test_mission_controllers_see_the_measured_state_record_keeps_the_truth():
+    from auv_studies.missions import param_file
     from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
-    from tuner.study.closed_loop import param_file
 
     f = param_file("sifoflc_cascade")
     base = MissionSpec(heading=axis_setup_from_files(f), depth=axis_setup_from_files(f),

@@ -258,7 +258,7 @@ Angular velocities p, q, r (Figs. 15-16) of every controller and set:
 
 ## Robustness beyond the paper (working cascade sets)
 
-`.venv/bin/python bench/study_robustness.py --samples {samples}` runs the same cases. Horizontal
+`python -m auv_studies.robustness --samples {samples}` runs the same cases. Horizontal
 currents leave the metrics unchanged (the hydrodynamics see the water-relative velocity: a
 uniform current only carries the vehicle along); vertical currents and coefficient uncertainty
 (each hydrodynamic coefficient scaled by U(1 -+ u), seeded) do not.

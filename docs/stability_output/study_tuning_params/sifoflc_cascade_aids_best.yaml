@@ -1,4 +1,4 @@
-# tuner.study.equal_terms (bench/study_tuning.py): sifoflc, cascade, aids setting 'aids', the best of seeds 1, 2, 3, 4, 5.
+# auv_studies.equal_terms (python -m auv_studies.tuning): sifoflc, cascade, aids setting 'aids', the best of seeds 1, 2, 3, 4, 5.
 # Load after auv_control_node/params/sifoflc_cascade.yaml then aids.yaml: the untuned fields come from them (as
 # the tuning evaluated it), not from the code defaults of the tuner's lines below.
 # HPSO-tuned sifoflc parameters (cascade structure): paper

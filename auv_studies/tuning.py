@@ -1,16 +1,19 @@
-"""Tuning on equal terms (issue 12): HPSO of every controller type in the cascade, without and with
-the structural aids, seeds 1-5; statistics, rank tests, graph re-runs, the paper's claims.
+"""Tuning on equal terms: HPSO of every controller type in the cascade, without and with the
+structural aids, seeds 1-5; statistics, rank tests, graph re-runs, the paper's claims.
 
-    python bench/study_tuning.py                 # everything (about 80 min on one core)
-    python bench/study_tuning.py --tune-only     # the tunings only
-    python bench/study_tuning.py --rerun none    # the tables without re-runs and claims
+    python -m auv_studies.tuning                 # everything (about 80 min on one core)
+    python -m auv_studies.tuning --tune-only     # the tunings only
+    python -m auv_studies.tuning --rerun none    # the tables without re-runs and claims
+
+Run it from the repository root: the default report (``--report``) and the kept parameter files
+(``--params-out``) are relative to the current directory.
 
 The bests' parameter files (tuner format) go to ``<out>/params/`` and, as the kept record, to
 ``--params-out`` (default ``docs/stability_output/study_tuning_params/``).
 
 Resumable: every tuning has its results file under ``<out>/tuning/``; run the same command again
 and finished tunings are replayed, an interrupted one continues where it stopped. What each step
-does, and why the aid gains are fixed: :mod:`tuner.study.equal_terms`. Run it under
+does, and why the aid gains are fixed: :mod:`auv_studies.equal_terms`. Run it under
 ``nice -n 10``: one worker (the evaluations run in this process).
 """
 
@@ -25,8 +28,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from auv_control_node.registry import CONTROLLER_TYPES
-from tuner.search.tune import Progress
-from tuner.study.equal_terms import (
+from auv_studies.equal_terms.plan import (
     AIDS,
     StudyPlan,
     load_average,
@@ -35,13 +37,15 @@ from tuner.study.equal_terms import (
     run_study,
     time_missions,
 )
+from tuner.search.tune import Progress
 
 HISTORY = "invocations.jsonl"
 """The work folder's log of invocations that had tunings to run (start, load, estimate)."""
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m auv_studies.tuning",
+                                description=__doc__.split("\n\n")[0])  # fmt: skip
     p.add_argument("--out", default="bags/study_tuning", help="work folder (git-ignored)")
     p.add_argument("--report", default="docs/stability_output/study_tuning.txt",
                    help="report file ('' = print only)")  # fmt: skip
@@ -94,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     plan = StudyPlan(out=Path(args.out), types=tuple(args.types), aids=tuple(args.aids),
                      seeds=tuple(args.seeds), particles=args.particles,
                      generations=args.generations, end_time=args.end_time)  # fmt: skip
-    command = " ".join(["python bench/study_tuning.py", *(sys.argv[1:] if argv is None else argv)])
+    command = " ".join(["python -m auv_studies.tuning", *(sys.argv[1:] if argv is None else argv)])
     missing = missing_evaluations(plan)
     per = time_missions(plan) if missing else 0.0
     estimate = missing * per / 60.0

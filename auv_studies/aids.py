@@ -4,13 +4,16 @@ For each controller type: its working set alone, with the reference feed-forward
 integral paths, and with both (``auv_control_node/params/aids.yaml``: feed-forward gain from the
 nonlinear steady spiral, hand-set integral gains), each a 300 s spiral in the plain loop
 (``tuner.mission.run_mission``, bit-identical to the graph: ``tests/graph/test_determinism.py``).
-Figures over the last 200 s as the main job prints them, and the Eq. 12 fitness.
+Figures over the last 200 s as the main job prints them, and the Eq. 12 fitness. Prints a
+markdown table (``python -m auv_studies --run aids`` saves it as
+``docs/stability_output/study_aids.txt``).
 
-    python bench/study_aids.py
+    python -m auv_studies.aids
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 from importlib import resources
 from pathlib import Path
@@ -33,7 +36,10 @@ def _without(setup: AxisSetup, *, ff: bool, integral: bool) -> AxisSetup:
     return AxisSetup(cfg, params)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    argparse.ArgumentParser(
+        prog="python -m auv_studies.aids", description=__doc__.splitlines()[0]
+    ).parse_args(argv)
     aids = load_param_file(AIDS)
     print(f"aids: {AIDS.name} (feed-forward gain {aids['yaw_rate_ff_gain']} rad/(rad/s))")
     print("| type | aids | depth RMS [m] | yaw RMS [deg] | peak pitch [deg] | stern at limit [%]"

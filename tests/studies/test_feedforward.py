@@ -10,9 +10,9 @@ import pytest
 
 from auv_control_node.paramfile import packaged_param_file
 from auv_sim_node.dynamics import STATE_INDEX
+from auv_studies.feedforward import steady_spiral, yaw_rate_ff_gain
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 from tuner.report.summary import summarize
-from tuner.study.feedforward import steady_spiral, yaw_rate_ff_gain
 
 I = STATE_INDEX  # noqa: E741
 YAW_RATE, DEPTH_RATE = math.radians(720.0) / 300.0, 30.0 / 300.0  # the mission's ramps

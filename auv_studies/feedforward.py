@@ -3,8 +3,9 @@
 :func:`steady_spiral` solves the full nonlinear model for the steady helical descent of the
 mission (a constant yaw rate and depth rate), and :func:`yaw_rate_ff_gain` turns its rudder into
 the ``yaw_rate_ff_gain`` of :class:`auv_control_node.axis.AxisConfig` (``feedforward: true``). It
-is a property of the vehicle, so it lives here, beside the trim and the linearization, and not in
-the controller package (which knows no vehicle).
+is a property of the vehicle, not of the controller package (which knows no vehicle); it was
+computed once for ``auv_control_node/params/aids.yaml``, so it is a study tool, not a product
+feature.
 """
 
 from __future__ import annotations

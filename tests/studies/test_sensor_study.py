@@ -12,11 +12,11 @@ import yaml
 
 from auv_contract.yamlfile import read_yaml
 from auv_sim_node.sensors import SensorConfig
+from auv_studies import sensor_runs as st
+from auv_studies.missions import param_file
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 from tuner.report.summary import summarize
 from tuner.search import EvaluationOptions, EvaluationTask, evaluate
-from tuner.study import sensors as st
-from tuner.study.closed_loop import param_file
 
 GRAPH = Path(__file__).resolve().parents[2] / "auv_launch" / "graphs" / "spiral_dive.yaml"
 END = 12.0

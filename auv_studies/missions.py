@@ -185,12 +185,13 @@ def aided_set(type_name: str) -> ControllerSet:
     return ControllerSet(f"aided {type_name}", type_name, "cascade", files)
 
 
-TUNED_BESTS = Path(__file__).resolve().parents[2] / "docs/stability_output/study_tuning_params"
-"""Where ``bench/study_tuning.py`` keeps its tuned bests (its ``--params-out`` default)."""
+TUNED_BESTS = Path("docs/stability_output/study_tuning_params")
+"""Where ``python -m auv_studies.tuning`` keeps its tuned bests (its ``--params-out`` default),
+relative to the current directory (the repository root)."""
 
 
 def tuned_best_set(type_name: str, aids: str, folder: Path = TUNED_BESTS) -> ControllerSet:
-    """A tuned best of the equal-terms study (``bench/study_tuning.py``) on the files it was
+    """A tuned best of the equal-terms study (``python -m auv_studies.tuning``) on the files it was
     tuned with: the type's working cascade set [+ ``aids.yaml`` for ``aids="aids"``], then
     ``<folder>/<type>_cascade_<aids>_best.yaml``.
 
@@ -199,7 +200,7 @@ def tuned_best_set(type_name: str, aids: str, folder: Path = TUNED_BESTS) -> Con
     """
     tuned = folder / f"{type_name}_cascade_{aids}_best.yaml"
     if not tuned.is_file():
-        raise FileNotFoundError(f"{tuned}: no tuned set yet (run bench/study_tuning.py)")
+        raise FileNotFoundError(f"{tuned}: no tuned set yet (run python -m auv_studies.tuning)")
     base = aided_set(type_name) if aids == "aids" else working_set(type_name)
     label = f"tuned{'+aids' if aids == 'aids' else ''} {type_name}"
     return dataclasses.replace(base, name=label, files=(*base.files, tuned))
@@ -393,7 +394,7 @@ TABLE_LEGEND = (
     "T_osc its dominant period, last 200 s [deg, s]; satS/satR time with the stern/rudder at "
     "13.8 deg [% of the run]; flipS/flipR fin sign changes per s and rateS/rateR mean |fin rate| "
     "[deg/s], last 200 s; F fitness of the metric set; wall: run time [s] "
-    "(definitions: tuner.report.summary, tuner.study.closed_loop)"
+    "(definitions: tuner.report.summary, auv_studies.missions)"
 )
 
 

@@ -2,20 +2,23 @@
 
 Every run is the 300 s spiral through ``tuner.mission.run_mission`` (the graph's tick loop) with
 ``tick_period = control_period`` and the RK4 step dt = 0.01 s (it divides every tick). For each
-set and rate the script prints the mission metrics (see ``tuner.study.closed_loop``) and the
-linear stability of the same controllers at that rate (``tuner.study.linear``: spectral radius
+set and rate the script prints the mission metrics (see :mod:`auv_studies.missions`) and the
+linear stability of the same controllers at that rate (:mod:`auv_studies.linear`: spectral radius
 of the depth and heading loops, and for the working sets the modulus margin at the fin). The
 ``wall`` column is the run time of the pure loop; the lockstep ROS graph needs a message round
 trip per tick, so its wall time grows with the tick rate (ticks per mission = 300 s x rate).
 
-Run: ``.venv/bin/python bench/study_control_rate.py`` (about 25-40 s on a shared 2-core VM).
+Run from the repository root: ``python -m auv_studies.control_rate`` (about 25-40 s on a shared
+2-core VM); it prints its tables (``docs/stability_output/study_control_rate.txt`` holds the run
+quoted in ``docs/stability.md``).
 
-The rate question of the verdict issue: ``--rates 20 50 100 200 1000 --plants exact zuuds0
+The rate question beyond 100 Hz: ``--rates 20 50 100 200 1000 --plants exact zuuds0
 --sets paper working aided`` adds the variant plant without the stern plane's lift (Z_uuds = 0,
 where the paper's direct depth laws are linearly stable), the aided sets
 (``params/aids.yaml``), and per set and plant the lowest rate whose fitness stays within 5 % of
 its value at the highest rate (``--skip-linear`` leaves out the linear table). ``--sets tuned
-tuned_aided`` runs the tuned bests of ``bench/study_tuning.py`` (without / with the aids).
+tuned_aided`` runs the tuned bests of ``python -m auv_studies.tuning`` (without / with the aids,
+from ``docs/stability_output/study_tuning_params/`` under the current directory).
 """
 
 from __future__ import annotations
@@ -27,8 +30,8 @@ import time
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_sim_node.vehicle import load_vehicle
-from tuner.study import closed_loop as cl
-from tuner.study import linear as lin
+from auv_studies import missions as cl
+from auv_studies.linear import loops as lin
 
 PLANTS = {
     "exact": load_vehicle,
@@ -76,8 +79,10 @@ def linear_rows(model: lin.CruiseModel, rates: list[int]) -> list[str]:
     return rows
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="python -m auv_studies.control_rate", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--end-time", type=float, default=300.0, help="mission length [s]")
     parser.add_argument(
         "--rates", type=int, nargs="+", default=list(cl.RATES_HZ), help="control rates [Hz]"
@@ -89,7 +94,7 @@ def main() -> None:
         "--sets", nargs="+", default=["paper", "working"], choices=sorted(SETS), help="sets"
     )
     parser.add_argument("--skip-linear", action="store_true", help="no linear-loop table")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     t0 = time.perf_counter()
     print(
         f"== Spiral missions, {args.end_time:.0f} s, tick = control period, dt = 0.01 s; "

@@ -5,10 +5,10 @@ process per node, recorded) runs once in lockstep and once in real time (``auv_s
 realtime`` at ``--factor`` x real time, every other node on ``use_sim_time``). Both are scored
 from their bags: depth and yaw RMS over the last 200 s (or the second half of a shorter run),
 stern and rudder time at the limit, and fin reversals per second (sign changes of the applied fin
-rate larger than 0.01 deg per tick: saturation chatter shows up here). The issue's criterion:
+rate larger than 0.01 deg per tick: saturation chatter shows up here). The criterion:
 real-time RMS within 20 % of lockstep, no chatter.
 
-    python bench/study_realtime.py [--end-time 300] [--factor 5] [--types sifoflc,fopid,ts_flc]
+    python -m auv_studies.realtime [--end-time 300] [--factor 5] [--types sifoflc,fopid,ts_flc]
 """
 
 from __future__ import annotations
@@ -74,12 +74,14 @@ def run_graph(controller: str, *, realtime: bool, factor: float, end_time: float
         return load_run(Path(tmp) / "spiral_dive.mcap")
 
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(
+        prog="python -m auv_studies.realtime", description=__doc__.splitlines()[0]
+    )
     p.add_argument("--end-time", type=float, default=300.0)
     p.add_argument("--factor", type=float, default=5.0, help="real-time factor of the sim")
     p.add_argument("--types", default=",".join(CONTROLLER_TYPES))
-    args = p.parse_args()
+    args = p.parse_args(argv)
     print(
         f"{args.end_time:.0f} s spiral, process mode, realtime at {args.factor}x; load average "
         f"{' '.join(f'{v:.2f}' for v in os.getloadavg())}"

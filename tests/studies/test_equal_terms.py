@@ -1,4 +1,4 @@
-"""The equal-terms tuning study (tuner.study.equal_terms): statistics, rank tests, the tables, and
+"""The equal-terms tuning study (auv_studies.equal_terms): statistics, rank tests, the tables, and
 a tiny study end to end (HPSO 2 particles x 1 generation, 2 seeds, 20 s missions, plain loop)."""
 
 from __future__ import annotations
@@ -10,9 +10,7 @@ from types import SimpleNamespace
 import pytest
 
 from auv_control_node.paramfile import load_param_file
-from tuner.search.results import read_results
-from tuner.search.space import build_space
-from tuner.study.equal_terms import (
+from auv_studies.equal_terms.plan import (
     AIDS,
     Outcome,
     StudyPlan,
@@ -30,6 +28,8 @@ from tuner.study.equal_terms import (
     run_study,
     stats_tables,
 )
+from tuner.search.results import read_results
+from tuner.search.space import build_space
 
 
 def test_describe_gives_median_extremes_and_linear_quartiles():

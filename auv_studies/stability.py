@@ -15,7 +15,9 @@ Prints, in order:
    direct SIFOFLC laws found (also at 100 Hz and from an offset start), and the working sets
    started 5 m too deep and 45 deg off heading.
 
-Run: ``.venv/bin/python bench/study_stability.py`` (about 40-110 s on a shared 2-core VM).
+Run from the repository root: ``python -m auv_studies.stability`` (about 40-110 s on a shared
+2-core VM; ``--end-time`` shortens the missions of section 7). Its output of the run quoted in
+``docs/stability.md`` is ``docs/stability_output/study_stability.txt``.
 """
 
 from __future__ import annotations
@@ -29,8 +31,8 @@ import numpy as np
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_control_node.sifoflc import SifoflcConfig
-from tuner.study import closed_loop as cl
-from tuner.study import linear as lin
+from auv_studies import missions as cl
+from auv_studies.linear import loops as lin
 
 RATES = cl.RATES_HZ
 PAPER = {
@@ -340,10 +342,12 @@ def section_missions(end_time: float) -> None:
     )
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="python -m auv_studies.stability", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--end-time", type=float, default=300.0, help="mission length [s]")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     t0 = time.perf_counter()
     model = lin.cruise_model()
     section_plant(model)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-from tuner.study.closed_loop import aided_set, lowest_rate_within
+from auv_studies.missions import aided_set, lowest_rate_within
 
 
 def _run(name: str, rate: float, fitness: float) -> SimpleNamespace:

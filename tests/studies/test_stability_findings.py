@@ -1,7 +1,7 @@
 """Findings of the stability study (docs/stability.md) as assertions that can fail.
 
-Numbers in the comments are as printed by ``bench/study_stability.py``; the bounds around them are
-loose enough for numeric noise and tight enough to fail if the model, the signs or the
+Numbers in the comments are as printed by ``python -m auv_studies.stability``; the bounds around
+them are loose enough for numeric noise and tight enough to fail if the model, the signs or the
 controllers change the finding.
 """
 
@@ -17,9 +17,9 @@ from auv_control_node.registry import CONTROLLER_TYPES, make_controller
 from auv_sim_node.simulator import PhysicsConfig
 from auv_sim_node.trim import trim_level
 from auv_sim_node.vehicle import load_vehicle
+from auv_studies import missions as cl
+from auv_studies.linear import loops as lin
 from tuner.mission import axis_setup_from_files
-from tuner.study import closed_loop as cl
-from tuner.study import linear as lin
 
 
 @pytest.fixture(scope="module")

@@ -1,9 +1,11 @@
 """Robustness of the working cascade sets: constant currents and coefficient uncertainty.
 
-    python bench/study_robustness.py [--samples 10] [--seed 1] [--end-time 300]
+    python -m auv_studies.robustness [--samples 10] [--seed 1] [--end-time 300]
 
 Prints, per controller set, the distribution (min / median / mean / p90 / max) over the cases of
 the Eq. 12 fitness, the RMS depth and yaw errors over the last 200 s and the stern saturation.
+The cases are the product's (:mod:`tuner.robustness`); the results page of ``auv-tuner
+reproduce`` shows their min / median / max.
 """
 
 from __future__ import annotations
@@ -18,8 +20,10 @@ from tuner.mission import MissionSpec, axis_setup_from_files
 from tuner.robustness import current_cases, distribution, run_case, uncertainty_cases
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(
+        prog="python -m auv_studies.robustness", description=__doc__.split("\n\n")[0]
+    )
     ap.add_argument("--samples", type=int, default=10, help="Monte Carlo vehicles per spread")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--end-time", type=float, default=300.0)
@@ -28,7 +32,7 @@ def main() -> None:
     ap.add_argument(
         "--vertical", default="-0.1,-0.05,0.05,0.1", help="vertical currents [m/s, down > 0]"
     )
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     vehicle = load_vehicle()
     t0 = time.perf_counter()
     print(

@@ -1,8 +1,7 @@
-"""Tuning on equal terms (issue 12): every controller type HPSO-tuned in the cascade, without and
-with the structural aids, over several seeds; statistics, rank tests, graph re-runs, the paper's
-claims.
+"""Tuning on equal terms: every controller type HPSO-tuned in the cascade, without and with the
+structural aids, over several seeds; statistics, rank tests, graph re-runs, the paper's claims.
 
-The study (``bench/study_tuning.py`` is its command line):
+The study (``python -m auv_studies.tuning`` is its command line):
 
 * **Tunings.** For every controller type (SIFOFLC, FOPID, T-S FLC), every aids setting and every
   seed: :func:`tuner.search.tune.tune` with the paper's HPSO budget (its defaults: 10 particles,
@@ -66,6 +65,7 @@ import numpy as np
 import yaml
 
 from auv_control_node.registry import CONTROLLER_TYPES, display_name
+from auv_studies.missions import param_file
 from tuner.report.results_page import table
 from tuner.report.summary import RunSummary
 from tuner.scoring.bagdata import RunData
@@ -73,7 +73,6 @@ from tuner.search.evaluate import EvaluationOptions
 from tuner.search.results import ResultsError, read_results
 from tuner.search.space import build_space
 from tuner.search.tune import Progress, TuneResult, tune, write_param_file
-from tuner.study.closed_loop import param_file
 
 STRUCTURE = "cascade"
 AIDS = ("none", "aids")
@@ -226,7 +225,7 @@ def write_aids_graph(path: Path) -> Path:
     head = (
         "# The default spiral-dive graph (auv_launch/graphs/spiral_dive.yaml) with the structural\n"
         "# aids (auv_control_node/params/aids.yaml) loaded after the controllers' working sets.\n"
-        "# Written by tuner.study.equal_terms.write_aids_graph.\n"
+        "# Written by auv_studies.equal_terms.plan.write_aids_graph.\n"
     )
     text = head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -373,8 +372,8 @@ def save_best(plan: StudyPlan, best: Outcome) -> Path:
                      results=r.results_path)  # fmt: skip
     before = " then ".join(f.name for f in base_files(best.type_name, best.aids))
     note = (
-        f"# tuner.study.equal_terms (bench/study_tuning.py): {best.type_name}, cascade, aids "
-        f"setting '{best.aids}', the best of seeds {', '.join(map(str, plan.seeds))}.\n"
+        f"# auv_studies.equal_terms (python -m auv_studies.tuning): {best.type_name}, cascade, "
+        f"aids setting '{best.aids}', the best of seeds {', '.join(map(str, plan.seeds))}.\n"
         f"# Load after auv_control_node/params/{before}: the untuned fields come from them (as\n"
         "# the tuning evaluated it), not from the code defaults of the tuner's lines below.\n"
     )
@@ -764,7 +763,7 @@ def render(
     ranks, tests = rank_tables(groups, plan.aids)
     evals = sum(o.minutes for o in study.outcomes)
     lines = [
-        "# Tuning on equal terms (issue 12, items 2 and 5)",
+        "# Tuning on equal terms",
         "",
         f"Command: `{command}` (from the repository root, under `nice -n 10`).",
         f"This invocation: started {started}, load average at start {load}, wall time "

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from tuner.study.equal_terms import StudyPlan, render, run_study
+from auv_studies.equal_terms.plan import StudyPlan, render, run_study
 
 pytestmark = pytest.mark.graph
 

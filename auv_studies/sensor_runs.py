@@ -5,7 +5,7 @@ Every run is :func:`tuner.mission.run_mission` (identical to the graph, sensors 
 controllers see the measured state, the figures come from the true one (as the scorer reads
 ``odom_ned/truth`` from a bag). Per run (:class:`SensorRun`): depth and yaw RMS error over the
 last 200 s, fin activity over the same window (mean |fin rate| [deg/s] and sign reversals per
-second, each fin; :func:`tuner.study.closed_loop.study_extras`), the Eq. 12 fitness and whether
+second, each fin; :func:`auv_studies.missions.study_extras`), the Eq. 12 fitness and whether
 it diverged. A condition with noise is flown with several sensor seeds and summarised by the
 mean over them (:func:`aggregate`).
 """
@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_sim_node.sensors import SENSOR_PREFIX, SensorConfig
+from auv_studies.missions import ControllerSet, mission_summary
 from tuner.mission import MissionSpec, run_mission
-from tuner.study.closed_loop import ControllerSet, mission_summary
 
 TICK = 0.05
 """Tick period of the study's missions [s] (20 Hz, the graph's)."""

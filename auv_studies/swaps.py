@@ -12,7 +12,7 @@ Per pair and axis (rudder: heading, stern: depth) the script prints the fin jump
 10 s and the peak |pitch| over the 10 s before the swap [deg], and max |depth error| after the swap
 [m]. A fin counts as at the limit within 1e-6 rad of 13.8 deg.
 
-Run: ``PYTHONPATH=. .venv/bin/python bench/study_swaps.py`` (about 10 s per ``--blend-time``
+Run: ``python -m auv_studies.swaps`` (about 10 s per ``--blend-time``
 value on a shared 2-core VM). ``--blend-time`` sets ``swap_blend_time`` [s] (repeatable; omit it
 for the code default or for code without that parameter; ``--blend-time 0`` is the hard switch and
 prints the same table as the code before the bumpless transfer, commit de9fa90);
@@ -121,8 +121,10 @@ def rows(fig: Mapping[str, float], label: str) -> list[str]:
     return out
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="python -m auv_studies.swaps", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--t-swap", type=float, default=100.0, help="swap time [s]")
     parser.add_argument("--end-time", type=float, default=300.0, help="mission length [s]")
     parser.add_argument(
@@ -132,7 +134,7 @@ def main() -> None:
         help="swap_blend_time [s] (repeatable; omit for the code default)",
     )
     parser.add_argument("--swap-init", choices=("shadow", "prime"), help="swap_init")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     pairs = list(itertools.permutations(CONTROLLER_TYPES, 2))
     for blend in args.blend_time or [math.nan]:
         run: dict[str, Any] = {} if math.isnan(blend) else {"swap_blend_time": blend}

@@ -7,7 +7,7 @@ depth noise 0.01 / 0.03 / 0.05 m; heading noise 0.1 / 0.5 / 1.0 deg; latency 1 a
 (50 / 100 ms at 20 Hz); the middle depth and heading noise together, alone and with each
 latency. Noisy conditions are flown with sensor seeds 1, 2, 3 (means over the seeds, +- half
 their range); latency alone is deterministic (one run). Figures from the true state over the last
-200 s (``tuner.study.sensors``): depth and yaw RMS error, mean |fin rate|, fin reversals per
+200 s (:mod:`auv_studies.sensor_runs`): depth and yaw RMS error, mean |fin rate|, fin reversals per
 second, Eq. 12 fitness, divergences.
 
 Part 2: the paper's HPSO (``tuner.search.tune``, 10 particles x 20 generations, seed 1, mission
@@ -17,7 +17,7 @@ gets ``sensors.*`` parameters, which the mission engine applies), then both tune
 hand-set working set evaluated on exact odometry and under the middle and the high noise
 (0.05 m + 1.0 deg) with fresh sensor seeds 101, 102, 103.
 
-    python bench/study_sensors.py [--tune sifoflc fopid ts_flc] \
+    python -m auv_studies.sensors [--tune sifoflc fopid ts_flc] \
         [--output docs/stability_output/study_sensors.txt]
 """
 
@@ -38,9 +38,9 @@ import yaml
 
 from auv_contract.yamlfile import read_yaml
 from auv_control_node.registry import CONTROLLER_TYPES
+from auv_studies import missions as cl
+from auv_studies import sensor_runs as st
 from tuner.search import EvaluationOptions, tune
-from tuner.study import closed_loop as cl
-from tuner.study import sensors as st
 
 SEEDS = (1, 2, 3)
 EVAL_SEEDS = (101, 102, 103)
@@ -114,8 +114,10 @@ def part_tuning(out: Tee, types: list[str], work: Path, end_time: float) -> None
         out()
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(
+        prog="python -m auv_studies.sensors", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--end-time", type=float, default=300.0, help="mission length [s]")
     parser.add_argument("--types", nargs="+", default=list(CONTROLLER_TYPES),
                         choices=CONTROLLER_TYPES, help="types of part 1")  # fmt: skip
@@ -124,15 +126,17 @@ def main() -> None:
     parser.add_argument("--skip-part1", action="store_true", help="only the tuning")
     parser.add_argument("--part1-sets", choices=("working", "tuned"), default="working",
                         help="part 1: the working cascade sets, or the tuned bests of "
-                        "bench/study_tuning.py (docs/stability_output/study_tuning_params/), "
+                        "python -m auv_studies.tuning (docs/stability_output/study_tuning_params/"
+                        " under the current directory), "
                         "each without / with the aids")  # fmt: skip
     parser.add_argument("--output", type=Path, help="also write the tables to this file")
     parser.add_argument("--work-dir", type=Path, help="tuning folders (default: a temp dir)")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
 
     out, t0 = Tee(), time.monotonic()
     out("Sensors that lie: the spiral dive on measured odometry, scored on the truth")
-    out(f"command: python bench/study_sensors.py {shlex.join(sys.argv[1:])}".rstrip())
+    given = sys.argv[1:] if argv is None else argv
+    out(f"command: python -m auv_studies.sensors {shlex.join(given)}".rstrip())
     out(f"date: {dt.datetime.now(dt.UTC).isoformat(timespec='seconds')}; load average at "
         f"start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")  # fmt: skip
     out(
