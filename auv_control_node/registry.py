@@ -23,9 +23,13 @@ the node maps u to the fin sign convention of :mod:`auv_contract.interface`.
 Adding a type
 -------------
 A type is one :class:`ControllerType` entry of :data:`REGISTRY`: name, display name, config and
-core classes, and its small-signal model (:class:`LinearTerm` branches, used by the stability
-study). Everything else (nodes, parameter files, tuner, studies, results page) takes the list of
-types from here; the type also needs ``params/<name>.yaml`` and its ranges in
+core classes, and its small-signal model as :class:`LinearTerm` branches of the kinds in
+:data:`LINEAR_KINDS`. :mod:`auv_control_node.linear` realises the branches as state space
+(``controller_ss``), discretised as the cores run them; a type built from the existing kinds needs
+nothing there, and a new branch kind or discretisation is added there (``_term_ss``), next to this
+vocabulary, so the studies that use the models (``auv_studies.linear``) do not change.
+Everything else (nodes, parameter files, tuner, studies, results page) takes the list of types
+from here; the type also needs ``params/<name>.yaml`` and its ranges in
 ``tuner/data/table_a1_ranges.yaml`` (and ``cascade_ranges.yaml``).
 """
 

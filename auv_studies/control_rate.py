@@ -27,11 +27,13 @@ import argparse
 import dataclasses
 import time
 
+from auv_control_node.linear import controller_ss
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_sim_node.vehicle import load_vehicle
 from auv_studies import missions as cl
-from auv_studies.linear import loops as lin
+from auv_studies.linear.cruise import CruiseModel, cruise_model
+from auv_studies.linear.loops import cascade_robustness, direct_robustness, heading_robustness
 
 PLANTS = {
     "exact": load_vehicle,
@@ -47,7 +49,7 @@ SETS = {
 }
 
 
-def linear_rows(model: lin.CruiseModel, rates: list[int]) -> list[str]:
+def linear_rows(model: CruiseModel, rates: list[int]) -> list[str]:
     """One line per set and rate with the linear loop figures."""
     rows = [
         "set               Hz  depth_rho  depth_mm  heading_rho  heading_mm  (mm: min |1 + L|, "
@@ -61,15 +63,15 @@ def linear_rows(model: lin.CruiseModel, rates: list[int]) -> list[str]:
                 params = load_param_file(cl.param_file(f"{type_name}_cascade"))
             for rate in rates:
                 h = 1.0 / rate
-                ch = lin.controller_ss(type_name, params["heading"][type_name], h)
-                rh = lin.heading_robustness(model, ch)
+                ch = controller_ss(type_name, params["heading"][type_name], h)
+                rh = heading_robustness(model, ch)
                 if kind == "paper":
-                    cd = lin.controller_ss(type_name, params["depth"][type_name], h)
-                    rd = lin.direct_robustness(model, cd)
+                    cd = controller_ss(type_name, params["depth"][type_name], h)
+                    rd = direct_robustness(model, cd)
                 else:
-                    co = lin.controller_ss(type_name, params["cascade_depth"][type_name], h)
-                    ci = lin.controller_ss(type_name, params["cascade_pitch"][type_name], h)
-                    rd = lin.cascade_robustness(model, co, ci)
+                    co = controller_ss(type_name, params["cascade_depth"][type_name], h)
+                    ci = controller_ss(type_name, params["cascade_pitch"][type_name], h)
+                    rd = cascade_robustness(model, co, ci)
                 mm_d = f"{rd.modulus_margin:8.3f}" if rd.stable else f"{'-':>8}"
                 mm_h = f"{rh.modulus_margin:10.3f}" if rh.stable else f"{'-':>10}"
                 rows.append(
@@ -114,7 +116,7 @@ def main(argv: list[str] | None = None) -> None:
         print()
     if not args.skip_linear:
         print("== Linear loops at the same rates (spectral radius: stable < 1) ==")
-        print("\n".join(linear_rows(lin.cruise_model(), args.rates)))
+        print("\n".join(linear_rows(cruise_model(), args.rates)))
         print()
     print(
         "ticks per mission: " + ", ".join(f"{r} Hz: {round(args.end_time * r)}" for r in args.rates)

@@ -28,11 +28,36 @@ import time
 
 import numpy as np
 
+from auv_control_node.linear import controller_ss, has_continuous_model
 from auv_control_node.paramfile import load_param_file
-from auv_control_node.registry import CONTROLLER_TYPES
+from auv_control_node.registry import CONTROLLER_TYPES, siflc_slope
 from auv_control_node.sifoflc import SifoflcConfig
 from auv_studies import missions as cl
-from auv_studies.linear import loops as lin
+from auv_studies.linear.cruise import (
+    CruiseModel,
+    cruise_model,
+    full_stern_to_depth_zeros,
+    munk_check,
+    plane_eigenvalues,
+    rudder_to_yaw,
+    stern_to_depth,
+    stern_to_pitch,
+    zero_anatomy,
+)
+from auv_studies.linear.describing import LimitCycle, limit_cycles, sifoflc_distance_at_limit
+from auv_studies.linear.loops import (
+    cascade_robustness,
+    direct_depth_measure,
+    direct_robustness,
+    fin_loop_response,
+    frequency_grid,
+    heading_measure,
+    heading_robustness,
+    lateral_plant,
+    longitudinal_plant,
+    modulus_margin,
+)
+from auv_studies.linear.sweeps import direct_pd_sweep, direct_sifoflc_sweep, signed_log_grid
 
 RATES = cl.RATES_HZ
 PAPER = {
@@ -65,7 +90,7 @@ def _paper_params(type_name: str, stage: str) -> dict:
     return dict(loaded)
 
 
-def section_plant(model: lin.CruiseModel) -> None:
+def section_plant(model: CruiseModel) -> None:
     tr = model.trim
     print("== 1. Cruise trim (W = B, X_prop = 3.86 N) and open-loop eigenvalues ==")
     print(
@@ -73,14 +98,14 @@ def section_plant(model: lin.CruiseModel) -> None:
         f"theta = {math.degrees(tr.theta):.3f} deg, rudder = {math.degrees(tr.rudder):.3f} deg, "
         f"stern = {math.degrees(tr.stern):.3f} deg (residual {tr.residual:.1e})"
     )
-    eig = lin.plane_eigenvalues(model)
+    eig = plane_eigenvalues(model)
     print(f"longitudinal (w, q, z, theta):   {_list(eig['longitudinal'])}  [1/s]")
     print(f"lateral (v, r, psi, p, phi):     {_list(eig['lateral'])}  [1/s]")
     print(f"full 12-state:                   {_list(eig['full'])}  [1/s]")
-    dec = lin.plane_eigenvalues(lin.cruise_model(decoupled=True))
+    dec = plane_eigenvalues(cruise_model(decoupled=True))
     print(f"K_prop = 0 (phi = 0, exact blocks): lon {_list(dec['longitudinal'])}")
     print(f"                                    lat {_list(dec['lateral'])}")
-    munk = lin.munk_check()
+    munk = munk_check()
     print("Munk parts removed (M_uw 24.0 -> -10.6, N_uv -24.0 -> +10.6 kg):")
     print(f"  longitudinal {_list(munk['longitudinal'])}")
     print(f"  lateral      {_list(munk['lateral'])}")
@@ -93,24 +118,24 @@ def section_plant(model: lin.CruiseModel) -> None:
     print()
 
 
-def section_transfer(model: lin.CruiseModel) -> None:
+def section_transfer(model: CruiseModel) -> None:
     print("== 2. Transfer functions at cruise (s-plane, rad/s) ==")
     for name, tf in (
-        ("z/delta_s [m/rad]", lin.stern_to_depth(model)),
-        ("theta/delta_s", lin.stern_to_pitch(model).minimal()),
-        ("psi/delta_r", lin.rudder_to_yaw(model)),
+        ("z/delta_s [m/rad]", stern_to_depth(model)),
+        ("theta/delta_s", stern_to_pitch(model).minimal()),
+        ("psi/delta_r", rudder_to_yaw(model)),
     ):
         print(f"{name:18} gain {tf.gain:+.4f}  zeros [{_list(tf.zeros)}]")
         print(
             f"{'':18} poles [{_list(tf.poles)}]  low-frequency sign {tf.low_frequency_sign():+.0f}"
         )
-    full = lin.full_stern_to_depth_zeros(model)
+    full = full_stern_to_depth_zeros(model)
     poles = np.linalg.eigvals(model.a)
     rhp = [z for z in full if z.real > 1e-6 and np.min(np.abs(poles - z)) > 1e-3]
     print(f"coupled 12-state z/delta_s: RHP zeros not cancelled by poles [{_list(np.array(rhp))}]")
-    dec = lin.stern_to_depth(lin.cruise_model(decoupled=True))
+    dec = stern_to_depth(cruise_model(decoupled=True))
     print(f"K_prop = 0 (phi = 0): RHP zero {_list(dec.rhp_zeros)}")
-    an = lin.zero_anatomy(model)
+    an = zero_anatomy(model)
     print(
         f"anatomy: heave accel {an.heave_accel:+.4f} m/s^2 per rad (fin lift, < 0 = up); "
         f"pitch accel {an.pitch_accel:+.4f} 1/s^2 per rad (< 0 = nose down); "
@@ -130,9 +155,9 @@ def section_gains() -> None:
     lim = math.radians(13.8)
     for stage, unit in (("depth", "m"), ("heading", "rad")):
         p = _paper_params("sifoflc", stage)
-        d = lin.sifoflc_distance_at_limit(p)
+        d = sifoflc_distance_at_limit(p)
         cfg = SifoflcConfig(**p)
-        slope = lin.siflc_slope(cfg.breakpoints, cfg.singletons, cfg.end_sets)
+        slope = siflc_slope(cfg)
         print(
             f"sifoflc {stage:7}: |r| = {abs(p['r']):.2f} rad per unit d, u0 slope {slope:.3f} -> "
             f"fins saturate at |d| = {d:.5f} {unit}; static error sqrt(2) d = "
@@ -150,7 +175,7 @@ def section_gains() -> None:
     print()
 
 
-def _lc_text(cycles: list[lin.LimitCycle], out: str, scale: float, unit: str) -> str:
+def _lc_text(cycles: list[LimitCycle], out: str, scale: float, unit: str) -> str:
     if not cycles:
         return "none"
     parts = []
@@ -162,7 +187,7 @@ def _lc_text(cycles: list[lin.LimitCycle], out: str, scale: float, unit: str) ->
     return "; ".join(parts)
 
 
-def section_paper_loops(model: lin.CruiseModel) -> None:
+def section_paper_loops(model: CruiseModel) -> None:
     print("== 4. Paper Table 3 sets, linear closed loops (direct depth structure) ==")
     print("measure = spectral radius at the rate (stable < 1) or max Re [1/s] (cont., stable < 0)")
     print("DF = describing-function limit cycles of the fin saturation (kind: stable = attracting)")
@@ -170,40 +195,41 @@ def section_paper_loops(model: lin.CruiseModel) -> None:
     for type_name in CONTROLLER_TYPES:
         pd, ph = _paper_params(type_name, "depth"), _paper_params(type_name, "heading")
         for rate in (None, *RATES):
-            if rate is None and not lin.has_continuous_model(type_name, pd):
+            if rate is None and not has_continuous_model(type_name, pd):
                 continue
             h = None if rate is None else 1.0 / rate
-            cd = lin.controller_ss(type_name, pd, h)
-            ch = lin.controller_ss(type_name, ph, h)
-            md, mh = lin.direct_depth_measure(model, cd), lin.heading_measure(model, ch)
+            cd = controller_ss(type_name, pd, h)
+            ch = controller_ss(type_name, ph, h)
+            md, mh = direct_depth_measure(model, cd), heading_measure(model, ch)
             tag = "cont." if rate is None else f"{rate:3d} Hz"
             margin = ""
             if rate is not None and mh < 1.0:
-                rb = lin.heading_robustness(model, ch)
+                rb = heading_robustness(model, ch)
                 margin = (
                     f" (mm {rb.modulus_margin:.3f}, fin gain [{rb.gain_low:.2f}, "
                     f"{rb.gain_high:.2f}])"
                 )
             print(f"{type_name:7} {tag:7} depth {md:9.4f}  heading {mh:9.4f}{margin}")
             if rate is not None:
+                lon = longitudinal_plant(model, h)
                 scan = min(
-                    lin.direct_depth_measure(model, cd.scaled(float(n)))
+                    direct_depth_measure(model, cd.scaled(float(n)), plant=lon)
                     for n in np.geomspace(1e-5, 1.0, 51)
                 )
                 print(f"{'':16}depth, gain scaled by n in [1e-5, 1] (saturation): min {scan:.4f}")
-                lcd = lin.limit_cycles(lin.longitudinal_plant(model, h), "z", cd, -1.0)
-                lch = lin.limit_cycles(lin.lateral_plant(model, h), "psi", ch, -1.0)
+                lcd = limit_cycles(lon, "z", cd, -1.0)
+                lch = limit_cycles(lateral_plant(model, h), "psi", ch, -1.0)
                 print(f"{'':16}DF depth:   {_lc_text(lcd, 'z', 1.0, 'm')}")
                 print(f"{'':16}DF heading: {_lc_text(lch, 'psi', 180 / math.pi, 'deg')}")
     print()
 
 
-def section_sweeps(model: lin.CruiseModel) -> None:
+def section_sweeps(model: CruiseModel) -> None:
     print("== 5. Can a depth-error-only controller stabilise the depth plane? ==")
     print("PD delta_s = kp e + kd e_dot, kp, kd in 0, +-[1e-3, 1e3] (41 x 41 each sign pattern):")
     for rate in (None, *RATES):
         h = None if rate is None else 1.0 / rate
-        res = lin.direct_pd_sweep(model, h, num=41)
+        res = direct_pd_sweep(model, h, num=41)
         tag = "cont. " if rate is None else f"{rate:3d} Hz"
         kp, kd = res.best_point
         print(
@@ -211,11 +237,11 @@ def section_sweeps(model: lin.CruiseModel) -> None:
             f"stable share {res.stable_fraction:.4f} of {res.n_points}"
         )
     alphas_box = np.round(np.arange(0.1, 1.5001, 0.02), 2)
-    rs = lin.signed_log_grid(-3, 3, 61, zero=False)
+    rs = signed_log_grid(-3, 3, 61, zero=False)
     print("SIFOFLC, paper structure (lam = 1), alpha in the paper's [0.1, 1.5], r = +-[1e-3, 1e3]:")
     for rate in (None, *RATES):
         h = None if rate is None else 1.0 / rate
-        res = lin.direct_sifoflc_sweep(model, h, alphas_box, rs)
+        res = direct_sifoflc_sweep(model, h, alphas_box, rs)
         a, r = res.best_point
         tag = "cont. " if rate is None else f"{rate:3d} Hz"
         print(
@@ -227,12 +253,12 @@ def section_sweeps(model: lin.CruiseModel) -> None:
     print("SIFOFLC, lam = 1, alpha extended to [1.5, 1.98], r = -[0.1, 100]:")
     for rate in (None, *RATES):
         h = None if rate is None else 1.0 / rate
-        res = lin.direct_sifoflc_sweep(model, h, alphas_ext, rs_neg)
+        res = direct_sifoflc_sweep(model, h, alphas_ext, rs_neg)
         a, r = res.best_point
         tag = "cont. " if rate is None else f"{rate:3d} Hz"
         extra = ""
         if res.best < (1.0 if h else 0.0) and h is not None:
-            rb = lin.direct_robustness(model, lin.controller_ss("sifoflc", {"alpha": a, "r": r}, h))
+            rb = direct_robustness(model, controller_ss("sifoflc", {"alpha": a, "r": r}, h))
             extra = (
                 f"; there: modulus margin {rb.modulus_margin:.3f}, "
                 f"fin gain [{rb.gain_low:.2f}, {rb.gain_high:.2f}]"
@@ -251,7 +277,7 @@ def section_sweeps(model: lin.CruiseModel) -> None:
     cand = cl.DIRECT_CANDIDATE
     print(f"best-found direct SIFOFLC (alpha {cand['alpha']}, r {cand['r']}, lam 1):")
     for rate in RATES:
-        rb = lin.direct_robustness(model, lin.controller_ss("sifoflc", cand, 1.0 / rate))
+        rb = direct_robustness(model, controller_ss("sifoflc", cand, 1.0 / rate))
         print(
             f"  {rate:3d} Hz: spectral radius {rb.measure:.4f}, modulus margin "
             f"{rb.modulus_margin:.3f}, fin gain [{rb.gain_low:.2f}, {rb.gain_high:.2f}]"
@@ -259,24 +285,24 @@ def section_sweeps(model: lin.CruiseModel) -> None:
     print()
 
 
-def best_direct_margin(model: lin.CruiseModel, h: float) -> tuple[float, float, float] | None:
+def best_direct_margin(model: CruiseModel, h: float) -> tuple[float, float, float] | None:
     """(modulus margin, alpha, r) of the most robust stable direct SIFOFLC (lam = 1), or None."""
-    plant = lin.longitudinal_plant(model, h)
-    w = lin.frequency_grid(h, 400)
+    plant = longitudinal_plant(model, h)
+    w = frequency_grid(h, 400)
     best = None
     for alpha in np.round(np.arange(1.5, 1.9801, 0.04), 2):
         for r in -np.geomspace(0.3, 30.0, 25):
-            ctrl = lin.controller_ss("sifoflc", {"alpha": float(alpha), "r": float(r)}, h)
-            if lin.direct_depth_measure(model, ctrl) >= 1.0:
+            ctrl = controller_ss("sifoflc", {"alpha": float(alpha), "r": float(r)}, h)
+            if direct_depth_measure(model, ctrl, plant=plant) >= 1.0:
                 continue
-            loop = lin.fin_loop_response(plant, w, out="z", ctrl=ctrl, fin_sign=-1.0)
-            mm = lin.modulus_margin(loop)
+            loop = fin_loop_response(plant, w, out="z", ctrl=ctrl, fin_sign=-1.0)
+            mm = modulus_margin(loop, w)
             if best is None or mm > best[0]:
                 best = (mm, float(alpha), float(r))
     return best
 
 
-def section_working(model: lin.CruiseModel) -> None:
+def section_working(model: CruiseModel) -> None:
     print("== 6. Working cascade sets: linear robustness (loop broken at the fin) ==")
     print("rho = spectral radius; mm = min |1 + L|; fin gain = stable range of fin effectiveness")
     for type_name in CONTROLLER_TYPES:
@@ -286,10 +312,10 @@ def section_working(model: lin.CruiseModel) -> None:
         hd = params["heading"][type_name]
         for rate in RATES:
             h = 1.0 / rate
-            rc = lin.cascade_robustness(
-                model, lin.controller_ss(type_name, o, h), lin.controller_ss(type_name, i, h)
+            rc = cascade_robustness(
+                model, controller_ss(type_name, o, h), controller_ss(type_name, i, h)
             )
-            rh = lin.heading_robustness(model, lin.controller_ss(type_name, hd, h))
+            rh = heading_robustness(model, controller_ss(type_name, hd, h))
             print(
                 f"{type_name:7} {rate:3d} Hz  depth rho {rc.measure:.5f} "
                 f"mm {rc.modulus_margin:.3f} fin gain [{rc.gain_low:.2f}, {rc.gain_high:.2f}] "
@@ -315,7 +341,7 @@ def section_missions(end_time: float) -> None:
         cl.run_set(cl.direct_candidate_set(), 100, end_time=end_time, initial_depth=1.0,
                    label="direct* +1m")
     )  # fmt: skip
-    best = best_direct_margin(lin.cruise_model(), 0.01)
+    best = best_direct_margin(cruise_model(), 0.01)
     if best is not None:
         mm_set = cl.direct_candidate_set(alpha=best[1], r=best[2], name="direct mm-best")
         results.append(cl.run_set(mm_set, 100, end_time=end_time))
@@ -349,7 +375,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--end-time", type=float, default=300.0, help="mission length [s]")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
-    model = lin.cruise_model()
+    model = cruise_model()
     section_plant(model)
     section_transfer(model)
     section_gains()

@@ -4,9 +4,9 @@
   module is pure: it never names rclpy, and importing it never loads rclpy (a pure module may
   start its own ROS layer lazily, inside the function that needs it).
 * Packages import only the packages below them in :data:`DEPENDS`.
-* The studies (``auv_studies``) may import every package; no product package imports them, and
-  no module finds the checkout from where it lies (``Path(__file__).parents[...]``): an
-  installed package must not depend on a clone.
+* The studies (``auv_studies``) may import every package; no product package imports them or
+  python-control (their optional extra), and no module finds the checkout from where it lies
+  (``Path(__file__).parents[...]``): an installed package must not depend on a clone.
 """
 
 from __future__ import annotations
@@ -106,11 +106,16 @@ def _imported_anywhere(path: Path) -> set[str]:
     return names
 
 
+STUDIES_ONLY = frozenset({STUDIES, "control"})
+"""The studies package and python-control, its optional extra ``studies``."""
+
+
 @pytest.mark.parametrize(
     "path", [p for p in _modules() if p.relative_to(ROOT).parts[0] in PRODUCT], ids=_id
 )
 def test_no_product_module_imports_the_studies(path: Path):
-    assert STUDIES not in _imported_anywhere(path), f"{_id(path)} uses {STUDIES}"
+    used = _imported_anywhere(path) & STUDIES_ONLY
+    assert not used, f"{_id(path)} uses {sorted(used)}"
 
 
 def _names_file(node: ast.AST) -> bool:

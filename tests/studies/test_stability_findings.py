@@ -12,34 +12,46 @@ import math
 import numpy as np
 import pytest
 
-from auv_control_node.paramfile import load_param_file, packaged_param_file
-from auv_control_node.registry import CONTROLLER_TYPES, make_controller
+from auv_control_node.linear import controller_ss
+from auv_control_node.paramfile import load_param_file
+from auv_control_node.registry import CONTROLLER_TYPES
 from auv_sim_node.simulator import PhysicsConfig
 from auv_sim_node.trim import trim_level
 from auv_sim_node.vehicle import load_vehicle
 from auv_studies import missions as cl
-from auv_studies.linear import loops as lin
+from auv_studies.linear.cruise import (
+    CruiseModel,
+    cruise_model,
+    full_stern_to_depth_zeros,
+    munk_check,
+    plane_eigenvalues,
+    stern_to_depth,
+    zero_anatomy,
+)
+from auv_studies.linear.describing import sifoflc_distance_at_limit
+from auv_studies.linear.loops import cascade_measure, heading_measure
+from auv_studies.linear.sweeps import direct_pd_sweep, direct_sifoflc_sweep, signed_log_grid
 from tuner.mission import axis_setup_from_files
 
 
 @pytest.fixture(scope="module")
-def model() -> lin.CruiseModel:
-    return lin.cruise_model()
+def model() -> CruiseModel:
+    return cruise_model()
 
 
-def test_stern_to_depth_has_a_right_half_plane_zero_near_6_8_rad_s(model: lin.CruiseModel):
-    tf = lin.stern_to_depth(model)
+def test_stern_to_depth_has_a_right_half_plane_zero_near_6_8_rad_s(model: CruiseModel):
+    tf = stern_to_depth(model)
     rhp = tf.rhp_zeros
     assert len(rhp) == 1
     assert abs(rhp[0].imag) < 1e-9
     assert 6.6 < rhp[0].real < 7.0  # measured +6.7764 rad/s
     assert tf.gain < 0.0 < tf.low_frequency_sign()  # initially up, eventually down
-    coupled = lin.full_stern_to_depth_zeros(model)
+    coupled = full_stern_to_depth_zeros(model)
     assert np.min(np.abs(coupled - rhp[0])) < 1e-2  # the 12-state model has it too (+6.7762)
 
 
-def test_the_zero_is_fin_lift_against_fin_moment(model: lin.CruiseModel):
-    an = lin.zero_anatomy(model)
+def test_the_zero_is_fin_lift_against_fin_moment(model: CruiseModel):
+    an = zero_anatomy(model)
     assert an.heave_accel < 0.0  # fin lift pushes the vehicle up (-0.2986 m/s^2 per rad)
     assert an.pitch_accel < 0.0  # fin moment pitches the nose down (-1.6923 1/s^2 per rad)
     assert 0.6 < an.lever_arm < 0.7  # the fin force acts 0.638 m aft of the CB
@@ -48,64 +60,32 @@ def test_the_zero_is_fin_lift_against_fin_moment(model: lin.CruiseModel):
 
 
 def test_heave_pitch_and_sway_yaw_are_open_loop_unstable_because_of_munk(model):
-    eig = lin.plane_eigenvalues(model)
+    eig = plane_eigenvalues(model)
     lon = eig["longitudinal"][eig["longitudinal"].real > 1e-6]
     assert len(lon) == 2 and abs(lon[0].imag) > 0.05  # oscillatory pair +0.4361 +- 0.1602j
     assert all(0.3 < e.real < 0.6 for e in lon)
     lat = eig["lateral"][eig["lateral"].real > 1e-6]
     assert len(lat) == 1 and abs(lat[0].imag) < 1e-9 and 0.9 < lat[0].real < 1.2  # +1.0228
-    munk = lin.munk_check()
+    munk = munk_check()
     assert max(munk["longitudinal"].real) < 1e-6
     assert max(munk["lateral"].real) < 1e-6
 
 
 def test_the_paper_sifoflc_saturates_the_fins_within_millimetres():
-    d = lin.sifoflc_distance_at_limit({"alpha": 1.21, "r": -102.50})
+    d = sifoflc_distance_at_limit({"alpha": 1.21, "r": -102.50})
     assert 2.2e-3 < d < 2.5e-3  # 2.35 mm of signed distance
 
 
-def test_no_depth_error_pd_stabilises_the_depth_plane_at_20_hz(model: lin.CruiseModel):
-    res = lin.direct_pd_sweep(model, 0.05, num=13)
+def test_no_depth_error_pd_stabilises_the_depth_plane_at_20_hz(model: CruiseModel):
+    res = direct_pd_sweep(model, 0.05, num=13)
     assert res.stable_fraction == 0.0 and res.best > 1.0  # best 1.0154 on the 41 x 41 grid
 
 
 def test_no_paper_range_sifoflc_stabilises_the_direct_structure_at_20_hz(model):
     alphas = np.round(np.arange(0.1, 1.5001, 0.1), 2)
-    rs = lin.signed_log_grid(-3, 3, 13, zero=False)
-    res = lin.direct_sifoflc_sweep(model, 0.05, alphas, rs)
+    rs = signed_log_grid(-3, 3, 13, zero=False)
+    res = direct_sifoflc_sweep(model, 0.05, alphas, rs)
     assert res.stable_fraction == 0.0 and res.best > 1.0
-
-
-def test_the_linear_sifoflc_model_is_the_core_in_its_unsaturated_region():
-    params, h = {"alpha": 1.21, "r": -0.5}, 0.05
-    core = make_controller("sifoflc", params, h)
-    ss = lin.controller_ss("sifoflc", params, h)
-    rng = np.random.default_rng(3)
-    e = 0.05 * rng.standard_normal(200)
-    e[0] = 0.0
-    xi = np.zeros((ss.a.shape[0], 1))
-    worst = 0.0
-    for ek in e:
-        u_lin = (ss.c @ xi).item() + ss.d * ek
-        xi = ss.a @ xi + ss.b * ek
-        u_core = core.step(float(ek))
-        if abs(u_core) < 0.99 * math.radians(13.8):
-            worst = max(worst, abs(u_core - u_lin))
-    assert worst < 1e-9
-
-
-def test_the_linear_ts_model_is_the_core_in_its_central_region():
-    params, h = {"r": -0.7, "k_edot": 2.0}, 0.05
-    core = make_controller("ts_flc", params, h)
-    ss = lin.controller_ss("ts_flc", params, h)
-    e = 0.002 * np.sin(np.arange(100) * 0.3)
-    xi = np.zeros((1, 1))
-    for k, ek in enumerate(e):
-        u_lin = (ss.c @ xi).item() + ss.d * ek
-        xi = ss.a @ xi + ss.b * ek
-        u_core = core.step(float(ek))
-        if k > 0:  # the core starts with e_dot = 0, the model with e[-1] = 0
-            assert abs(u_core - u_lin) < 1e-12
 
 
 @pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
@@ -117,11 +97,11 @@ def test_working_files_load_and_are_linearly_stable_from_10_to_100_hz(type_name,
     assert set(setup.params) == {"heading", "cascade_depth", "cascade_pitch"}
     for rate in cl.RATES_HZ:
         h = 1.0 / rate
-        outer = lin.controller_ss(type_name, params["cascade_depth"][type_name], h)
-        inner = lin.controller_ss(type_name, params["cascade_pitch"][type_name], h)
-        heading = lin.controller_ss(type_name, params["heading"][type_name], h)
-        assert lin.cascade_measure(model, outer, inner) < 1.0
-        assert lin.heading_measure(model, heading) < 1.0
+        outer = controller_ss(type_name, params["cascade_depth"][type_name], h)
+        inner = controller_ss(type_name, params["cascade_pitch"][type_name], h)
+        heading = controller_ss(type_name, params["heading"][type_name], h)
+        assert cascade_measure(model, outer, inner) < 1.0
+        assert heading_measure(model, heading) < 1.0
 
 
 def _trim_speed() -> float:
@@ -174,21 +154,3 @@ def test_a_diverged_mission_is_summarized_but_not_scored():
     study = cl.mission_summary(rec)
     assert study.extras.diverged and study.summary.metrics == {}
     assert math.isnan(study.summary.fitness) and math.isfinite(study.summary.peak_abs_pitch_deg)
-
-
-@pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
-def test_every_registered_linear_model_is_its_core_for_small_errors(type_name: str):
-    """The registry's small-signal model of each type (paper set, heading) against its core."""
-    params, h = load_param_file(packaged_param_file(type_name))["heading"][type_name], 0.05
-    core = make_controller(type_name, params, h)
-    ss = lin.controller_ss(type_name, params, h)
-    e = 1e-6 * np.sin(np.arange(200) * 0.3)  # e[0] = 0: both start from rest
-    xi = np.zeros((ss.a.shape[0], 1))
-    u_lin = np.empty_like(e)
-    u_core = np.empty_like(e)
-    for k, ek in enumerate(e):
-        u_lin[k] = (ss.c @ xi).item() + ss.d * ek
-        xi = ss.a @ xi + ss.b * ek
-        u_core[k] = core.step(float(ek))
-    assert np.max(np.abs(u_core)) < 0.5 * math.radians(13.8)  # unsaturated
-    np.testing.assert_allclose(u_core, u_lin, rtol=0, atol=1e-9 * np.max(np.abs(u_core)))
