@@ -31,12 +31,11 @@ from auv_control_node.registry import CONTROLLER_TYPES
 from auv_studies.equal_terms.plan import (
     AIDS,
     StudyPlan,
-    load_average,
     missing_evaluations,
-    render,
     run_study,
     time_missions,
 )
+from auv_studies.equal_terms.render import load_average, render
 from tuner.search.tune import Progress
 
 HISTORY = "invocations.jsonl"

@@ -10,24 +10,17 @@ from types import SimpleNamespace
 import pytest
 
 from auv_control_node.paramfile import load_param_file
-from auv_studies.equal_terms.plan import (
-    AIDS,
-    Outcome,
-    StudyPlan,
-    best_of,
+from auv_studies.equal_terms.plan import AIDS, Outcome, StudyPlan, best_of, group, run_study
+from auv_studies.equal_terms.render import (
     best_on_fitness,
     claim_verdicts,
-    describe,
-    group,
     headline_table,
-    min_mwu_p,
     params_table,
     rank_tables,
-    rank_tests,
     render,
-    run_study,
     stats_tables,
 )
+from auv_studies.equal_terms.stats import describe, min_mwu_p, rank_tests
 from tuner.search.results import read_results
 from tuner.search.space import build_space
 

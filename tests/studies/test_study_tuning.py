@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from auv_studies.equal_terms.plan import StudyPlan, render, run_study
+from auv_studies.equal_terms.plan import StudyPlan, run_study
+from auv_studies.equal_terms.render import render
 
 pytestmark = pytest.mark.graph
 
