@@ -1,4 +1,4 @@
-"""Issue-11 benchmark: what a flood of stale fin commands does to a lockstep mission.
+"""Flood benchmark: what a flood of stale fin commands does to a lockstep mission.
 
 The spiral-dive graph (``auv_launch/graphs/spiral_dive.yaml``, process mode, no recorder) runs a
 mission of ``--end-time`` s of sim time three ways, side by side in one run:

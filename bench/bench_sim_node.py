@@ -1,4 +1,4 @@
-"""Issue-2 benchmark in one run: physics steps/s of the fast core and of the plain numpy version
+"""Simulator benchmark in one run: physics steps/s of the fast core and of the plain numpy version
 (``bench/bench_physics.py``), then lockstep ticks per second of the simulator node answered by a
 trivial command responder.
 

@@ -430,7 +430,7 @@ def test_topic_names_normalised_and_defaults():
     assert cfg.compression == "zstd" and cfg.stop_on_finish
 
 
-# -- a stalled recorder (issue 11) -------------------------------------------------------------
+# -- a stalled recorder -------------------------------------------------------------------------
 @pytest.mark.parametrize("stall", [0.5, 2.0])
 def test_stalled_recorder_process_loses_no_tick_with_wait_recorder(ros_context, tmp_path, stall):
     """SIGSTOP/SIGCONT of the recorder mid-run (any scheduling stall). Without the ack the
