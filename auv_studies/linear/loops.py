@@ -246,19 +246,19 @@ def cascade_robustness(model: CruiseModel, outer: StateSpace, inner: StateSpace)
 
 def heading_robustness(model: CruiseModel, ctrl: StateSpace) -> Robustness:
     """Stability and margins of the heading loop."""
-    plant, w = lateral_plant(model, ctrl.h), frequency_grid(ctrl.h)
-    loop = fin_loop_response(plant, w, out="psi", ctrl=ctrl, fin_sign=RUDDER_SIGN)
-    lo, hi = fin_gain_margins(
-        lambda k: single_loop(scaled_fin(plant, k), "psi", ctrl, RUDDER_SIGN), ctrl.h
-    )
-    return Robustness(heading_measure(model, ctrl), modulus_margin(loop, w), lo, hi)
+    return _single_robustness(lateral_plant(model, ctrl.h), "psi", ctrl, RUDDER_SIGN)
 
 
 def direct_robustness(model: CruiseModel, ctrl: StateSpace) -> Robustness:
     """Stability and margins of the direct depth loop."""
-    plant, w = longitudinal_plant(model, ctrl.h), frequency_grid(ctrl.h)
-    loop = fin_loop_response(plant, w, out="z", ctrl=ctrl, fin_sign=STERN_SIGN_DIRECT)
+    return _single_robustness(longitudinal_plant(model, ctrl.h), "z", ctrl, STERN_SIGN_DIRECT)
+
+
+def _single_robustness(plant: Plant, out: str, ctrl: StateSpace, fin_sign: float) -> Robustness:
+    w = frequency_grid(ctrl.h)
+    loop = fin_loop_response(plant, w, out=out, ctrl=ctrl, fin_sign=fin_sign)
     lo, hi = fin_gain_margins(
-        lambda k: single_loop(scaled_fin(plant, k), "z", ctrl, STERN_SIGN_DIRECT), ctrl.h
+        lambda k: single_loop(scaled_fin(plant, k), out, ctrl, fin_sign), ctrl.h
     )
-    return Robustness(direct_depth_measure(model, ctrl), modulus_margin(loop, w), lo, hi)
+    measure = stability_measure(single_loop(plant, out, ctrl, fin_sign), ctrl.h)
+    return Robustness(measure, modulus_margin(loop, w), lo, hi)
