@@ -49,7 +49,7 @@ def test_every_relative_link_resolves(page: Path):
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
 def test_every_named_module_and_script_exists(page: Path):
     text = page.read_text()
-    for module in set(re.findall(r"python -m ([a-z_][\w.]*)", text)):
+    for module in set(re.findall(r"python -m ([a-z_]\w*(?:\.\w+)*)", text)):
         assert importlib.util.find_spec(module) is not None, f"{page.name}: no module {module}"
     for script in set(re.findall(r"`(auv-[a-z]+)", text)):
         assert script in SCRIPTS, f"{page.name}: {script} is not a console script"
