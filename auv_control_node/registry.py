@@ -29,8 +29,11 @@ core classes, and its small-signal model as :class:`LinearTerm` branches of the 
 nothing there, and a new branch kind or discretisation is added there (``_term_ss``), next to this
 vocabulary, so the studies that use the models (``auv_studies.linear``) do not change.
 Everything else (nodes, parameter files, tuner, studies, results page) takes the list of types
-from here; the type also needs ``params/<name>.yaml`` and its ranges in
-``tuner/data/table_a1_ranges.yaml`` (and ``cascade_ranges.yaml``).
+from here. So a new type is its core module, its entry here, its parameter files
+(``params/<name>.yaml``, ``params/<name>_cascade.yaml``) and its search ranges in
+``tuner/data/project_ranges.yaml`` (the paper's Table A1 file and ``cascade_ranges.yaml`` hold the
+paper's three types only). The parametrised tests then run it everywhere: a swap mission into and
+out of every other type, the linear stability of its working set at 10-100 Hz, and more.
 """
 
 from __future__ import annotations

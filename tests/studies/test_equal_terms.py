@@ -126,7 +126,8 @@ def test_tiny_study_end_to_end(tmp_path: Path):
     plan = StudyPlan(out=tmp_path / "study", seeds=(1, 2), particles=2, generations=1,
                      end_time=20.0)  # fmt: skip
     study = run_study(plan, rerun_engine="mission", log=lambda _: None)
-    assert len(study.outcomes) == 2 * 3 * 2 and len(study.bests) == 6
+    types = len(plan.types)  # every registered type: aids x types x seeds
+    assert len(study.outcomes) == 2 * types * 2 and len(study.bests) == 2 * types
     for o in study.outcomes:  # each tuning: the plan's budget, the mission engine, its aids
         log = read_results(plan.results_path(o.aids, o.type_name, o.seed))
         assert sum(r.final for r in log.evaluations) == plan.evaluations == 4

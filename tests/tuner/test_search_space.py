@@ -87,7 +87,8 @@ def test_cascade_keeps_the_heading_range_and_adds_both_depth_stages(type_name: s
     stages = [d.stage for d in cascade.dimensions if d.node == D]
     assert stages == sorted(stages, key=["cascade_depth", "cascade_pitch"].index)
     assert set(stages) == {"cascade_depth", "cascade_pitch"}
-    assert {d.source for d in cascade.dimensions if d.node == D} == {CASCADE_FILE}
+    sources = {d.source for d in cascade.dimensions if d.node == D}
+    assert sources == {range_file(type_name, "cascade_depth")}
 
 
 @pytest.mark.parametrize("type_name", CONTROLLER_TYPES)
