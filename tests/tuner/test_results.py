@@ -215,6 +215,12 @@ def test_a_resumed_run_ends_where_an_uninterrupted_one_does(uninterrupted: TuneR
     assert len(log.finals()) == 16
 
 
+def test_a_fresh_run_keeps_the_time_each_record_was_written(uninterrupted: TuneResult):
+    assert all(r.time for r in uninterrupted.records)
+    on_disk = read_results(uninterrupted.results_path).evaluations
+    assert [r.time for r in on_disk] == [r.time for r in uninterrupted.records]
+
+
 def test_resuming_a_finished_run_runs_nothing(uninterrupted: TuneResult):
     again = tune("sifoflc", seed=4, results_path=uninterrupted.results_path, resume=True, **RUN)
     assert again.replayed == 16 and again.best_fitness == uninterrupted.best_fitness

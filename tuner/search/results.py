@@ -27,7 +27,7 @@ import hashlib
 import json
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -269,9 +269,15 @@ class ResultsFile:
         self._stream.flush()
         os.fsync(self._stream.fileno())
 
-    def append(self, record: EvaluationRecord) -> None:
-        """Append one evaluation attempt (flushed and synced)."""
-        self._write(record.to_line())
+    def append(self, record: EvaluationRecord) -> EvaluationRecord:
+        """Append one evaluation attempt (flushed and synced).
+
+        Returns:
+            The record as written: stamped with the time of writing if it had none.
+        """
+        stamped = record if record.time else replace(record, time=_now())
+        self._write(stamped.to_line())
+        return stamped
 
     def append_generation(
         self,

@@ -249,14 +249,14 @@ class _Session:
         """Evaluate the missing particles of the current generation, appending as they finish."""
         g = opt.generation
         for _, attempts in pool.run(evaluate, self._tasks(g, opt.ask())):
-            for rec in attempts:
-                self.out.append(rec)
+            for attempt in attempts:
+                rec = self.out.append(attempt)  # stamped: the run's records carry their times
                 self.records.append(rec)
                 if not rec.ok:
                     first = rec.message.splitlines()[0] if rec.message else ""
                     _logger.warning("generation %d particle %d attempt %d: %s: %s",
                                     g, rec.particle, rec.attempt, rec.status, first)  # fmt: skip
-            final = attempts[-1]
+            final = self.records[-1]  # the last attempt, as written
             if not final.final:
                 raise TuneInterrupted(
                     f"{final.message}; resume {self.out.path} with resume=True",
