@@ -55,3 +55,12 @@ def test_every_named_module_and_script_exists(page: Path):
         assert script in SCRIPTS, f"{page.name}: {script} is not a console script"
     for path in set(re.findall(r"`((?:bench|examples|scripts)/[\w./-]+\.(?:py|sh|yaml))", text)):
         assert (ROOT / path).is_file(), f"{page.name}: {path} does not exist"
+
+
+def test_the_speed_page_holds_the_table_its_bench_writes():
+    page = (ROOT / "docs" / "speed.md").read_text()
+    block = re.search(r"<!-- bench-graph:start -->\n(.*?)\n<!-- bench-graph:end -->", page, re.S)
+    assert block is not None
+    lines = block.group(1).splitlines()
+    assert lines[0].startswith("`python bench/bench_graph.py")
+    assert sum(ln.startswith("| 20 Hz |") for ln in lines) == 6
