@@ -1,4 +1,5 @@
-"""Fast CDR coding of ``nav_msgs/Odometry`` and ``sensor_msgs/JointState`` (no rclpy).
+"""Fast CDR coding of ``nav_msgs/Odometry``, ``sensor_msgs/JointState`` and ``tf2_msgs/TFMessage``
+(no rclpy).
 
 rclpy's generic conversion costs about 50 us to build and serialize an Odometry and 50 us to
 deserialize one; the lockstep graph moves one Odometry per tick to four subscribers, so this module
@@ -161,6 +162,52 @@ class JointStateCodec:
         return stamp, values[3 : 3 + n], values[4 + n : 4 + 2 * n], values[5 + 2 * n :]
 
 
+class TfMessageCodec:
+    """Encoder for ``tf2_msgs/msg/TFMessage`` with a fixed list of (parent, child) frame pairs.
+
+    The message is a sequence of ``geometry_msgs/TransformStamped`` (header: stamp, frame_id;
+    child_frame_id; translation x, y, z [m]; rotation x, y, z, w). The frame ids are fixed, so
+    the layout (string lengths, alignment) is worked out once and each message is one
+    ``struct.pack``; the bytes equal ``rclpy.serialization.serialize_message`` of the same
+    message (tests check it). No ``tf2_msgs`` import: the bytes are what the wire carries.
+
+    Args:
+        frames: ``(frame_id, child_frame_id)`` of each transform, in message order.
+    """
+
+    def __init__(self, frames: Sequence[tuple[str, str]]) -> None:
+        self.frames = tuple((str(a), str(b)) for a, b in frames)
+        fmt, off = "<I", 4
+        self._strings: list[bytes] = []
+        for parent, child in self.frames:
+            pad = (-off) % 4
+            fmt += f"{pad}xiI"  # header.stamp
+            off += pad + 8
+            for text in (parent, child):
+                raw = text.encode() + b"\x00"
+                pad = (-off) % 4
+                fmt += f"{pad}xI{len(raw)}s"
+                off += pad + 4 + len(raw)
+                self._strings.append(raw)
+            pad = (-off) % 8
+            fmt += f"{pad}x7d"  # translation, rotation
+            off += pad + 56
+        self._struct = struct.Struct(fmt)
+
+    def encode(self, t_ns: int, poses: Sequence[tuple[Sequence[float], Sequence[float]]]) -> bytes:
+        """Serialized TFMessage, every transform stamped ``t_ns`` [ns >= 0]; ``poses``: one
+        ``(translation [m], quaternion (x, y, z, w))`` per frame pair."""
+        if len(poses) != len(self.frames):
+            raise ValueError(f"{len(poses)} poses for {len(self.frames)} frame pairs")
+        sec, nanosec = divmod(t_ns, 1_000_000_000)
+        args: list[object] = [len(self.frames)]
+        strings = iter(self._strings)
+        for pos, quat in poses:
+            a, b = next(strings), next(strings)
+            args += [sec, nanosec, len(a), a, len(b), b, *pos, *quat]
+        return _HEAD + self._struct.pack(*args)
+
+
 _TIME = struct.Struct("<iI")
 
 
@@ -170,17 +217,19 @@ def time_bytes(t_ns: int) -> bytes:
     return _HEAD + _TIME.pack(*divmod(t_ns, 1_000_000_000))
 
 
-def decode_time(data: bytes | memoryview) -> int | None:
+def decode_time(data: bytes | memoryview, offset: int = 4) -> int | None:
     """The leading ``builtin_interfaces/Time`` of a CDR message [ns] (a ``Time``, a ``Clock``,
     or any message that starts with a ``std_msgs/Header``), or ``None``.
 
     After the 4-byte encapsulation header (``00 00`` big endian, ``00 01`` little endian, then
     two option bytes) such a message holds ``int32 sec`` at offset 4 and ``uint32 nanosec`` at
-    offset 8. ``None`` for another encapsulation, a short buffer or a negative or malformed stamp.
+    offset 8 (``offset``: a stamp elsewhere, e.g. 8 for the first transform of a
+    ``tf2_msgs/TFMessage``). ``None`` for another encapsulation, a short buffer or a negative or
+    malformed stamp.
     """
     try:
         e = _endian(data)
-        sec, nanosec = struct.unpack_from(e + "iI", data, 4)
+        sec, nanosec = struct.unpack_from(e + "iI", data, offset)
     except (ValueError, struct.error):
         return None
     return sec * 1_000_000_000 + nanosec if sec >= 0 and nanosec < 1_000_000_000 else None

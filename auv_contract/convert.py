@@ -20,13 +20,14 @@ from sensor_msgs.msg import JointState
 from auv_contract.cdr import (
     JointStateCodec,
     OdometryCodec,
+    TfMessageCodec,
     decode_joint_state,
     decode_joint_state_rates,
     decode_odometry,
     diagonal_covariance,
     time_bytes,
 )
-from auv_contract.frames import euler_from_quat, quat_from_euler, state_to_enu
+from auv_contract.frames import Q_ENU_NED, Q_FSD_FLU, euler_from_quat, quat_from_euler, state_to_enu
 from auv_contract.interface import (
     FIN_RUDDER,
     FIN_STERN,
@@ -325,3 +326,46 @@ def decode_reference(data: bytes) -> tuple[int, dict[str, tuple[float, float]]]:
         if i < len(positions):
             values[name] = (float(positions[i]), float(rates[i]) if i < len(rates) else 0.0)
     return stamp, values
+
+
+# -- /tf and /tf_static ------------------------------------------------------------------------
+
+DYNAMIC_TRANSFORMS: tuple[tuple[str, str], ...] = ((FRAME_ODOM, FRAME_BASE),)
+"""``(parent, child)`` of each vehicle's transform on ``/tf`` every tick: REP-105 ``odom ->
+base_link``. The NED twin ``odom_ned -> base_link_fsd`` is the chain through the two static
+transforms (a second parent of ``base_link_fsd`` would break the tree: tf2 allows one)."""
+STATIC_TRANSFORMS: tuple[tuple[str, str, tuple[float, float, float, float]], ...] = (
+    (FRAME_ODOM, FRAME_ODOM_NED, Q_ENU_NED),
+    (FRAME_BASE, FRAME_BASE_FSD, Q_FSD_FLU),
+)
+"""``(parent, child, rotation)`` of each vehicle's fixed transforms on ``/tf_static`` (same
+origins): NED in ENU, and forward-starboard-down in forward-left-up (pi about x, its own
+inverse)."""
+_ORIGIN = (0.0, 0.0, 0.0)
+
+
+@functools.cache
+def _tf_codec(frames: tuple[tuple[str, str], ...]) -> TfMessageCodec:
+    return TfMessageCodec(frames)
+
+
+def tf_frames(prefixes: Sequence[str]) -> tuple[tuple[str, str], ...]:
+    """The ``(parent, child)`` pairs of :func:`tf_bytes` for vehicles with these frame
+    prefixes, in message order."""
+    return tuple((p + a, p + b) for p in prefixes for a, b in DYNAMIC_TRANSFORMS)
+
+
+def tf_bytes(states: Sequence[Sequence[float]], t_ns: int, prefixes: Sequence[str]) -> bytes:
+    """``/tf`` of one tick (``tf2_msgs/TFMessage`` CDR): ``<prefix>odom -> <prefix>base_link``
+    (ENU position [m], FLU-in-ENU quaternion) of each vehicle state (NED/FSD 12-state), stamped
+    ``t_ns``."""
+    poses = [state_to_enu(state)[:2] for state in states]
+    return _tf_codec(tf_frames(prefixes)).encode(t_ns, poses)
+
+
+def tf_static_bytes(prefixes: Sequence[str], t_ns: int = 0) -> bytes:
+    """``/tf_static`` (``tf2_msgs/TFMessage`` CDR): each vehicle's :data:`STATIC_TRANSFORMS`
+    with its frame prefix, stamped ``t_ns``."""
+    frames = tuple((p + a, p + b) for p in prefixes for a, b, _ in STATIC_TRANSFORMS)
+    poses = [(_ORIGIN, q) for _ in prefixes for _, _, q in STATIC_TRANSFORMS]
+    return _tf_codec(frames).encode(t_ns, poses)

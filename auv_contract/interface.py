@@ -175,6 +175,35 @@ CLOCK = Topic(
     "Sim time for use_sim_time nodes; one message per tick, equal to the tick's stamp.",
 )
 
+TF = Topic(
+    "/tf",
+    "tf2_msgs/msg/TFMessage",
+    Qos(depth=100),
+    "auv_sim",
+    "tf2 (REP-105): per tick, odom -> base_link of each vehicle (the odom pose: ENU position [m], "
+    "FLU-in-ENU quaternion), stamped at the tick, frame ids after the frame prefix. The NED twin "
+    "odom_ned -> base_link_fsd is the chain through /tf_static. QoS as tf2_ros's broadcaster. "
+    "Needs the tf2_msgs package (a pip install builds it: scripts/build_interfaces.py).",
+)
+TF_STATIC = Topic(
+    "/tf_static",
+    "tf2_msgs/msg/TFMessage",
+    LATCHED,
+    "auv_sim",
+    "tf2 fixed frames, once at the first tick (transient local: late joiners get it too): "
+    "odom -> odom_ned (NED in ENU) and base_link -> base_link_fsd (FSD in FLU, pi about x) of each "
+    "vehicle, zero translation, frame prefix as /tf.",
+)
+DIAGNOSTICS = Topic(
+    "/diagnostics",
+    "diagnostic_msgs/msg/DiagnosticArray",
+    RELIABLE,
+    "auv_sim",
+    "The run status of sim/status as ROS diagnostics tools read it: one DiagnosticStatus "
+    "(name = the simulator's node name) in a DiagnosticArray stamped with the sim time of the "
+    "status, sent with every sim/status message.",
+)
+
 RECORDER_ACK = Topic(
     "recorder/ack",
     "builtin_interfaces/msg/Time",
@@ -197,6 +226,9 @@ TOPICS: tuple[Topic, ...] = (
     REFERENCE,
     SIM_STATUS,
     CLOCK,
+    TF,
+    TF_STATIC,
+    DIAGNOSTICS,
 )
 """Every topic of the spiral-dive graph, in README order."""
 

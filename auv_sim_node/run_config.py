@@ -141,6 +141,12 @@ class SimRunConfig:
         False, "End the node when the run finishes (exit 0) or faults (exit 3)"
     )
     publish_clock: bool = param(True, "Publish /clock every tick (for use_sim_time nodes)")
+    publish_tf: bool = param(
+        True,
+        "Publish /tf (odom -> base_link every tick) and /tf_static (odom -> odom_ned, "
+        "base_link -> base_link_fsd) with the frame prefix; needs the tf2_msgs package",
+        read_only=True,
+    )
     frame_prefix: str = param(
         "",
         "Put before every frame id of the odometry (odom, base_link and the NED twins), e.g. "

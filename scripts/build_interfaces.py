@@ -76,7 +76,7 @@ CHECK = (
 def source_hash() -> str:
     """sha256 of the interface sources and this script (a change rebuilds)."""
     digest = hashlib.sha256()
-    for path in sorted(p for p in SOURCE.rglob("*") if p.is_file()) + [Path(__file__)]:
+    for path in [*sorted(p for p in SOURCE.rglob("*") if p.is_file()), Path(__file__)]:
         digest.update(path.name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()
 
@@ -91,11 +91,12 @@ def runtime_env(prefix: Path) -> dict[str, str]:
     """The environment in which the package installed in ``prefix`` is found."""
     env = dict(os.environ)
     if prefix.resolve() != Path(sys.prefix).resolve():
-        for var, path in (("LD_LIBRARY_PATH", prefix / "lib"), ("PYTHONPATH", site_packages(prefix))):
+        for var, path in (
+            ("LD_LIBRARY_PATH", prefix / "lib"),
+            ("PYTHONPATH", site_packages(prefix)),
+            ("AMENT_PREFIX_PATH", prefix),
+        ):
             env[var] = os.pathsep.join([str(path), *filter(None, [env.get(var, "")])])
-        env["AMENT_PREFIX_PATH"] = os.pathsep.join(
-            [str(prefix), *filter(None, [env.get("AMENT_PREFIX_PATH", "")])]
-        )
     return env
 
 
@@ -138,16 +139,12 @@ def build(prefix: Path, work: Path) -> None:
         subprocess.CalledProcessError: A step failed (its output is in ``work/build.log``).
     """
     tools = work / "tools"
-    cmake = shutil.which("cmake")
-    extra = [] if cmake and _version(cmake) >= CMAKE_MIN else ["cmake>=3.21"]
-    ninja = shutil.which("ninja")
+    cmake, ninja, extra = shutil.which("cmake"), shutil.which("ninja"), []
+    if not cmake or _version(cmake) < CMAKE_MIN:
+        cmake, extra = str(tools / "bin" / "cmake"), [*extra, "cmake>=3.21"]
     if not ninja and not shutil.which("make"):
-        extra.append("ninja")
+        ninja, extra = str(tools / "bin" / "ninja"), [*extra, "ninja"]
     _pip(tools, *BUILD_TOOLS, *extra)
-    if extra and "cmake>=3.21" in extra:
-        cmake = str(tools / "bin" / "cmake")
-    if not ninja and "ninja" in extra:
-        ninja = str(tools / "bin" / "ninja")
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
         [str(site_packages(tools)), *filter(None, [env.get("PYTHONPATH", "")])]
@@ -186,10 +183,10 @@ def main(argv: list[str] | None = None) -> int:
     prefix: Path = args.prefix.resolve()
     stamp = prefix / "share" / PACKAGE / STAMP
     wanted = source_hash()
-    if not args.force and stamp.is_file() and stamp.read_text().strip() == wanted:
-        if works(prefix):
-            print(f"{PACKAGE}: up to date in {prefix}")
-            return 0
+    current = stamp.is_file() and stamp.read_text().strip() == wanted
+    if current and not args.force and works(prefix):
+        print(f"{PACKAGE}: up to date in {prefix}")
+        return 0
     missing = [c for c in ("cc", "c++") if not shutil.which(c)]
     if missing:
         print(

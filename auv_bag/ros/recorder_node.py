@@ -106,6 +106,7 @@ __all__ = [
     "RecorderNode",
     "cdr_stamp_ns",
     "main",
+    "stamp_offset",
     "starts_with_stamp",
 ]
 
@@ -140,6 +141,22 @@ def starts_with_stamp(msg_type: str) -> bool:
     """Whether messages of ``msg_type`` start with a ``std_msgs/Header`` or a ``Time``."""
     fields = msg_class(msg_type).get_fields_and_field_types()
     return next(iter(fields.values()), "") in _STAMP_FIRST
+
+
+def stamp_offset(msg_type: str) -> int | None:
+    """Where the stamp that dates a ``msg_type`` message is, as a CDR payload offset: 0 for a
+    type that starts with a ``Header`` or ``Time``; 4 for one that starts with a sequence of
+    such messages (``tf2_msgs/TFMessage``: the first transform's stamp, after the sequence
+    length); ``None`` for any other type."""
+    if starts_with_stamp(msg_type):
+        return 0
+    fields = msg_class(msg_type).get_fields_and_field_types()
+    first = next(iter(fields.values()), "")
+    if first.startswith("sequence<") and "/" in first:
+        package, name = first[len("sequence<") :].split(",")[0].rstrip(">").split("/")
+        if starts_with_stamp(f"{package}/msg/{name}"):
+            return 4
+    return None
 
 
 def _offered_qos(infos: Sequence[Any]) -> Qos:
@@ -178,6 +195,7 @@ class _Channel:
     stamped: bool
     record: bool = True
     clock: bool = False  # its stamps are the simulator's clock
+    stamp_at: int = 4  # byte offset of the stamp (after the 4-byte encapsulation header)
     retimed: int = 0  # messages logged at the clock instead of their stamp
     last_ns: int = -1  # latest sim stamp seen [ns]
     first_ns: int = -1  # earliest sim stamp seen [ns]
@@ -219,6 +237,7 @@ class RecorderNode(Node):
         self._writer = self._open_bag()
         try:
             selected, foreign = select_topics(self._cfg.topics)
+            selected = self._installed(selected)
             self._foreign = list(foreign)
             self._channels = [self._subscribe(t) for t in selected if t.name not in _ODOMETRY]
             self._deferred = [(t, True) for t in selected if t.name in _ODOMETRY]
@@ -275,7 +294,9 @@ class RecorderNode(Node):
         profile = qos_profile(topic)
         profile.depth = max(profile.depth, READER_DEPTH)
         clock = topic in _CLOCK_TOPICS
-        ch = _Channel(topic, "", starts_with_stamp(topic.msg_type), record, clock)
+        offset = stamp_offset(topic.msg_type)
+        ch = _Channel(topic, "", offset is not None, record, clock=clock)
+        ch.stamp_at = 4 + (offset or 0)
         ch.status, ch.odometry = topic is SIM_STATUS, topic in (ODOM, ODOM_NED)
         ch.acked = topic in _ACKED
         self._ack_inputs = None  # the channels _acked_tick reads, found again
@@ -290,18 +311,46 @@ class RecorderNode(Node):
 
     def _subscribe_odometry(self) -> None:
         waiting = [
-            ch
+            ch.name
             for ch in self._channels
             if ch.sub.get_publisher_count() == 0 or not ch.sub.receiving()
-        ]
+        ] + self._declared_unsubscribed()
         if waiting and time.monotonic() - self._ready_since < READY_TIMEOUT:
             return
         self._ready_timer.cancel()
         if waiting:
-            names = ", ".join(ch.name for ch in waiting)
+            names = ", ".join(waiting)
             self.get_logger().warning(f"no publisher yet on {names}; recording odometry anyway")
         self._channels += [self._subscribe(t, record=r) for t, r in self._deferred]
         self._deferred = []
+
+    def _declared_unsubscribed(self) -> list[str]:
+        """Topics of the ``topics`` list outside the contract that have no subscription yet (no
+        publisher seen). The odometry subscriptions, which let the simulator start, wait for
+        them as for the contract's topics (up to ``READY_TIMEOUT``), so a declared topic whose
+        publisher is already up loses none of the run's first ticks to discovery."""
+        return [request.name for request in self._foreign]
+
+    def _installed(self, topics: Sequence[Topic]) -> list[Topic]:
+        """The contract topics whose message type is installed. One that is not (``tf2_msgs``
+        on a pip install that could not build it) is left out with a warning when it is only
+        in the default list, and is an error when ``topics`` names it."""
+        kept = []
+        for topic in topics:
+            try:
+                msg_class(topic)
+            except (ImportError, AttributeError) as err:
+                if self._cfg.topics != ALL_TOPICS:
+                    raise ConfigError(
+                        f"{self.get_name()}: topics: {topic.name} is {topic.msg_type}, which is "
+                        f"not installed ({err})"
+                    ) from err
+                self.get_logger().warning(
+                    f"not recording {topic.name}: {topic.msg_type} is not installed ({err})"
+                )
+                continue
+            kept.append(topic)
+        return kept
 
     def _subscribe_foreign(self) -> None:
         for request in list(self._foreign):
@@ -345,9 +394,9 @@ class RecorderNode(Node):
             return
         self._last_msg_wall = time.monotonic()
         report = _status_report(data) if ch.status else None
-        if ch.stamped and data[:4] == _LE_HEAD and len(data) >= 12:
+        if ch.stamped and data[:4] == _LE_HEAD and len(data) >= ch.stamp_at + 8:
             # the per-tick path: cdr_stamp_ns and _log_time inline for a stamp on the clock
-            sec, nanosec = _STAMP_LE.unpack_from(data, 4)
+            sec, nanosec = _STAMP_LE.unpack_from(data, ch.stamp_at)
             stamp, clock = sec * 1_000_000_000 + nanosec, self._sim_clock_ns
             if sec < 0 or nanosec >= 1_000_000_000:
                 stamp = self._log_time(ch, None)
@@ -357,7 +406,9 @@ class RecorderNode(Node):
             elif clock is None or not -self._tolerance_ns <= stamp - clock <= self._tolerance_ns:
                 stamp = self._log_time(ch, stamp)  # before the first tick, or off the clock
         else:
-            stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
+            stamp = (
+                cdr_stamp_ns(data, ch.stamp_at) if ch.stamped else (report[1] if report else None)
+            )
             stamp = self._log_time(ch, stamp)
         last = ch.last_ns  # the per-message path: plain comparisons, no min()/max() calls
         advanced = stamp > last

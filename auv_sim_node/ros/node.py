@@ -25,6 +25,7 @@ from auv_contract import convert
 from auv_contract.cdr import decode_time
 from auv_contract.interface import (
     CLOCK,
+    DIAGNOSTICS,
     FIN_RUDDER,
     FIN_STATE,
     FIN_STERN,
@@ -36,6 +37,8 @@ from auv_contract.interface import (
     RUDDER_CMD,
     SIM_STATUS,
     STERN_CMD,
+    TF,
+    TF_STATIC,
 )
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.bus import Inlet, Outlet, Source
@@ -44,6 +47,7 @@ from auv_contract.ros.qos import qos_profile
 from auv_contract.ros.spin import run_command_line
 from auv_sim_node.lockstep import UNKNOWN_NODE, Lockstep, realtime_verdict, source_matches
 from auv_sim_node.plant import PhysicsConfig
+from auv_sim_node.ros.tf_node import DiagnosticsOutlet, TfBroadcaster
 from auv_sim_node.run_config import SimRunConfig
 from auv_sim_node.sensors import SENSOR_PREFIX, SensorConfig, SensorModel
 from auv_sim_node.simulator import VehicleSimulator
@@ -88,6 +92,8 @@ class SimNode(Node):
             t: Outlet(self, t)
             for t in (ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK)
         }  # the truth publishers always exist (a recorder waits for every topic's publisher)
+        self._tf = TfBroadcaster(self, (run.frame_prefix,), enabled=run.publish_tf)
+        self._diagnostics = DiagnosticsOutlet(self)
         pub = self._pub  # the per-tick outlets, looked up once
         self._clock_out, self._fin_out = pub[CLOCK], pub[FIN_STATE]
         self._odom_out, self._truth_out = (
@@ -294,10 +300,16 @@ class SimNode(Node):
         self._waiting_since = self._sent_at = time.monotonic()
 
     def _tick_messages(self) -> _Messages:
-        """``/clock`` (with ``publish_clock``) and the odometry of the current tick."""
+        """``/clock`` (with ``publish_clock``), ``/tf`` and the odometry of the current tick."""
+        odometry = self._odometry()
+        tf = self._tf.tick((self._published_state(),), self._lock.t_ns)
         if not self._run.current.publish_clock:
-            return self._odometry()
-        return [(self._clock_out, convert.clock_bytes(self._lock.t_ns)), *self._odometry()]
+            return [*tf, *odometry]
+        return [(self._clock_out, convert.clock_bytes(self._lock.t_ns)), *tf, *odometry]
+
+    def _published_state(self) -> Sequence[float]:
+        """The state the current tick's odometry carries (measured, with the sensor model on)."""
+        return self._measured[1] if self._sensors.enabled else self._sim.state
 
     def _odometry(self) -> _Messages:
         """The current tick's odometry messages in publish order: with the sensor options the
@@ -494,7 +506,9 @@ class SimNode(Node):
         }
         values["stale"] += self._lock.stale
         values["future"] += self._lock.protocol_errors
-        self._pub[SIM_STATUS].publish(convert.status(level, message, values, name=self.get_name()))
+        status = convert.status(level, message, values, name=self.get_name())
+        self._pub[SIM_STATUS].publish(status)
+        self._diagnostics.publish(status, self._lock.t_ns)
 
     def close(self) -> None:
         """Report the final status (if the context is still up)."""
@@ -516,7 +530,10 @@ def usage(_: str | None = None) -> str:
             "tick k+1 is computed once every required command stamped t_k is in; paced: any "
             "command received after tick k answers it (stacks that do not echo stamps), held "
             "after pace_timeout; realtime: free-running, last command held.",
-            publishes=(ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK),
+            publishes=(
+                *(ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK),
+                *(TF, TF_STATIC, DIAGNOSTICS),
+            ),
             subscribes=(RUDDER_CMD, STERN_CMD),
             groups=(
                 param_group("run settings (SimRunConfig)", SimRunConfig),

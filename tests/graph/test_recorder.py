@@ -141,6 +141,8 @@ def test_whole_run_recorded_with_sim_time_and_the_final_tick(
     for topic, items in msgs.items():
         if topic == "/clock":
             assert [t for t, _ in items] == [_ns(m.clock) for _, m in items] == TICKS
+        elif topic in ("/tf", "/tf_static"):  # stamped in the first transform
+            assert [t for t, _ in items] == [_ns(m.transforms[0].header.stamp) for _, m in items]
         elif topic != "/sim/status":
             assert [t for t, _ in items] == [_ns(m.header.stamp) for _, m in items]
     assert [t for t, _ in msgs["/odom_ned"]] == [t for t, _ in msgs["/odom"]] == TICKS

@@ -42,6 +42,7 @@ ROSDEP_KEYS = {
             "rosgraph_msgs",
             "sensor_msgs",
             "std_msgs",
+            "tf2_msgs",
         )
     },
     # rosdistro rosdep/python.yaml keys
