@@ -254,6 +254,26 @@ def _skip_string(e: str, data: bytes | memoryview, off: int) -> int:
     return off + 4 + n
 
 
+def _read_string(e: str, data: bytes | memoryview, off: int) -> tuple[str, int]:
+    """The CDR string at the 4-aligned position from ``off`` and the offset after it."""
+    off += (-off) % 4
+    (n,) = struct.unpack_from(e + "I", data, off)
+    if off + 4 + n > len(data):
+        raise struct.error(f"string of {n} bytes past the end of a {len(data)}-byte message")
+    return bytes(data[off + 4 : off + 4 + n]).rstrip(b"\x00").decode(), off + 4 + n
+
+
+def decode_odometry_frames(data: bytes | memoryview) -> tuple[str, str]:
+    """``(header.frame_id, child_frame_id)`` of a serialized Odometry.
+
+    Raises:
+        ValueError: Not plain CDR or not UTF-8. struct.error: The bytes are too short.
+    """
+    e = _endian(data)
+    frame_id, off = _read_string(e, data, 12)
+    return frame_id, _read_string(e, data, off)[0]
+
+
 def _align8(off: int) -> int:
     """``off`` (from the start of the bytes) moved to the next 8-byte boundary of the payload,
     which starts after the 4-byte encapsulation header."""

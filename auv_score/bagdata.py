@@ -47,9 +47,10 @@ import numpy as np
 from auv_bag import BagError, open_bag
 from auv_bag.columns import MessageTable, joint_columns, odometry_columns
 from auv_bag.schema import flat_fields
-from auv_contract.cdr import JOINT_STATE_FIELDS, ODOMETRY_FIELDS
+from auv_contract.cdr import JOINT_STATE_FIELDS, ODOMETRY_FIELDS, decode_odometry_frames
 from auv_contract.frames import quat_mul
 from auv_contract.interface import REF_DEPTH, REF_YAW
+from auv_score.frames import FrameDecision, odometry_frame
 from guidance_node.profiles import GuidanceConfig, SpiralReference
 
 if TYPE_CHECKING:
@@ -165,6 +166,8 @@ class RunData:
     """Odometry ticks the bag lacks (see the module docstring); empty for a complete run."""
     odom_topic: str = ""
     """The odometry topic the state was read from (the truth twin when the bag has it)."""
+    frame: FrameDecision | None = None
+    """The odometry's frame convention and how it was decided (its frame ids, ``frame``)."""
 
     @property
     def speed(self) -> np.ndarray:
@@ -242,6 +245,18 @@ def uses_fixed_layout(bag: BagReader, topic: str) -> bool:
     return not text or flat_fields(text, info.msg_type) == _LAYOUTS[info.msg_type]
 
 
+def _frame_ids(bag: BagReader, table: MessageTable, *, generic: bool) -> tuple[str, str]:
+    """``(frame_id, child_frame_id)`` of the first odometry message of ``table``."""
+    data = bytes(table.data(0))
+    try:
+        if not generic and uses_fixed_layout(bag, table.topic):
+            return decode_odometry_frames(data)
+        obj = bag.decoder(table.topic)(data)
+    except (ValueError, struct.error) as err:
+        raise BagError(f"{bag.path}: cannot decode {table.topic!r}: {err}") from err
+    return str(obj.header.frame_id), str(obj.child_frame_id)
+
+
 def _columns(
     bag: BagReader, table: MessageTable, keys: Sequence[str] | None, *, generic: bool
 ) -> tuple[np.ndarray, ...]:
@@ -293,7 +308,7 @@ def load_run(
     path: str | Path,
     *,
     odom_topic: str = "/odom_ned",
-    frame: str = "ned",
+    frame: str | None = None,
     reference_topic: str | None = "/guidance/reference",
     profile: GuidanceConfig | None = None,
     fins_topic: str | None = "/fins/state",
@@ -306,7 +321,9 @@ def load_run(
     Args:
         path: Bag file or rosbag2 directory (MCAP or sqlite3).
         odom_topic: Odometry topic (``nav_msgs/msg/Odometry``).
-        frame: ``ned`` (NED/FSD, e.g. ``/odom_ned``) or ``enu`` (REP-105 ENU/FLU).
+        frame: ``ned`` (NED/FSD, e.g. ``/odom_ned``) or ``enu`` (REP-105 ENU/FLU), checked
+            against the odometry's frame ids (:func:`auv_score.frames.odometry_frame`);
+            ``None``: the convention the frame ids say.
         reference_topic: Reference topic (``sensor_msgs/msg/JointState`` with names depth, yaw) at
             any rate; ``None``, absent from the bag or without messages: use ``profile``.
         profile: Reference profile used when the bag has no references (default: the paper's),
@@ -321,8 +338,9 @@ def load_run(
 
     Raises:
         BagError: missing topic, wrong type, no odometry, undecodable message, bad frame name.
+        ScoreError: ``frame`` contradicts the frame ids, or neither says the convention.
     """
-    if frame not in ("ned", "enu"):
+    if frame not in (None, "ned", "enu"):
         raise BagError(f"frame = {frame!r}: expected 'ned' or 'enu'")
     bag = open_bag(path)
     names = {t.name: t for t in bag.topics}
@@ -346,6 +364,12 @@ def load_run(
     stamps, pose, twist = _columns(bag, tables[odom_topic], None, generic=generic)
     if not len(stamps):
         raise BagError(f"{path}: {odom_topic} has no messages")
+    decision = odometry_frame(
+        *_frame_ids(bag, tables[odom_topic], generic=generic),
+        frame,
+        topic=odom_topic,
+        where=f"{path}: ",
+    )
     origin = int(stamps[0])
     expected = bag.metadata_record(EXPECTED_RECORD)
     gaps = find_gaps(
@@ -356,7 +380,7 @@ def load_run(
         end_ns=_int(expected, "end_ns"),
     )
     t = _seconds(stamps, origin)
-    state = _state(pose, twist, frame)
+    state = _state(pose, twist, decision.frame)
     if reference_topic in tables:
         ref_stamps, values = _columns(
             bag, tables[reference_topic], (REF_DEPTH, REF_YAW), generic=generic
@@ -380,7 +404,7 @@ def load_run(
         fin[hit] = values[pos[hit]]
     return RunData(
         Path(path), t, state, ref[:, 0], ref[:, 1], fin[:, 0], fin[:, 1], bag.truncated, source,
-        note, origin, gaps, odom_topic,
+        note, origin, gaps, odom_topic, decision,
     )  # fmt: skip
 
 

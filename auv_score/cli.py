@@ -40,8 +40,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument(
         "--frame",
         choices=("ned", "enu"),
-        default="ned",
-        help="frame convention of the odometry topic (default ned)",
+        default=None,
+        help="frame convention of the odometry topic; default: what its frame ids say (REP-105 "
+        "map/odom -> base_link: enu; odom_ned -> base_link_fsd: ned, any prefix). A --frame "
+        "that contradicts the frame ids, or frame ids of no known convention without --frame, "
+        "is an error",
     )
     parser.add_argument(
         "--reference-topic",

@@ -76,6 +76,7 @@ class _Scored:
     error: str = ""
     status: RunStatus | None = None
     gaps: tuple[Gap, ...] = ()
+    frame_note: str = ""
 
     def as_dict(self) -> dict[str, Any]:
         if self.summary is None:
@@ -85,6 +86,7 @@ class _Scored:
             "summary": self.summary.as_dict(),
             "references": self.references,
             "reference_note": self.reference_note,
+            "frame": self.frame_note,
             "t_origin_ns": self.t_origin_ns,
             "run_status": dataclasses.asdict(self.status) if self.status else None,
             "gaps": [g.as_dict() for g in self.gaps],
@@ -95,7 +97,7 @@ def score(
     *,
     bags: list[str],
     odom_topic: str = "/odom_ned",
-    frame: str = "ned",
+    frame: str | None = None,
     reference_topic: str | None = "/guidance/reference",
     fins_topic: str | None = "/fins/state",
     profile: str | None = None,
@@ -143,6 +145,7 @@ def score(
                         data.t_origin_ns,
                         status=run_status(path),
                         gaps=data.gaps,
+                        frame_note=data.frame.note if data.frame else "",
                     )
                 )
                 if plot is not None:
@@ -203,9 +206,7 @@ def _score_table(rows: list[_Scored]) -> str:
             for r in scored
             if r.status is not None and r.status.faulted
         ]
-        lines += [
-            f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
-        ]
+        lines += _input_notes(ok, scored)
         lines += [f"gap: {g} in {p}" for (p, _), r in zip(ok, scored, strict=True) for g in r.gaps]
     lines += [
         f"error: {r.error if r.bag in r.error else f'{r.bag}: {r.error}'}"
@@ -213,6 +214,23 @@ def _score_table(rows: list[_Scored]) -> str:
         if r.summary is None
     ]
     return "\n".join(lines)
+
+
+def _input_notes(ok: list[tuple[str, RunSummary]], scored: list[_Scored]) -> list[str]:
+    """How each bag was read: its odometry's frame convention and its references (a warning
+    when they are the built-in profile, not the bag's)."""
+    lines = []
+    for (label, _), r in zip(ok, scored, strict=True):
+        if r.frame_note:
+            lines.append(f"frames of {label}: {r.frame_note}")
+        lines.append(f"references of {label}: {r.reference_note}")
+        if r.references == "profile":
+            lines.append(
+                f"warning: {label}: scored against the built-in reference profile, not "
+                "references from the bag (--reference-topic TOPIC for the bag's, --profile FILE "
+                "for another mission)"
+            )
+    return lines
 
 
 def _label(path: str) -> str:
