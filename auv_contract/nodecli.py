@@ -6,10 +6,12 @@ A node executable (``auv-sim``, ``auv-controller heading`` ...) takes its own ar
 arguments are ``-h``/``--help`` and, for some executables, one positional choice (the controller's
 axis). :func:`command_line` splits ``argv`` that way:
 
-* ``--help`` (or ``-h``) among the executable's own arguments prints the usage text and returns
-  0: what the node does, its topics (from :mod:`auv_contract.interface`) and its parameters with
-  description, unit, range and default (from the :mod:`auv_contract.paramspec` field metadata of
-  the config dataclasses the node declares, so the help cannot drift from the declarations).
+* ``--help`` (or ``-h``) among the executable's own arguments, or after ``--ros-args`` (rcl has
+  no help flag; ``ros2 run pkg exe --ros-args --help`` is what a ROS user types), prints the
+  usage text and returns 0: what the node does, its topics (from :mod:`auv_contract.interface`)
+  and its parameters with description, unit, range and default (from the
+  :mod:`auv_contract.paramspec` field metadata of the config dataclasses the node declares, so
+  the help cannot drift from the declarations).
   Nothing is initialised and no node is created;
 * a wrong argument (an unknown option, a missing or unknown choice, an extra argument) prints one
   ``error: ...`` line to stderr and returns 2;
@@ -259,7 +261,8 @@ def command_line(
     out = sys.stdout if out is None else out
     err = sys.stderr if err is None else err
     own, ros = split_ros_args(argv[1:])
-    wants_help = any(a in HELP_FLAGS for a in own)
+    # rcl has no help of its own: "--ros-args --help" would end in UnknownROSArgsError
+    wants_help = any(a in HELP_FLAGS for a in own) or any(a in HELP_FLAGS for a in ros)
     positional = [a for a in own if not a.startswith("-") or a == "-"]
     options = [a for a in own if a not in positional and a not in HELP_FLAGS]
     choice = positional[0] if positional and choices is not None else None

@@ -46,6 +46,30 @@ def realtime_verdict(stamp_ns: int, tick_ns: int, tick_period_ns: int, max_age: 
     return "accepted"
 
 
+def unanswered_hint(time_mode: str, tick: int, future: int) -> str:
+    """What to add to a command timeout at tick 0 of a lockstep run, where the waited node
+    exists (discovery found its publisher) but never answered: the setting that fixes it.
+
+    A node driven by a ``use_sim_time`` timer never runs in lockstep, since sim time stays at 0
+    until it answers; a node that stamps its commands itself (``future``: commands stamped after
+    the tick) never matches the tick's stamp. Both fly the simulator in paced mode. Empty after
+    tick 0 or in another mode.
+    """
+    if time_mode != "lockstep" or tick != 0:
+        return ""
+    if future:
+        why = (
+            f"its {future} command(s) carried stamps after the tick's: lockstep takes only "
+            "commands stamped with the tick they answer"
+        )
+    else:
+        why = (
+            "the node publishes on the topic but never answered tick 0: a node on a "
+            "use_sim_time timer never runs in lockstep (sim time stays at 0 until it answers)"
+        )
+    return f"; {why}. Run the simulator with time_mode:=paced (-p time_mode:=paced) for such nodes"
+
+
 UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"
 """The node name the graph reports for an endpoint whose node is not discovered yet."""
 

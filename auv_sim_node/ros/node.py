@@ -45,7 +45,13 @@ from auv_contract.ros.bus import Inlet, Outlet, Source
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import qos_profile
 from auv_contract.ros.spin import run_command_line
-from auv_sim_node.lockstep import UNKNOWN_NODE, Lockstep, realtime_verdict, source_matches
+from auv_sim_node.lockstep import (
+    UNKNOWN_NODE,
+    Lockstep,
+    realtime_verdict,
+    source_matches,
+    unanswered_hint,
+)
 from auv_sim_node.plant import PhysicsConfig
 from auv_sim_node.ros.tf_node import DiagnosticsOutlet, TfBroadcaster
 from auv_sim_node.run_config import SimRunConfig
@@ -415,6 +421,7 @@ class SimNode(Node):
                 self._fault(
                     f"timeout: no {missing} for tick {self._lock.tick} "
                     f"(t = {self._lock.t_ns * 1e-9:.3f} s) within {run.command_timeout} s"
+                    + unanswered_hint(run.time_mode, self._lock.tick, self._lock.protocol_errors)
                 )
             elif now - self._sent_at > run.resend_after:
                 self._resend_tick()

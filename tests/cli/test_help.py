@@ -175,9 +175,10 @@ def test_command_line_passes_ros_arguments_through(capsys):
     assert capsys.readouterr() == ("", "")
 
 
-def test_help_after_ros_args_belongs_to_ros(capsys):
-    cmd = command_line(["auv-sim", "--ros-args", "--help"], _usage, prog="auv-sim")
-    assert cmd == NodeCommand(["auv-sim", "--ros-args", "--help"])
+def test_help_after_ros_args_is_the_help_too(capsys):
+    # rcl has no --help: handing it on ended in UnknownROSArgsError (tests/cli/test_ros_args_help)
+    assert command_line(["auv-sim", "--ros-args", "--help"], _usage, prog="auv-sim") == 0
+    assert capsys.readouterr().out == "usage for None\n"
 
 
 def test_help_names_the_choice_when_given(capsys):
