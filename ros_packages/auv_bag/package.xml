@@ -4,7 +4,7 @@
   <name>auv_bag</name>
   <version>0.1.0</version>
   <description>rosbag2-compatible MCAP recorder node and bag reader/writer (no rclpy in the core): full ros2msg schemas, QoS and type hashes per channel, sim-time log times, crash-safe flushing.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

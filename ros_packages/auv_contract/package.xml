@@ -4,7 +4,7 @@
   <name>auv_contract</name>
   <version>0.1.0</version>
   <description>The REMUS-100 graph's shared contract: topic names, message types, QoS, frames, units and sign conventions, typed and ranged parameter records, the CDR fast path, and the shared ROS kit (QoS profiles, parameter declaration from config dataclasses, the spin and stop runner, the node command line).</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>

@@ -4,7 +4,7 @@
   <name>auv_control_node</name>
   <version>0.1.0</version>
   <description>REMUS-100 heading and depth controller nodes: SIFOFLC, FOPID and two-input T-S FLC on an exact Oustaloup fractional operator; direct or cascade depth structure; runtime retuning and bumpless swapping.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

@@ -4,7 +4,7 @@
   <name>auv_launch</name>
   <version>0.1.0</version>
   <description>Graph launcher for the REMUS-100 toolkit: runs a YAML graph description as one process per node or composed on one executor, each graph in its own ROS domain, with clean shutdown of every child.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

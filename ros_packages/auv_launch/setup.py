@@ -1,15 +1,5 @@
-"""ROS 2 ament_python package ``auv_launch`` for colcon.
+"""ROS 2 ament_python package ``auv_launch``: see setup.cfg (ros_packages/sync.py)."""
 
-The pip project is the repository root; here the Python package is the symlink
-``auv_launch`` -> ``../../auv_launch``. See ``ros_packages/ament_setup.py``.
-"""
+from setuptools import setup
 
-import sys
-from pathlib import Path
-
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-
-from ament_setup import setup_package  # noqa: E402
-
-setup_package(HERE)
+setup()

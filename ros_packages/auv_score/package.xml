@@ -4,7 +4,7 @@
   <name>auv_score</name>
   <version>0.1.0</version>
   <description>auv-score: scores any vehicle's rosbag2 bags (MCAP or sqlite3, NED or ENU odometry, references from the bag or a profile) with the paper's Eq. 12 metric set and fitness, with the run summary and figures; no rclpy.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

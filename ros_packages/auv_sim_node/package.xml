@@ -4,7 +4,7 @@
   <name>auv_sim_node</name>
   <version>0.1.0</version>
   <description>REMUS-100 simulator node: Prestero's (2001) 6-DOF nonlinear model with every coefficient in a data file; publishes odometry (ENU and NED), fin states, /clock and its run status, takes rudder and stern-plane commands, lockstep or real time.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

@@ -4,7 +4,7 @@
   <name>auv_view</name>
   <version>0.1.0</version>
   <description>Live view of the REMUS-100 graph for Foxglove: frame transforms (ENU and NED twins), hull model, desired and actual paths, tracking errors and fin angles over the Foxglove WebSocket protocol.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

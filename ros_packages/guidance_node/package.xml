@@ -4,7 +4,7 @@
   <name>guidance_node</name>
   <version>0.1.0</version>
   <description>Guidance node of the REMUS-100 spiral dive: depth and yaw references with feed-forward rates, in step with the simulator's ticks.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

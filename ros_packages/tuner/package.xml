@@ -4,7 +4,7 @@
   <name>tuner</name>
   <version>0.1.0</version>
   <description>auv-tuner: runs the REMUS-100 spiral dive as a recorded ROS 2 graph and scores it with auv_score (the paper's Eq. 12; also its score command), tunes the controllers with HPSO over graph runs, and reproduces the paper's results.</description>
-  <maintainer email="maintainers@example.org">remus-spiral-autopilot maintainers</maintainer>
+  <maintainer email="maintainers@remus-spiral-autopilot.example.org">remus-spiral-autopilot maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>auv_contract</exec_depend>

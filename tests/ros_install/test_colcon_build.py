@@ -184,3 +184,26 @@ def test_installed_tuner_runs_a_short_dive_from_the_install(install: Path, tmp_p
     assert record["param_file"].startswith(str(install / "auv_control_node"))
     log = (tmp_path / "dive" / "launcher.log").read_text()
     assert str(install / "auv_sim_node" / "lib") in log  # pkg:// parameter files from the install
+
+
+def test_a_package_folder_copied_on_its_own_builds(tmp_path: Path):
+    """The folder as a release carries it (the symlinked Python package as real files,
+    ``ros_packages/sync.py --export``), alone in a workspace: colcon builds and installs it."""
+    sys.path.insert(0, str(ROOT / "ros_packages"))
+    try:
+        import sync
+    finally:
+        sys.path.pop(0)
+    (folder,) = sync.export(tmp_path / "src", ["guidance_node"])
+    assert not [p for p in folder.rglob("*") if p.is_symlink()]
+    res = _colcon(
+        "--log-base", str(tmp_path / "log"), "build", "--base-paths", str(tmp_path / "src"),
+        "--build-base", str(tmp_path / "build"), "--install-base", str(tmp_path / "install"),
+        cwd=tmp_path,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    prefix = tmp_path / "install" / "guidance_node"
+    assert (prefix / "lib" / "guidance_node" / "auv-guidance").is_file()
+    assert (prefix / "share" / "guidance_node" / "params" / "guidance.yaml").is_file()
+    site = next((prefix / "lib").glob("python3*/site-packages"))
+    assert (site / "guidance_node" / "ros" / "node.py").is_file()

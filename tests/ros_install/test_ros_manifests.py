@@ -17,6 +17,9 @@ import pytest
 import yaml
 from catkin_pkg.package import parse_package
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "ros_packages"))
+from sync import setup_cfg
+
 ROOT = Path(__file__).resolve().parents[2]
 ROS = ROOT / "ros_packages"
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
@@ -90,7 +93,10 @@ def test_manifest_is_format_3_ament_python_with_the_project_version(pkg: str):
     assert manifest.name == pkg
     assert manifest.get_build_type() == "ament_python"
     assert manifest.version == PYPROJECT["project"]["version"]
-    assert all(m.email for m in manifest.maintainers)
+    project = PYPROJECT["project"]["maintainers"]
+    assert [(m.name, m.email) for m in manifest.maintainers] == [
+        (m["name"], m["email"]) for m in project
+    ]  # the project's one maintainer entry, in pyproject.toml
     assert [str(lic) for lic in manifest.licenses] == [PYPROJECT["project"]["license"]["text"]]
 
 
@@ -130,3 +136,32 @@ def test_package_folder_holds_what_colcon_needs(pkg: str):
     assert (folder / "resource" / pkg).is_file()
     cfg = (folder / "setup.cfg").read_text()
     assert f"script_dir=$base/lib/{pkg}" in cfg and f"install_scripts=$base/lib/{pkg}" in cfg
+
+
+@pytest.mark.parametrize("pkg", PACKAGES)
+def test_package_folder_reads_nothing_outside_itself(pkg: str):
+    """setup.py is setup(); setup.cfg (in sync with package.xml and pyproject.toml) names only
+    paths inside the folder, so a dereferencing copy of the folder is the whole package."""
+    folder = ROS / pkg
+    code = (folder / "setup.py").read_text()
+    tree = ast.parse(code)
+    calls = [n for n in ast.walk(tree) if isinstance(n, ast.Call)]
+    assert [ast.unparse(c) for c in calls] == ["setup()"]
+    assert not [n for n in ast.walk(tree) if isinstance(n, ast.Import | ast.ImportFrom)
+                and (getattr(n, "module", None) or "") != "setuptools"]  # fmt: skip
+    assert (folder / "setup.cfg").read_text() == setup_cfg(pkg)
+    assert ".." not in (folder / "setup.cfg").read_text()
+    assert [p.name for p in folder.iterdir() if p.is_symlink()] == [pkg]
+
+
+def test_sync_check_sees_a_stale_setup_cfg(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
+    import sync
+
+    monkeypatch.setattr(sync, "ROS_PACKAGES", tmp_path)
+    (tmp_path / "guidance_node").mkdir()
+    (tmp_path / "guidance_node" / "package.xml").write_bytes(
+        (ROS / "guidance_node" / "package.xml").read_bytes()
+    )
+    assert sync.stale() == ["guidance_node"]
+    assert sync.main([]) == 0 and sync.stale() == []
+    assert sync.main(["--check"]) == 0
