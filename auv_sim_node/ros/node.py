@@ -369,6 +369,27 @@ class SimNode(Node):
     def _discovered(self) -> bool:
         return not self._undiscovered()
 
+    def _refuse_second_clock(self) -> bool:
+        """Before the first tick: fault if another node already publishes ``/clock`` (a second
+        simulator, a bag player) in this domain, so that a domain never has two clocks."""
+        if not self._run.current.publish_clock:
+            return False
+        me = (self.get_name(), self.get_namespace())
+        infos = self.get_publishers_info_by_topic(CLOCK.name)
+        others = sorted(
+            f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+            for i in infos
+            if (i.node_name, i.node_namespace) != me and i.node_name != UNKNOWN_NODE
+        )
+        if not others and sum((i.node_name, i.node_namespace) == me for i in infos) <= 1:
+            return False
+        who = ", ".join(others) or "a node with this name"
+        self._fault(
+            f"another node publishes {CLOCK.name} in this domain ({who}): one domain has one "
+            "clock. Give this run its own ROS_DOMAIN_ID, or set publish_clock:=false"
+        )
+        return True
+
     def _source_present(self, name: str) -> bool:
         """A publisher of ``name``'s command from its source node (any node if no source)."""
         source = getattr(self._run.current, f"{name}_source")
@@ -387,6 +408,8 @@ class SimNode(Node):
         if run.time_mode == "realtime":
             return
         if self.state == "discovering":
+            if self._refuse_second_clock():
+                return
             if self._discovered():
                 self.state = "running"
                 self._publish_status("ok", "running")
@@ -442,6 +465,8 @@ class SimNode(Node):
     def _realtime_tick(self) -> None:
         run = self._run.current
         if self.state == "discovering":
+            if self._refuse_second_clock():
+                return
             if not self._discovered():  # as in lockstep: every reader sees the first tick
                 if time.monotonic() - self._started > run.discovery_timeout:
                     self._fault(
