@@ -132,3 +132,17 @@ def wait_for_line(proc: Any, text: str, timeout: float) -> bool:
         if text in buf:
             return True
     return False
+
+
+def run_nodes_until(ctx: Any, nodes: list[Any], cond: Any, timeout: float = 30.0) -> bool:
+    """Spin ``nodes`` on one EventsExecutor of ``ctx`` until ``cond()`` or ``timeout`` [s]
+    (wall), then shut the executor down and destroy the nodes (newest first)."""
+    ex = EventsExecutor(context=ctx)
+    for node in nodes:
+        ex.add_node(node)
+    try:
+        return spin_until(ex, cond, timeout)
+    finally:
+        ex.shutdown(timeout_sec=0.1)
+        for node in reversed(nodes):
+            node.destroy_node()

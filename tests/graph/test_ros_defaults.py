@@ -15,7 +15,7 @@ from typing import Any
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from graph_helpers import RESPONDER_SOURCES, Responder, spin_until
+from graph_helpers import RESPONDER_SOURCES, Responder, run_nodes_until, spin_until
 from nav_msgs.msg import Odometry
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -135,15 +135,7 @@ def test_a_declared_foreign_topic_is_recorded_from_the_first_tick(ros_context, t
         parameter_overrides=_p(output=str(out), topics=["odom_ned", "/clock", "sonar/range"]),
     )
     nodes = [sim, Responder(context=ros_context), rec, TickSensor(context=ros_context)]
-    ex = EventsExecutor(context=ros_context)
-    for n in nodes:
-        ex.add_node(n)
-    try:
-        assert spin_until(ex, lambda: rec.done, 30.0)
-    finally:
-        ex.shutdown(timeout_sec=0.1)
-        for n in reversed(nodes):
-            n.destroy_node()
+    assert run_nodes_until(ros_context, nodes, lambda: rec.done)
     stamps: dict[str, list[int]] = {}
     with AnyReader([out]) as reader:
         for conn, t, _ in reader.messages():

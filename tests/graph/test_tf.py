@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from graph_helpers import RESPONDER_SOURCES, Responder, odom_state, spin_until
+from graph_helpers import RESPONDER_SOURCES, Responder, odom_state, run_nodes_until, spin_until
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -174,15 +174,7 @@ def test_the_bag_holds_tf_and_tf_static_that_rosbags_decodes(ros_context, tmp_pa
         context=ros_context, parameter_overrides=[Parameter("output", value=str(out))]
     )
     nodes = [sim, resp, rec]
-    ex = EventsExecutor(context=ros_context)
-    for n in nodes:
-        ex.add_node(n)
-    try:
-        assert spin_until(ex, lambda: rec.done, 30.0)
-    finally:
-        ex.shutdown(timeout_sec=0.1)
-        for n in reversed(nodes):
-            n.destroy_node()
+    assert run_nodes_until(ros_context, nodes, lambda: rec.done)
     with AnyReader([out]) as reader:
         conns = {c.topic: c for c in reader.connections}
         assert conns["/tf"].msgtype == conns["/tf_static"].msgtype == "tf2_msgs/msg/TFMessage"
