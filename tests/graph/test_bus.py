@@ -74,7 +74,7 @@ def test_bus_and_dds_paths_record_the_same_bag(ros_domain, tmp_path: Path):
     over_bus, over_dds = _bag(_run(tmp_path, "bus")), _bag(_run(tmp_path, "dds", bus=False))
     assert over_bus.keys() == over_dds.keys()
     for topic in over_bus:
-        if topic != "/sim/status":  # published on a wall-clock timer: its count may differ
+        if topic not in ("/sim/status", "/diagnostics"):  # on a wall-clock timer: counts differ
             assert over_bus[topic] == over_dds[topic], topic
     assert len(over_bus["/odom"]) == TICKS + 1
     final = [

@@ -37,7 +37,7 @@ def _payloads(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
     out: dict[str, list[tuple[int, bytes]]] = {}
     reader = open_bag(bag)
     for msg in reader.messages():
-        if msg.topic != "/sim/status":  # carries wall-clock dependent counters of the run
+        if msg.topic not in ("/sim/status", "/diagnostics"):  # wall-clock dependent counters
             out.setdefault(msg.topic, []).append((msg.log_time_ns, bytes(msg.data)))
     return out
 

@@ -79,7 +79,7 @@ def test_a_grouped_graph_records_the_composed_graphs_bag(ros_domain, tmp_path: P
     a, b = _bag(tmp_path / "composed"), _bag(tmp_path / "grouped")
     assert a.keys() == b.keys()
     for topic in a:
-        if topic != "/sim/status":
+        if topic not in ("/sim/status", "/diagnostics"):  # the status: on a wall-clock timer
             assert a[topic] == b[topic], topic
 
 

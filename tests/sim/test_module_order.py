@@ -29,6 +29,7 @@ ORDER = (
     "lockstep",
     "__init__",
     "ros",
+    "ros.tf_node",
     "ros.node",
     "__main__",
 )
@@ -49,7 +50,10 @@ MAY_IMPORT: dict[str, frozenset[str]] = {
     "lockstep": frozenset({"run_config"}),
     "__init__": _CORE,
     "ros": frozenset(),
-    "ros.node": frozenset({"lockstep", "plant", "run_config", "sensors", "simulator", "vehicle"}),
+    "ros.tf_node": frozenset(),
+    "ros.node": frozenset(
+        {"lockstep", "plant", "run_config", "sensors", "simulator", "vehicle", "ros.tf_node"}
+    ),
     "__main__": frozenset({"ros.node"}),
 }
 """Each module and the modules of the package it may import."""
