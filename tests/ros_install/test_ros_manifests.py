@@ -37,6 +37,7 @@ ROSDEP_KEYS = {
             "rosgraph_msgs",
             "sensor_msgs",
             "std_msgs",
+            "std_srvs",
         )
     },
     # rosdistro rosdep/python.yaml keys
