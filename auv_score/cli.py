@@ -23,6 +23,7 @@ from auv_contract.nodecli import (
 )
 from auv_score.command import score
 from auv_score.fitness import ScoringOptions
+from auv_score.replay import DEFAULT_THRESHOLD_DEG
 
 PROG = "auv-score"
 DESCRIPTION = "score rosbag2 bags (MCAP or sqlite3) with the paper's Eq. 12"
@@ -84,6 +85,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         help="also write each bag's figures (trajectory, states, rates, fins, tracking errors "
         "vs time) to DIR as <bag stem>_<figure>.png",
     )
+    parser.add_argument(
+        "--replay-threshold",
+        type=float,
+        default=DEFAULT_THRESHOLD_DEG,
+        metavar="DEG",
+        help="replay bags (auv-tuner replay): the command difference counted in the time above "
+        f"it [deg] (default {DEFAULT_THRESHOLD_DEG:g})",
+    )
     add_config_options(parser, ScoringOptions, title=SCORING_GROUP, description=SCORING_NOTE)
     return parser
 
@@ -100,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         reference_topic=None if args.no_reference_topic else args.reference_topic,
         fins_topic=args.fins_topic, profile=args.profile, options=options,
         absolute_time=args.absolute_time, as_json=args.json, plot=args.plot,
-        allow_gaps=args.allow_gaps,
+        allow_gaps=args.allow_gaps, replay_threshold=args.replay_threshold,
     )  # fmt: skip
 
 

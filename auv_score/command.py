@@ -21,6 +21,8 @@ from auv_contract.paramspec import config_from_mapping
 from auv_contract.yamlfile import parse_yaml
 from auv_score.bagdata import Gap, load_run, window_options
 from auv_score.fitness import ScoringOptions
+from auv_score.replay import DEFAULT_THRESHOLD_DEG, ReplayComparison, compare_replay
+from auv_score.replay import format_comparison as format_replay
 from auv_score.run_status import RunStatus, run_status
 from auv_score.summary import RunSummary, summarize
 from guidance_node.profiles import GuidanceConfig
@@ -76,6 +78,7 @@ class _Scored:
     error: str = ""
     status: RunStatus | None = None
     gaps: tuple[Gap, ...] = ()
+    replay: ReplayComparison | None = None
 
     def as_dict(self) -> dict[str, Any]:
         if self.summary is None:
@@ -88,6 +91,7 @@ class _Scored:
             "t_origin_ns": self.t_origin_ns,
             "run_status": dataclasses.asdict(self.status) if self.status else None,
             "gaps": [g.as_dict() for g in self.gaps],
+            "replay": self.replay.as_dict() if self.replay is not None else None,
         }
 
 
@@ -104,6 +108,7 @@ def score(
     as_json: bool = False,
     plot: str | None = None,
     allow_gaps: bool = False,
+    replay_threshold: float = DEFAULT_THRESHOLD_DEG,
 ) -> int:
     """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
     write each bag's run figures (trajectory, states, rates, fins, tracking errors vs time) as
@@ -111,7 +116,8 @@ def score(
 
     A bag whose odometry has gaps (ticks the recorder lost) is scored and listed with a
     ``gap: <topic> missing a .. b s (n ticks)`` line, and the exit code is 2 unless
-    ``allow_gaps``.
+    ``allow_gaps``. An open-loop replay bag (``auv-tuner replay``) also gets its replayed
+    against recorded commands per fin (:mod:`auv_score.replay`; ``replay_threshold`` [deg]).
 
     Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
     unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
@@ -143,6 +149,7 @@ def score(
                         data.t_origin_ns,
                         status=run_status(path),
                         gaps=data.gaps,
+                        replay=compare_replay(path, threshold_deg=replay_threshold),
                     )
                 )
                 if plot is not None:
@@ -207,6 +214,8 @@ def _score_table(rows: list[_Scored]) -> str:
             f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
         ]
         lines += [f"gap: {g} in {p}" for (p, _), r in zip(ok, scored, strict=True) for g in r.gaps]
+        for (p, _), r in zip(ok, scored, strict=True):
+            lines += format_replay(r.replay, p) if r.replay is not None else []
     lines += [
         f"error: {r.error if r.bag in r.error else f'{r.bag}: {r.error}'}"
         for r in rows

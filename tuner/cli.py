@@ -118,6 +118,40 @@ def _parser() -> argparse.ArgumentParser:
     fix.add_argument("output", metavar="OUT", help="the new .mcap file (must not exist)")
     fix.add_argument("--json", action="store_true")
 
+    rp = sub.add_parser(
+        "replay",
+        help="replay a bag's odometry and references through controller nodes (open loop, "
+        "lockstep) into a new bag beside its recorded commands, and compare the commands",
+    )
+    rp.add_argument("bag", metavar="BAG", help="the bag to replay (.mcap, .db3 or a directory)")
+    rp.add_argument("--controller", choices=CONTROLLER_TYPES, default="sifoflc")
+    pick = rp.add_mutually_exclusive_group()
+    pick.add_argument(
+        "--params", metavar="FILE", help="controller parameter file (default: the working set)"
+    )
+    pick.add_argument("--paper", action="store_true", help="the paper's Table 3 parameters")
+    pick.add_argument(
+        "--graph",
+        metavar="FILE",
+        help="replay through the nodes of this graph description instead (every node but its "
+        "end node, guidance, recorder and live view; or those of --node)",
+    )
+    rp.add_argument("--node", action="append", default=[], metavar="NAME",
+                    help="with --graph: the controller nodes to keep (repeatable)")  # fmt: skip
+    rp.add_argument(
+        "--fins", choices=("both", "rudder", "stern"), default="both",
+        help="the commands to replay and wait for (default both)",
+    )  # fmt: skip
+    rp.add_argument("--out", metavar="FILE", help="the new bag (default: BAG's stem.replay_X.mcap)")
+    rp.add_argument("--overwrite", action="store_true", help="replace an existing --out")
+    rp.add_argument("--mode", choices=("composed", "process"), default="composed")
+    rp.add_argument("--timeout", type=_positive, metavar="S", help="wall-clock limit [s]")
+    rp.add_argument(
+        "--threshold", type=_positive, default=0.1, metavar="DEG",
+        help="command difference counted in the time above it [deg] (default 0.1)",
+    )  # fmt: skip
+    rp.add_argument("--json", action="store_true")
+
     tune = sub.add_parser("tune", help="tune a controller with the paper's HPSO over graph runs")
     tune.add_argument("--controller", choices=CONTROLLER_TYPES, default="sifoflc")
     tune.add_argument(
@@ -180,6 +214,15 @@ def _dispatch(args: argparse.Namespace) -> int:
         )  # fmt: skip
     if args.command == "bag":
         return commands.bag_repair(source=args.source, output=args.output, as_json=args.json)
+    if args.command == "replay":
+        from tuner.replay import replay
+
+        return replay(
+            bag=args.bag, controller=args.controller, params=args.params, paper=args.paper,
+            graph=args.graph, nodes=args.node, fins=args.fins, output=args.out,
+            overwrite=args.overwrite, mode=args.mode, timeout=args.timeout,
+            threshold_deg=args.threshold, as_json=args.json,
+        )  # fmt: skip
     if args.command == "reproduce":
         from tuner.reproduce import reproduce
 
