@@ -1,0 +1,176 @@
+"""``auv-play`` on DDS: an outside rclpy node receives every message of a bag written by the
+rosbags writer, in order, as the recorded bytes, on the recorded QoS, with ``/clock`` equal to
+the log times; the pause services step and resume; SIGTERM ends a looping playback with exit 0.
+
+Timing is measured by ``bench/bench_player.py``, not asserted here."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+from conftest import wait_for
+from foreign_bags import foreign_log_times, write_foreign_bag
+
+pytestmark = pytest.mark.graph
+
+ROOT = Path(__file__).resolve().parents[2]
+TOPICS = {
+    "/sonar/range": "sensor_msgs/msg/Range",
+    "/note": "std_msgs/msg/String",
+    "/clock": "rosgraph_msgs/msg/Clock",
+}
+
+
+class Listener:
+    """Raw subscriptions to the played topics (best effort where the recording was, and for
+    /clock as ROS time sources subscribe)."""
+
+    def __init__(self, ctx: Any) -> None:
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        from auv_contract.ros.qos import msg_class
+
+        self.node = rclpy.create_node("outside_listener", context=ctx)
+        self.got: dict[str, list[bytes]] = {t: [] for t in TOPICS}
+        self.order: list[str] = []
+        best_effort = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
+        latched = QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        qos = {"/sonar/range": best_effort, "/note": latched, "/clock": best_effort}
+        for topic, msg_type in TOPICS.items():
+            self.node.create_subscription(
+                msg_class(msg_type), topic, lambda d, t=topic: self._take(t, d), qos[topic],
+                raw=True,
+            )  # fmt: skip
+        self.executor = EventsExecutor(context=ctx)
+        self.executor.add_node(self.node)
+
+    def _take(self, topic: str, data: bytes) -> None:
+        self.got[topic].append(bytes(data))
+        self.order.append(topic)
+
+    def spin(self) -> None:
+        self.executor.spin_once(timeout_sec=0.01)
+
+    def count(self) -> int:
+        return sum(len(v) for t, v in self.got.items() if t != "/clock")
+
+    def call(self, service: str) -> Any:
+        from std_srvs.srv import Trigger
+
+        client = self.node.create_client(Trigger, service)
+        assert wait_for(client.service_is_ready, 20.0, self.spin), service
+        future = client.call_async(Trigger.Request())
+        assert wait_for(future.done, 10.0, self.spin), service
+        return future.result()
+
+    def close(self) -> None:
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+        self.executor.shutdown(timeout_sec=0.1)
+
+
+@pytest.fixture
+def bag(tmp_path: Path) -> tuple[Path, dict]:
+    return tmp_path / "trial", write_foreign_bag(tmp_path / "trial")
+
+
+def padded(data: bytes) -> bytes:
+    """``data`` as a DDS reader gets it: the serialized payload padded to 4 bytes (Fast DDS adds
+    the alignment bytes a CDR stream ends on; the recorded bytes are sent as they are)."""
+    return data + b"\x00" * (-len(data) % 4)
+
+
+def _player(bag: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "auv_bag.ros.player_node", str(bag), "--wait-for-subscribers",
+         "--disable-keyboard-controls", *args],
+        cwd=ROOT, env=dict(os.environ), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+
+
+def _finish(proc: subprocess.Popen, listener: Listener, timeout: float = 30.0) -> str:
+    assert wait_for(lambda: proc.poll() is not None, timeout, listener.spin)
+    _, err = proc.communicate(timeout=5)
+    return err
+
+
+def test_every_message_arrives_in_order_as_recorded(ros_context, bag):
+    path, written = bag
+    listener = Listener(ros_context)
+    proc = _player(path, "--clock", "--rate", "4")
+    try:
+        total = len(written["/sonar/range"]) + len(written["/note"])
+        assert wait_for(lambda: listener.count() >= total, 60.0, listener.spin)
+        assert wait_for(lambda: len(listener.got["/clock"]) >= 40, 10.0, listener.spin)
+        infos = [
+            listener.node.get_publishers_info_by_topic(t)[0] for t in ("/sonar/range", "/note")
+        ]
+        err = _finish(proc, listener)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        listener.close()
+    assert proc.returncode == 0, err
+    assert listener.got["/sonar/range"] == [padded(d) for _, d in written["/sonar/range"]]
+    assert listener.got["/note"] == [padded(d) for _, d in written["/note"]]
+    assert any(padded(d) != d for _, d in written["/note"])  # the strings end off the 4 bytes
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+
+    offered = [(i.qos_profile.reliability, i.qos_profile.durability) for i in infos]
+    assert offered == [
+        (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE),
+        (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL),
+    ]  # the recorded offers (a history depth is not discovered)
+    from auv_contract.cdr import decode_time
+
+    assert [decode_time(d) for d in listener.got["/clock"]] == foreign_log_times()
+    # a clock message goes out before the messages of its time: the first range comes after it
+    assert listener.order[0] == "/clock" and listener.order[1] in ("/sonar/range", "/note")
+    assert "skipped /acme/ping [acme_msgs/msg/Ping]: not installed" in err
+    assert "finished: 44 messages published, 1 pass(es)" in err
+
+
+def test_pause_services_step_and_resume(ros_context, bag):
+    path, written = bag
+    listener = Listener(ros_context)
+    proc = _player(path, "--start-paused", "--topics", "/sonar/range", "--rate", "4")
+    try:
+        for _ in range(3):
+            assert listener.call("/player/play_next").success
+        assert wait_for(lambda: listener.count() == 3, 20.0, listener.spin)
+        assert not listener.call("/player/pause").success  # already paused
+        assert listener.call("/player/resume").success
+        assert wait_for(lambda: listener.count() == 40, 30.0, listener.spin)
+        err = _finish(proc, listener)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        listener.close()
+    assert proc.returncode == 0, err
+    assert listener.got["/sonar/range"] == [padded(d) for _, d in written["/sonar/range"]]
+
+
+def test_sigterm_ends_a_looping_playback_cleanly(ros_context, bag):
+    path, written = bag
+    listener = Listener(ros_context)
+    proc = _player(path, "--loop", "--topics", "/sonar/range", "--rate", "8")
+    try:
+        assert wait_for(lambda: listener.count() > 60, 60.0, listener.spin)  # a second pass
+        proc.send_signal(signal.SIGTERM)
+        err = _finish(proc, listener, timeout=10.0)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        listener.close()
+    assert proc.returncode == 0, err
+    assert "stopped (SIGTERM received)" in err
+    got, recorded = listener.got["/sonar/range"], [padded(d) for _, d in written["/sonar/range"]]
+    assert got[:40] == recorded and got[40:60] == recorded[:20]
