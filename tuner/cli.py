@@ -146,6 +146,7 @@ def _parser() -> argparse.ArgumentParser:
     rp.add_argument("--overwrite", action="store_true", help="replace an existing --out")
     rp.add_argument("--mode", choices=("composed", "process"), default="composed")
     rp.add_argument("--timeout", type=_positive, metavar="S", help="wall-clock limit [s]")
+    rp.add_argument("--domain-id", type=int, metavar="N", help="ROS_DOMAIN_ID (default: free)")
     rp.add_argument(
         "--threshold", type=_positive, default=0.1, metavar="DEG",
         help="command difference counted in the time above it [deg] (default 0.1)",
@@ -221,7 +222,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             bag=args.bag, controller=args.controller, params=args.params, paper=args.paper,
             graph=args.graph, nodes=args.node, fins=args.fins, output=args.out,
             overwrite=args.overwrite, mode=args.mode, timeout=args.timeout,
-            threshold_deg=args.threshold, as_json=args.json,
+            domain_id=args.domain_id, threshold_deg=args.threshold, as_json=args.json,
         )  # fmt: skip
     if args.command == "reproduce":
         from tuner.reproduce import reproduce

@@ -131,6 +131,7 @@ def replay(
     overwrite: bool = False,
     mode: str = "composed",
     timeout: float | None = None,
+    domain_id: int | None = None,
     threshold_deg: float = DEFAULT_THRESHOLD_DEG,
     as_json: bool = False,
 ) -> int:
@@ -158,7 +159,7 @@ def replay(
     if not as_json:
         names = ", ".join(n.name for n in desc.nodes if n.name != REPLAY_NODE)
         print(f"replaying {src} through {what}: {names}, {mode} mode -> {out}", file=sys.stderr)
-    result = launch(desc, mode=mode, overrides=overrides, timeout=timeout)
+    result = launch(desc, mode=mode, overrides=overrides, timeout=timeout, domain_id=domain_id)
     if not result.ok:
         print(f"error: {result.summary}", file=sys.stderr)
         for line in result.cause():
