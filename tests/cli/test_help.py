@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from auv_bag.recorder_config import RecorderConfig
+from auv_bag.replay import ReplayConfig
 from auv_contract.nodecli import NodeCommand, command_line, split_ros_args
 from auv_contract.paramspec import fields_of
 from auv_control_node.axis import AxisConfig
@@ -65,6 +66,17 @@ HELP_CASES = {
     "auv_control_node": (["-m", "auv_control_node"], "auv-controller heading|depth", []),
     "auv_bag": (["-m", "auv_bag"], "auv-recorder", [*_names(RecorderConfig), "topics"]),
     "auv_bag.ros.recorder_node": (["-m", "auv_bag.ros.recorder_node"], "auv-recorder", []),
+    "auv_bag.ros.player_node": (
+        ["-m", "auv_bag.ros.player_node"],
+        "auv-play",
+        ["--rate", "--start-offset", "--topics", "--remap", "--loop", "--read-ahead", "--clock"],
+    ),
+    "auv_bag.ros.replay_node": (
+        ["-m", "auv_bag.ros.replay_node"],
+        "auv-replay",
+        _names(ReplayConfig),
+    ),
+    "tuner replay": (["-m", "tuner", "replay"], "auv-tuner replay", ["--controller", "--graph"]),
     "auv_launch": (["-m", "auv_launch"], "auv-launch", ["--mode", "--run-dir"]),
     "tuner": (["-m", "tuner"], "auv-tuner", ["run", "score", "tune"]),
     "tuner run": (["-m", "tuner", "run"], "auv-tuner run", ["--end-time", "--controller"]),
@@ -122,6 +134,10 @@ BAD_ARGS = [
     (["-m", "auv_score", "x.mcap", "--band-basis", "no_such_basis"], "invalid choice"),
     (["-m", "auv_score", "x.mcap", "--steady-window", "0"], "steady_window = 0.0 s is outside"),
     (["-m", "tuner", "score", "x.mcap", "--t0", "no_such_time"], "invalid float value"),
+    (["-m", "auv_bag.ros.player_node", "x.mcap", "--rate", "0"], "'0' must be > 0"),
+    (["-m", "auv_bag.ros.player_node"], "the following arguments are required: BAG"),
+    (["-m", "auv_bag.ros.replay_node", "--bag", "x"], "unknown option '--bag'"),
+    (["-m", "tuner", "replay"], "the following arguments are required: BAG"),
     (["-m", "auv_launch"], "required: description"),
     (["-m", "auv_launch", "--bogus", "x.yaml"], "unrecognized arguments: --bogus"),
 ]
@@ -193,6 +209,7 @@ NODE_MAINS = {
     "auv-guidance": ("guidance_node.ros.node", ["auv-guidance", "-h"]),
     "auv-controller": ("auv_control_node.ros.node", ["auv-controller", "depth", "--help"]),
     "auv-recorder": ("auv_bag.ros.recorder_node", ["auv-recorder", "--help"]),
+    "auv-replay": ("auv_bag.ros.replay_node", ["auv-replay", "--help"]),
 }
 
 
