@@ -12,8 +12,9 @@ The node (``player``) offers ``~/pause``, ``~/resume``, ``~/toggle_paused`` and 
 (``std_srvs/srv/Trigger``: one message while paused) and ``~/set_paused``
 (``std_srvs/srv/SetBool``); with stdin a terminal the space key toggles the pause and ``s`` plays
 the next message. The wait for a due message spins the executor (services are answered) and
-sleeps the last 2 ms, so a message goes out within about a millisecond of its time
-(``bench/bench_player.py`` measures it). SIGINT and SIGTERM stop the playback within one wait of
+sleeps the last 2 ms: at an outside subscriber every message arrived within 4 ms of its due time
+(median 0.01-0.05 ms) at rates 1-4 on an idle machine (``bench/bench_player.py``; a machine
+busy with other processes stalls it longer). SIGINT and SIGTERM stop the playback within one wait of
 the loop (at most 50 ms) and exit 0; reliable messages already published are acknowledged (up to
 1 s) before the node goes.
 """
