@@ -183,7 +183,7 @@ def compare_replay(
 
 def format_comparison(c: ReplayComparison, label: str) -> list[str]:
     """The replay lines of the score table for one bag."""
-    head = f"replay of {c.source or 'a bag'} in {label}"
+    head = f"replay of {Path(c.source).name if c.source else 'a bag'} in {label}"
     lines = [head + (f" ({c.state})" if c.state and c.state != "finished" else "") + ":"]
     for f in c.fins:
         same = "bit for bit" if f.bit_for_bit else f"{f.identical} of {f.ticks} equal"
