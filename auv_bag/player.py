@@ -438,8 +438,11 @@ class Pacer:
         return True
 
     def restart(self, start_ns: int, now: float) -> None:
-        """Start again (a loop's next pass): ``start_ns`` is due at ``now``."""
+        """Start again (a loop's next pass): ``start_ns`` is due at ``now`` (a paused pacer
+        stays paused there)."""
         self._start_ns, self._wall0 = start_ns, now
+        if self.paused_at is not None:
+            self.paused_at = now
 
     def moved_to(self, t_ns: int, now: float) -> None:
         """Let bag time ``t_ns`` be due at ``now`` (after a message played while paused)."""

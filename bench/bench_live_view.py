@@ -23,11 +23,10 @@ import socket
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "graph"))
-from foxglove_client import FoxgloveClient
+from foxglove_client import FoxgloveClient, connect_when_up
 
 from auv_view.live import CHANNELS
 
@@ -51,14 +50,9 @@ def _run(mode: str, end_time: float, out: Path, live: bool) -> tuple[float, Foxg
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     client = None
     if live:
-        deadline = time.monotonic() + 60.0
-        while client is None and proc.poll() is None and time.monotonic() < deadline:
-            try:
-                client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=1.0)
-            except OSError:
-                time.sleep(0.02)
-        while client is not None and len(client.channels) < len(CHANNELS):
-            time.sleep(0.005)
+        client = connect_when_up(
+            f"ws://127.0.0.1:{port}", lambda: proc.poll() is None, channels=len(CHANNELS)
+        )
         if client is not None:
             client.subscribe(list(CHANNELS))
     out_text, err = proc.communicate(timeout=600)
@@ -96,14 +90,9 @@ def _run_every_tick(mode: str, end_time: float, out: Path) -> tuple[float, Foxgl
             )
         )  # fmt: skip
         job.start()
-        client = None
-        while client is None and job.is_alive():
-            try:
-                client = FoxgloveClient(f"ws://127.0.0.1:{port}", timeout=1.0)
-            except OSError:
-                time.sleep(0.02)
-        while client is not None and len(client.channels) < len(CHANNELS):
-            time.sleep(0.005)
+        client = connect_when_up(
+            f"ws://127.0.0.1:{port}", job.is_alive, timeout=3600.0, channels=len(CHANNELS)
+        )
         assert client is not None, "the live view never answered"
         client.subscribe(list(CHANNELS))
         job.join()

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "graph"))
-from foxglove_client import FoxgloveClient
+from foxglove_client import connect_when_up
 
 from auv_view.live import CHANNELS
 
@@ -43,16 +43,11 @@ def main() -> None:
     )  # fmt: skip
     client = None
     try:
-        deadline = time.monotonic() + 30.0
-        while client is None and view.poll() is None and time.monotonic() < deadline:
-            try:
-                client = FoxgloveClient(f"ws://127.0.0.1:{args.port}", timeout=1.0)
-            except OSError:
-                time.sleep(0.05)
+        client = connect_when_up(
+            f"ws://127.0.0.1:{args.port}", lambda: view.poll() is None, channels=len(CHANNELS)
+        )
         if client is None:
             raise SystemExit("the live view never answered")
-        while len(client.channels) < len(CHANNELS):
-            time.sleep(0.01)
         client.subscribe(list(CHANNELS))
         cmd = ["auv-play", args.bag, "--clock", "--rate", f"{args.rate:g}", "--delay", "3",
                "--no-progress"]  # fmt: skip

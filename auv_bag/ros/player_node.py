@@ -86,7 +86,7 @@ class PlayerNode(Node):
         next_requests: ``~/play_next`` calls not served yet.
     """
 
-    def __init__(self, plan: PlayPlan, **node_kwargs: Any) -> None:
+    def __init__(self, plan: PlayPlan, *, start_paused: bool = False, **node_kwargs: Any) -> None:
         super().__init__("player", **node_kwargs)
         self.plan = plan
         self.publishers_ = [
@@ -100,6 +100,8 @@ class PlayerNode(Node):
             else None
         )  # fmt: skip
         self.pacer = Pacer(plan.options.rate, plan.start_ns, time.monotonic())
+        if start_paused:  # before the services answer: a play_next finds it paused
+            self.pacer.pause(time.monotonic())
         self.played, self.next_requests = 0, 0
         for name, call in (
             ("pause", self._pause), ("resume", self._resume),
@@ -277,7 +279,6 @@ def play(
     stop: StopRequest,
     *,
     delay: float = 0.0,
-    start_paused: bool = False,
     wait_for_subscribers: bool = False,
     progress: bool = True,
     keyboard: bool = True,
@@ -303,8 +304,6 @@ def play(
             executor.spin_once(timeout_sec=min(_MAX_WAIT, max(0.0, end_delay - time.monotonic())))
         t0 = time.monotonic()
         node.pacer.restart(plan.start_ns, t0)
-        if start_paused:
-            node.set_paused(True)
         while not stop.requested:
             events = ReadAhead(play_events(reader, plan), plan.options.read_ahead)
             try:
@@ -468,10 +467,10 @@ def _run(args: argparse.Namespace, ros_argv: list[str]) -> int:
         node = None
         executor = EventsExecutor(context=ctx)
         try:
-            node = PlayerNode(plan, context=ctx)
+            node = PlayerNode(plan, start_paused=args.start_paused, context=ctx)
             executor.add_node(node)
             passes, wall = play(
-                node, reader, executor, stop, delay=args.delay, start_paused=args.start_paused,
+                node, reader, executor, stop, delay=args.delay,
                 wait_for_subscribers=args.wait_for_subscribers, progress=not args.no_progress,
                 keyboard=not args.disable_keyboard_controls,
             )  # fmt: skip

@@ -14,6 +14,7 @@ import struct
 import threading
 import time
 from collections import defaultdict
+from collections.abc import Callable
 from typing import Any
 
 from websockets.exceptions import ConnectionClosed
@@ -94,6 +95,23 @@ class FoxgloveClient:
     def close(self) -> None:
         self.ws.close()
         self._reader.join(timeout=5.0)
+
+
+def connect_when_up(
+    url: str, alive: Callable[[], bool], *, timeout: float = 60.0, channels: int = 0
+) -> FoxgloveClient | None:
+    """A client of the server at ``url`` once it answers (``None`` if ``alive()`` turns false or
+    ``timeout`` [s] passes first), after it has advertised ``channels`` channels."""
+    deadline = time.monotonic() + timeout
+    client = None
+    while client is None and alive() and time.monotonic() < deadline:
+        try:
+            client = FoxgloveClient(url, timeout=1.0)
+        except OSError:
+            time.sleep(0.02)
+    while client is not None and len(client.channels) < channels:
+        time.sleep(0.005)
+    return client
 
 
 def protobuf_fields(data: bytes) -> dict[int, list[Any]]:

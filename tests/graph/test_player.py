@@ -6,10 +6,12 @@ Timing is measured by ``bench/bench_player.py``, not asserted here."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -44,8 +46,9 @@ class Listener:
         best_effort = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
         latched = QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         qos = {"/sonar/range": best_effort, "/note": latched, "/clock": best_effort}
+        self.subs = {}
         for topic, msg_type in TOPICS.items():
-            self.node.create_subscription(
+            self.subs[topic] = self.node.create_subscription(
                 msg_class(msg_type), topic, lambda d, t=topic: self._take(t, d), qos[topic],
                 raw=True,
             )  # fmt: skip
@@ -55,6 +58,11 @@ class Listener:
     def _take(self, topic: str, data: bytes) -> None:
         self.got[topic].append(bytes(data))
         self.order.append(topic)
+
+    def matched(self, *topics: str) -> bool:
+        """Whether the subscriptions of ``topics`` have matched a publisher (on the readers'
+        side too: a best-effort reader drops the data of a writer it does not know yet)."""
+        return all(self.subs[t].get_publisher_count() for t in topics)
 
     def spin(self) -> None:
         self.executor.spin_once(timeout_sec=0.01)
@@ -96,6 +104,20 @@ def _player(bag: Path, *args: str) -> subprocess.Popen:
     )  # fmt: skip
 
 
+@contextlib.contextmanager
+def _playing(ctx: Any, bag: Path, *args: str) -> Iterator[tuple[subprocess.Popen, Listener]]:
+    """The listener, then the player on ``bag``; both ended afterwards."""
+    listener = Listener(ctx)
+    proc = _player(bag, *args)
+    try:
+        yield proc, listener
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=5)
+        listener.close()
+
+
 def _finish(proc: subprocess.Popen, listener: Listener, timeout: float = 30.0) -> str:
     assert wait_for(lambda: proc.poll() is not None, timeout, listener.spin)
     _, err = proc.communicate(timeout=5)
@@ -104,20 +126,18 @@ def _finish(proc: subprocess.Popen, listener: Listener, timeout: float = 30.0) -
 
 def test_every_message_arrives_in_order_as_recorded(ros_context, bag):
     path, written = bag
-    listener = Listener(ros_context)
-    proc = _player(path, "--clock", "--rate", "4")
-    try:
+    with _playing(ros_context, path, "--clock", "--rate", "4", "--start-paused") as (
+        proc,
+        listener,
+    ):
+        assert wait_for(lambda: listener.matched(*TOPICS), 20.0, listener.spin)
+        node = listener.node
+        infos = [node.get_publishers_info_by_topic(t)[0] for t in ("/sonar/range", "/note")]
+        assert listener.call("/player/resume").success
         total = len(written["/sonar/range"]) + len(written["/note"])
         assert wait_for(lambda: listener.count() >= total, 60.0, listener.spin)
         assert wait_for(lambda: len(listener.got["/clock"]) >= 40, 10.0, listener.spin)
-        infos = [
-            listener.node.get_publishers_info_by_topic(t)[0] for t in ("/sonar/range", "/note")
-        ]
         err = _finish(proc, listener)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        listener.close()
     assert proc.returncode == 0, err
     assert listener.got["/sonar/range"] == [padded(d) for _, d in written["/sonar/range"]]
     assert listener.got["/note"] == [padded(d) for _, d in written["/note"]]
@@ -140,9 +160,9 @@ def test_every_message_arrives_in_order_as_recorded(ros_context, bag):
 
 def test_pause_services_step_and_resume(ros_context, bag):
     path, written = bag
-    listener = Listener(ros_context)
-    proc = _player(path, "--start-paused", "--topics", "/sonar/range", "--rate", "4")
-    try:
+    args = ("--start-paused", "--topics", "/sonar/range", "--rate", "4")
+    with _playing(ros_context, path, *args) as (proc, listener):
+        assert wait_for(lambda: listener.matched("/sonar/range"), 20.0, listener.spin)
         for _ in range(3):
             assert listener.call("/player/play_next").success
         assert wait_for(lambda: listener.count() == 3, 20.0, listener.spin)
@@ -150,26 +170,19 @@ def test_pause_services_step_and_resume(ros_context, bag):
         assert listener.call("/player/resume").success
         assert wait_for(lambda: listener.count() == 40, 30.0, listener.spin)
         err = _finish(proc, listener)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        listener.close()
     assert proc.returncode == 0, err
     assert listener.got["/sonar/range"] == [padded(d) for _, d in written["/sonar/range"]]
 
 
 def test_sigterm_ends_a_looping_playback_cleanly(ros_context, bag):
     path, written = bag
-    listener = Listener(ros_context)
-    proc = _player(path, "--loop", "--topics", "/sonar/range", "--rate", "8")
-    try:
+    args = ("--loop", "--topics", "/sonar/range", "--rate", "8", "--start-paused")
+    with _playing(ros_context, path, *args) as (proc, listener):
+        assert wait_for(lambda: listener.matched("/sonar/range"), 20.0, listener.spin)
+        assert listener.call("/player/resume").success
         assert wait_for(lambda: listener.count() > 60, 60.0, listener.spin)  # a second pass
         proc.send_signal(signal.SIGTERM)
         err = _finish(proc, listener, timeout=10.0)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        listener.close()
     assert proc.returncode == 0, err
     assert "stopped (SIGTERM received)" in err
     got, recorded = listener.got["/sonar/range"], [padded(d) for _, d in written["/sonar/range"]]
