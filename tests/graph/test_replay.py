@@ -96,6 +96,17 @@ def test_the_same_set_reproduces_every_recorded_command_bit_for_bit(main_bag, tm
     assert "rudder  401 ticks (bit for bit)" in printed and "source run: fitness" in printed
 
 
+def test_the_nodes_of_a_graph_description_replay_too(main_bag, tmp_path, capfd):
+    """``--graph``: the main job's own description (every controller type's file loaded, the
+    simulator, guidance and recorder left out) gives the same commands."""
+    out = tmp_path / "graph.mcap"
+    code = replay(bag=str(main_bag), graph=str(GRAPH), output=str(out), domain_id=next_domain_id())
+    assert code == 0, capfd.readouterr().err
+    assert "heading_controller, depth_controller, composed mode" in capfd.readouterr().err
+    comparison = compare_replay(out)
+    assert comparison is not None and [f.bit_for_bit for f in comparison.fins] == [True, True]
+
+
 def test_the_fopid_set_differs_as_the_two_bags_say(main_bag, tmp_path):
     out = tmp_path / "fopid.mcap"
     res = subprocess.run(
