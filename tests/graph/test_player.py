@@ -1,6 +1,7 @@
 """``auv-play`` on DDS: an outside rclpy node receives every message of a bag written by the
 rosbags writer, in order, as the recorded bytes, on the recorded QoS, with ``/clock`` equal to
-the log times; the pause services step and resume; SIGTERM ends a looping playback with exit 0.
+the log times; the pause services step and resume, and so does the space key of a terminal;
+SIGTERM ends a looping playback with exit 0.
 
 Timing is measured by ``bench/bench_player.py``, not asserted here."""
 
@@ -96,19 +97,23 @@ def padded(data: bytes) -> bytes:
     return data + b"\x00" * (-len(data) % 4)
 
 
-def _player(bag: Path, *args: str) -> subprocess.Popen:
+def _player(bag: Path, *args: str, stdin: int | None = None) -> subprocess.Popen:
+    keys = () if stdin is not None else ("--disable-keyboard-controls",)
     return subprocess.Popen(
         [sys.executable, "-m", "auv_bag.ros.player_node", str(bag), "--wait-for-subscribers",
-         "--disable-keyboard-controls", *args],
-        cwd=ROOT, env=dict(os.environ), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+         *keys, *args],
+        cwd=ROOT, env=dict(os.environ), stdin=stdin, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
 
 
 @contextlib.contextmanager
-def _playing(ctx: Any, bag: Path, *args: str) -> Iterator[tuple[subprocess.Popen, Listener]]:
+def _playing(
+    ctx: Any, bag: Path, *args: str, stdin: int | None = None
+) -> Iterator[tuple[subprocess.Popen, Listener]]:
     """The listener, then the player on ``bag``; both ended afterwards."""
     listener = Listener(ctx)
-    proc = _player(bag, *args)
+    proc = _player(bag, *args, stdin=stdin)
     try:
         yield proc, listener
     finally:
@@ -171,6 +176,28 @@ def test_pause_services_step_and_resume(ros_context, bag):
         assert wait_for(lambda: listener.count() == 40, 30.0, listener.spin)
         err = _finish(proc, listener)
     assert proc.returncode == 0, err
+    assert listener.got["/sonar/range"] == [padded(d) for _, d in written["/sonar/range"]]
+
+
+def test_the_space_key_of_a_terminal_resumes(ros_context, bag):
+    import pty
+
+    path, written = bag
+    master, slave = pty.openpty()
+    args = ("--start-paused", "--topics", "/sonar/range", "--rate", "8")
+    try:
+        with _playing(ros_context, path, *args, stdin=slave) as (proc, listener):
+            assert wait_for(lambda: listener.matched("/sonar/range"), 20.0, listener.spin)
+            assert listener.call("/player/play_next").success  # paused: one message
+            assert wait_for(lambda: listener.count() == 1, 20.0, listener.spin)
+            os.write(master, b" ")
+            assert wait_for(lambda: listener.count() == 40, 30.0, listener.spin)
+            err = _finish(proc, listener)
+    finally:
+        os.close(master)
+        os.close(slave)
+    assert proc.returncode == 0, err
+    assert "resumed" in err
     assert listener.got["/sonar/range"] == [padded(d) for _, d in written["/sonar/range"]]
 
 
