@@ -1,9 +1,10 @@
 """Bags written by another tool (the ``rosbags`` writer) for the player's and replay's tests.
 
 :func:`write_foreign_bag` writes a rosbag2 bag (MCAP or sqlite3) stamped on a wall-clock epoch:
-``/sonar/range`` (``sensor_msgs/Range``, best effort, irregular intervals), ``/note``
-(``std_msgs/String``, transient local) serialized by rosbags' own CDR serializer, and
-``/acme/ping``, a type that is installed nowhere (the player lists and skips it).
+``/sonar/range`` (``sensor_msgs/Range``, reliable, keep_last 5, irregular intervals),
+``/note`` (``std_msgs/String``, transient local) and ``/heartbeat`` (``std_msgs/String``, best
+effort) serialized by rosbags' own CDR serializer, and ``/acme/ping``, a type that is installed
+nowhere (the player lists and skips it).
 """
 
 from __future__ import annotations
@@ -59,11 +60,16 @@ def write_foreign_bag(path: Path, *, storage: str = "mcap", n: int = 40) -> dict
     Time = ts.types["builtin_interfaces/msg/Time"]
     String = ts.types["std_msgs/msg/String"]
     plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
-    written: dict[str, list] = {"/sonar/range": [], "/note": [], "/acme/ping": []}
+    names = ("/sonar/range", "/note", "/heartbeat", "/acme/ping")
+    written: dict[str, list] = {t: [] for t in names}
     with Writer(path, version=9, storage_plugin=plugin) as writer:
         sonar = writer.add_connection(
             "/sonar/range", Range.__msgtype__, typestore=ts,
-            offered_qos_profiles=[_qos("best_effort", "volatile", 5)],
+            offered_qos_profiles=[_qos("reliable", "volatile", 5)],
+        )  # fmt: skip
+        beat = writer.add_connection(
+            "/heartbeat", String.__msgtype__, typestore=ts,
+            offered_qos_profiles=[_qos("best_effort", "volatile", 1)],
         )  # fmt: skip
         note = writer.add_connection(
             "/note", String.__msgtype__, typestore=ts,
@@ -82,6 +88,10 @@ def write_foreign_bag(path: Path, *, storage: str = "mcap", n: int = 40) -> dict
             data = bytes(ts.serialize_cdr(msg, Range.__msgtype__))
             writer.write(sonar, t, data)
             written["/sonar/range"].append((t, data))
+            if k % 5 == 0:
+                pulse = bytes(ts.serialize_cdr(String(data=f"beat {k}"), String.__msgtype__))
+                writer.write(beat, t, pulse)
+                written["/heartbeat"].append((t, pulse))
             if k % 10 == 0:
                 text = bytes(ts.serialize_cdr(String(data=f"leg {k // 10}"), String.__msgtype__))
                 writer.write(note, t, text)

@@ -63,8 +63,9 @@ def test_plan_uses_the_recorded_qos_and_skips_types_not_installed(foreign):
     path, _ = foreign
     plan = plan_playback(open_bag(path), PlayOptions(), installed=_installed)
     by_name = {t.name: t for t in plan.topics}
-    assert sorted(by_name) == ["/note", "/sonar/range"]
-    assert by_name["/sonar/range"].qos == Qos("best_effort", "volatile", 5)
+    assert sorted(by_name) == ["/heartbeat", "/note", "/sonar/range"]
+    assert by_name["/sonar/range"].qos == Qos("reliable", "volatile", 5)
+    assert by_name["/heartbeat"].qos == Qos("best_effort", "volatile", 1)
     assert by_name["/note"].qos == Qos("reliable", "transient_local", 3)
     assert plan.skipped == (("/acme/ping", "acme_msgs/msg/Ping", "not installed"),)
     assert plan.start_ns == EPOCH_NS and plan.end_ns == foreign_log_times()[-1]
@@ -79,7 +80,7 @@ def test_events_are_every_message_in_log_time_order_with_the_clock(foreign):
     assert times == sorted(times)
     clock = [(t, bytes(d)) for t, i, d in events if i == CLOCK_INDEX]
     assert clock == [(t, time_bytes(t)) for t in foreign_log_times()]
-    for topic in ("/sonar/range", "/note"):
+    for topic in ("/sonar/range", "/note", "/heartbeat"):
         k = next(n for n, t in enumerate(plan.topics) if t.name == topic)
         assert [(t, bytes(d)) for t, i, d in events if i == k] == written[topic]
 

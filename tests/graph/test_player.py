@@ -26,13 +26,14 @@ ROOT = Path(__file__).resolve().parents[2]
 TOPICS = {
     "/sonar/range": "sensor_msgs/msg/Range",
     "/note": "std_msgs/msg/String",
+    "/heartbeat": "std_msgs/msg/String",
     "/clock": "rosgraph_msgs/msg/Clock",
 }
 
 
 class Listener:
-    """Raw subscriptions to the played topics (best effort where the recording was, and for
-    /clock as ROS time sources subscribe)."""
+    """Raw subscriptions to the played topics: reliable, transient local for /note, best effort
+    for /heartbeat (as recorded: a reliable reader would not match)."""
 
     def __init__(self, ctx: Any) -> None:
         import rclpy
@@ -44,9 +45,11 @@ class Listener:
         self.node = rclpy.create_node("outside_listener", context=ctx)
         self.got: dict[str, list[bytes]] = {t: [] for t in TOPICS}
         self.order: list[str] = []
+        reliable = QoSProfile(depth=1000)
         best_effort = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
         latched = QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        qos = {"/sonar/range": best_effort, "/note": latched, "/clock": best_effort}
+        qos = {"/sonar/range": reliable, "/note": latched, "/heartbeat": best_effort,
+               "/clock": reliable}  # fmt: skip
         self.subs = {}
         for topic, msg_type in TOPICS.items():
             self.subs[topic] = self.node.create_subscription(
@@ -68,8 +71,8 @@ class Listener:
     def spin(self) -> None:
         self.executor.spin_once(timeout_sec=0.01)
 
-    def count(self) -> int:
-        return sum(len(v) for t, v in self.got.items() if t != "/clock")
+    def count(self, *topics: str) -> int:
+        return sum(len(self.got[t]) for t in topics or ("/sonar/range",))
 
     def call(self, service: str) -> Any:
         from std_srvs.srv import Trigger
@@ -137,30 +140,35 @@ def test_every_message_arrives_in_order_as_recorded(ros_context, bag):
     ):
         assert wait_for(lambda: listener.matched(*TOPICS), 20.0, listener.spin)
         node = listener.node
-        infos = [node.get_publishers_info_by_topic(t)[0] for t in ("/sonar/range", "/note")]
+        played = ("/sonar/range", "/note", "/heartbeat")
+        infos = [node.get_publishers_info_by_topic(t)[0] for t in played]
         assert listener.call("/player/resume").success
         total = len(written["/sonar/range"]) + len(written["/note"])
-        assert wait_for(lambda: listener.count() >= total, 60.0, listener.spin)
+        reliable = ("/sonar/range", "/note")
+        assert wait_for(lambda: listener.count(*reliable) >= total, 60.0, listener.spin)
         assert wait_for(lambda: len(listener.got["/clock"]) >= 40, 10.0, listener.spin)
         err = _finish(proc, listener)
     assert proc.returncode == 0, err
     assert listener.got["/sonar/range"] == [padded(d) for _, d in written["/sonar/range"]]
     assert listener.got["/note"] == [padded(d) for _, d in written["/note"]]
     assert any(padded(d) != d for _, d in written["/note"])  # the strings end off the 4 bytes
+    beats = [padded(d) for _, d in written["/heartbeat"]]  # best effort: in order, maybe fewer
+    assert listener.got["/heartbeat"] == [b for b in beats if b in listener.got["/heartbeat"]]
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
     offered = [(i.qos_profile.reliability, i.qos_profile.durability) for i in infos]
     assert offered == [
-        (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE),
+        (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE),
         (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL),
+        (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE),
     ]  # the recorded offers (a history depth is not discovered)
     from auv_contract.cdr import decode_time
 
     assert [decode_time(d) for d in listener.got["/clock"]] == foreign_log_times()
     # a clock message goes out before the messages of its time: the first range comes after it
-    assert listener.order[0] == "/clock" and listener.order[1] in ("/sonar/range", "/note")
+    assert listener.order[0] == "/clock" and listener.order[1] != "/clock"
     assert "skipped /acme/ping [acme_msgs/msg/Ping]: not installed" in err
-    assert "finished: 44 messages published, 1 pass(es)" in err
+    assert "finished: 52 messages published, 1 pass(es)" in err
 
 
 def test_pause_services_step_and_resume(ros_context, bag):
