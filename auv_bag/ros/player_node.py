@@ -12,7 +12,7 @@ The node (``player``) offers ``~/pause``, ``~/resume``, ``~/toggle_paused`` and 
 (``std_srvs/srv/Trigger``: one message while paused) and ``~/set_paused``
 (``std_srvs/srv/SetBool``); with stdin a terminal the space key toggles the pause and ``s`` plays
 the next message. The wait for a due message spins the executor (services are answered) and
-sleeps the last 2 ms: at an outside subscriber every message arrived within 4 ms of its due time
+sleeps the last 2 ms: at an outside subscriber every message arrived within 5 ms of its due time
 (median 0.01-0.05 ms) at rates 1-4 on an idle machine (``bench/bench_player.py``; a machine
 busy with other processes stalls it longer). SIGINT and SIGTERM stop the playback within one wait of
 the loop (at most 50 ms) and exit 0; reliable messages already published are acknowledged (up to
@@ -26,6 +26,7 @@ import contextlib
 import select
 import sys
 import time
+import warnings
 from collections.abc import Sequence
 from typing import Any, TextIO
 
@@ -39,6 +40,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from std_srvs.srv import SetBool, Trigger
 
+from auv_bag.errors import TruncatedBagWarning
 from auv_bag.player import (
     CLOCK_INDEX,
     CLOCK_TOPIC,
@@ -453,7 +455,11 @@ def _describe(plan: PlayPlan) -> list[str]:
 
 def _run(args: argparse.Namespace, ros_argv: list[str]) -> int:
     options = _options(args)
-    reader = open_bag(args.bag)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", TruncatedBagWarning)
+        reader = open_bag(args.bag)
+    for warning in caught:  # one line, not a warning's two
+        print(f"note: {warning.message}; playing what it holds", file=sys.stderr)
     plan = plan_playback(reader, options, installed=installed)
     for line in _describe(plan):
         print(line, file=sys.stderr)
