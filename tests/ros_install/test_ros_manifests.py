@@ -45,6 +45,7 @@ ROSDEP_KEYS = {
             "rosgraph_msgs",
             "sensor_msgs",
             "std_msgs",
+            "std_srvs",
             "tf2_msgs",
         )
     },
