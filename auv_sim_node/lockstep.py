@@ -29,6 +29,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from auv_sim_node.run_config import SimRunConfig
 
 
@@ -88,16 +90,32 @@ def _every(period: float, tick_period: float) -> int:
     return 1 if period <= 0.0 else round(period / tick_period)
 
 
-class Lockstep:
-    """Bookkeeping of the stamp handshake for named inputs (``"rudder"``, ``"stern"``)."""
+def input_key(vehicle: str, fin: str) -> str:
+    """The handshake's name of one vehicle's fin input: ``"rudder"`` for the single vehicle
+    (``vehicle`` empty), ``"remus1/rudder"`` for vehicle ``remus1`` of a world of several."""
+    return f"{vehicle}/{fin}" if vehicle else fin
 
-    def __init__(self, cfg: SimRunConfig) -> None:
+
+class Lockstep:
+    """Bookkeeping of the stamp handshake for named inputs (``"rudder"``, ``"stern"``; with
+    several vehicles each vehicle's, see :func:`input_key`): a tick moves on only once every
+    vehicle's required commands are in.
+
+    Args:
+        cfg: The run settings (which inputs are waited for, at which periods).
+        vehicles: The vehicles the simulator steps together; ``("",)``: the single vehicle.
+    """
+
+    def __init__(self, cfg: SimRunConfig, vehicles: Sequence[str] = ("",)) -> None:
         self.tick_ns = cfg.tick_ns
         self.every: dict[str, int] = {}
-        if cfg.wait_rudder:
-            self.every["rudder"] = _every(cfg.rudder_period, cfg.tick_period)
-        if cfg.wait_stern:
-            self.every["stern"] = _every(cfg.stern_period, cfg.tick_period)
+        for vehicle in vehicles:
+            if cfg.wait_rudder:
+                self.every[input_key(vehicle, "rudder")] = _every(
+                    cfg.rudder_period, cfg.tick_period
+                )
+            if cfg.wait_stern:
+                self.every[input_key(vehicle, "stern")] = _every(cfg.stern_period, cfg.tick_period)
         self.tick = 0
         self._required: tuple[int, tuple[str, ...]] = (-1, ())  # (tick, its required inputs)
         self._answers: dict[str, float] = {}

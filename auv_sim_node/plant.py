@@ -66,6 +66,12 @@ class PhysicsConfig:
         length=3,
     )
     initial: str = param("cruise", "Initial condition at reset", choices=INITIAL_MODES)
+    initial_north: float = param(
+        0.0, "Initial north position (NED x) in odom_ned", unit="m", lo=-1e6, hi=1e6
+    )
+    initial_east: float = param(
+        0.0, "Initial east position (NED y) in odom_ned", unit="m", lo=-1e6, hi=1e6
+    )
     initial_depth: float = param(0.0, "Initial depth (NED z)", unit="m", lo=0.0, hi=6000.0)
     initial_yaw: float = param(
         0.0, "Initial yaw (NED heading)", unit="rad", lo=-2 * math.pi, hi=2 * math.pi

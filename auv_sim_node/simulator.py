@@ -123,6 +123,8 @@ class VehicleSimulator:
             x = list(trim.state)
             lim = cfg.fin_limit
             rudder, stern = _clip(trim.rudder, lim), _clip(trim.stern, lim)
+        x[0] += cfg.initial_north  # the dynamics do not depend on the position: an offset start
+        x[1] += cfg.initial_east  # flies the same trajectory, shifted
         if cfg.initial != "rest" and any(cfg.current_ned):
             # Cruise states are relative to the water: add the current in body axes.
             x[6:9] = _add_body_current(x, cfg.current_ned)
@@ -135,8 +137,8 @@ class VehicleSimulator:
     def reconfigure(self, cfg: PhysicsConfig) -> None:
         """Switch to ``cfg`` keeping time, state, fins and counters.
 
-        Everything applies from the next :meth:`advance` on, except ``initial``, ``initial_depth``
-        and ``initial_yaw``, which apply at the next :meth:`reset`.
+        Everything applies from the next :meth:`advance` on, except ``initial`` and the
+        ``initial_*`` position and yaw, which apply at the next :meth:`reset`.
         """
         self._t_base, self._steps = self.t, 0
         self._configure(self._configured.with_config(cfg))

@@ -18,6 +18,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
@@ -45,6 +46,18 @@ from auv_contract.ros.bus import Inlet, Outlet, Source
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import qos_profile
 from auv_contract.ros.spin import run_command_line
+from auv_sim_node.fleet import (
+    FINS,
+    VEHICLES_DESCRIPTION,
+    VEHICLES_PARAM,
+    Fleet,
+    HostedVehicle,
+    VehicleConfig,
+    check_vehicle_names,
+    check_world,
+    hosted_vehicle,
+    single_vehicle,
+)
 from auv_sim_node.lockstep import (
     UNKNOWN_NODE,
     Lockstep,
@@ -56,8 +69,6 @@ from auv_sim_node.plant import PhysicsConfig
 from auv_sim_node.ros.tf_node import DiagnosticsOutlet, TfBroadcaster
 from auv_sim_node.run_config import SimRunConfig
 from auv_sim_node.sensors import SENSOR_PREFIX, SensorConfig, SensorModel
-from auv_sim_node.simulator import VehicleSimulator
-from auv_sim_node.vehicle import load_vehicle
 
 EXIT_FAULT = 3
 INTAKE_COUNTS = (
@@ -82,51 +93,71 @@ class SimNode(Node):
             ConfigParameters(self, SensorConfig, prefix=SENSOR_PREFIX).current
         )
         self._measured: tuple[int, Sequence[float]] = (-1, ())  # (tick, measured state) published
-        warn_undeclared_overrides(self)
         run = self._run.current
-        vehicle = load_vehicle(run.vehicle_file or None)
-        self._sim = VehicleSimulator(vehicle, self._phys.current)
-        self._lock = Lockstep(run)
-        self._cmd = {"rudder": 0.0, "stern": 0.0}
+        self._hosted = self._declare_vehicles(run)
+        warn_undeclared_overrides(self)
+        check_world(self._hosted, run, self._sensors.enabled)
+        self._fleet = Fleet(self._hosted, self._phys.current)
+        self._inputs = {v.key(fin): (v, fin) for v in self._hosted for fin in FINS}
+        self._lock = Lockstep(run, [v.name for v in self._hosted])
+        self._cmd = dict.fromkeys(self._fleet.keys, 0.0)
         self._latest = dict(self._cmd)  # paced mode: last command received per input
         self._seen: set[str] = set()  # realtime: inputs heard from (the start handshake)
-        self._frames = {"frame_prefix": run.frame_prefix, "variance": run.odom_variance}
+        self._frames = [
+            {"frame_prefix": v.frame_prefix, "variance": run.odom_variance} for v in self._hosted
+        ]
         self.state, self.exit_code, self.done = "discovering", 0, False
         self.timeouts = 0
-        self._fin_bytes: bytes | None = None  # the latest fins/state (re-sent with a tick)
+        self._fin_bytes: list[bytes | None] = [None] * len(self._hosted)  # latest fins/state
+        # Per vehicle, under its namespace; the truth publishers always exist (a recorder waits
+        # for every topic's publisher). The world's /clock and status are the node's own.
+        self._vpub = [
+            {
+                t: Outlet(self, dataclasses.replace(t, name=v.topic(t.name)))
+                for t in (ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS)
+                if v.name or t is not SIM_STATUS
+            }
+            for v in self._hosted
+        ]
         self._pub = {
-            t: Outlet(self, t)
-            for t in (ODOM, ODOM_NED, ODOM_TRUTH, ODOM_NED_TRUTH, FIN_STATE, SIM_STATUS, CLOCK)
-        }  # the truth publishers always exist (a recorder waits for every topic's publisher)
-        self._tf = TfBroadcaster(self, (run.frame_prefix,), enabled=run.publish_tf)
-        self._diagnostics = DiagnosticsOutlet(self)
-        pub = self._pub  # the per-tick outlets, looked up once
-        self._clock_out, self._fin_out = pub[CLOCK], pub[FIN_STATE]
-        self._odom_out, self._truth_out = (
-            (pub[ODOM_NED], pub[ODOM]),
-            (pub[ODOM_NED_TRUTH], pub[ODOM_TRUTH]),
+            **self._vpub[0],
+            SIM_STATUS: Outlet(self, SIM_STATUS),
+            CLOCK: Outlet(self, CLOCK),
+        }
+        self._status_outs = [
+            self._pub[SIM_STATUS],
+            *(p[SIM_STATUS] for p in self._vpub if SIM_STATUS in p),
+        ]
+        self._tf = TfBroadcaster(
+            self, [v.frame_prefix for v in self._hosted], enabled=run.publish_tf
         )
+        self._diagnostics = DiagnosticsOutlet(self)
+        self._clock_out = self._pub[CLOCK]  # the per-tick outlets, looked up once
+        self._fin_outs = [p[FIN_STATE] for p in self._vpub]
+        self._odom_outs = [(p[ODOM_NED], p[ODOM]) for p in self._vpub]
+        self._truth_out = (self._pub[ODOM_NED_TRUTH], self._pub[ODOM_TRUTH])
         # Raw CDR: a command is decoded from its bytes (cheap to refuse in a flood). On a composed
         # graph's bus each command names its publisher; DDS commands are then taken only while
         # the source node is not on the bus (else they are foreign: never subscribed, counted).
         self._subs = {
-            name: Inlet(
+            key: Inlet(
                 self,
-                topic,
-                lambda d, src, n=name, j=joint: self._on_cmd(n, j, d, src),
+                dataclasses.replace(topic, name=v.topic(topic.name)),
+                lambda d, src, n=key, j=joint: self._on_cmd(n, j, d, src),
                 sourced=True,
                 qos=qos_profile(dataclasses.replace(topic.qos, depth=run.command_queue)),
-                foreign=lambda n=name: not self._source_on_bus(n),
+                foreign=lambda n=key: not self._source_on_bus(n),
             )
-            for name, joint, topic in (
-                ("rudder", FIN_RUDDER, RUDDER_CMD),
-                ("stern", FIN_STERN, STERN_CMD),
+            for v in self._hosted
+            for key, joint, topic in (
+                (v.key("rudder"), FIN_RUDDER, RUDDER_CMD),
+                (v.key("stern"), FIN_STERN, STERN_CMD),
             )
         }
         self._on_bus: dict[str, tuple[Any, bool]] = {}  # name -> ((bus epoch, config), found)
         self._intake = dict.fromkeys(INTAKE_COUNTS, 0)  # rejections by kind (sim/status values)
-        self._matched = {"rudder": -1, "stern": -1}  # publishers matched at the last graph look
-        self._verdict = {"rudder": "ok", "stern": "ok"}  # ok | unknown | foreign nodes
+        self._matched = dict.fromkeys(self._subs, -1)  # publishers matched at the last graph look
+        self._verdict = dict.fromkeys(self._subs, "ok")  # ok | unknown | foreign nodes
         self._acked_ns = -1  # wait_recorder: latest tick stamp the recorder acknowledged [ns]
         if run.wait_recorder:
             self._ack = Inlet(self, RECORDER_ACK, self._on_ack)
@@ -142,6 +173,25 @@ class SimNode(Node):
             f"{run.time_mode}: tick {run.tick_period} s, waiting for "
             f"{', '.join(self._lock.every) or 'no'} command(s)"
         )
+
+    def _declare_vehicles(self, run: SimRunConfig) -> tuple[HostedVehicle, ...]:
+        """The hosted vehicles: the ``vehicles`` parameter and each one's ``<vehicle>.*``."""
+        descriptor = ParameterDescriptor(
+            description=VEHICLES_DESCRIPTION, read_only=True, dynamic_typing=True
+        )
+        names = self.declare_parameter(VEHICLES_PARAM, [], descriptor).value or []
+        hosted = [
+            hosted_vehicle(
+                name, ConfigParameters(self, VehicleConfig, prefix=f"{name}.").current, run
+            )
+            for name in check_vehicle_names(list(names))
+        ]
+        return tuple(hosted) or (single_vehicle(run),)
+
+    def _source(self, name: str) -> str:
+        """The source node of input ``name`` (the single vehicle's follows the run settings)."""
+        vehicle, fin = self._inputs[name]
+        return vehicle.source(fin) if vehicle.name else getattr(self._run.current, f"{fin}_source")
 
     # -- commands ------------------------------------------------------------------------------
     def _on_cmd(self, name: str, joint: str, data: bytes, source: Source | None) -> None:
@@ -200,7 +250,7 @@ class SimNode(Node):
         cached = self._on_bus.get(name)
         if cached is not None and cached[0] == key:
             return cached[1]
-        source = getattr(self._run.current, f"{name}_source")
+        source = self._source(name)
         found = bool(source) and any(
             source_matches(source, node, ns) for node, ns in inlet.bus_sources()
         )
@@ -218,7 +268,7 @@ class SimNode(Node):
         source. A publisher whose node is not discovered yet is refused (counted, the tick is
         re-sent); a known other node is a fault.
         """
-        source = getattr(self._run.current, f"{name}_source")
+        source = self._source(name)
         if not source:
             return True
         if origin is not None or self._source_on_bus(name):
@@ -267,20 +317,21 @@ class SimNode(Node):
         processes (``None`` after a fault)."""
         run = self._run.current
         t_ns = self._lock.t_ns - run.tick_ns
-        applied = self._sim.advance(run.tick_period, self._cmd["rudder"], self._cmd["stern"])
-        bad = self._sim.nonfinite()
+        applied = self._fleet.advance(run.tick_period, self._cmd)
+        bad = self._fleet.nonfinite()
         if bad:
             self._fault(
                 f"non-finite state at tick {self._lock.tick} (t = {self._lock.t_ns * 1e-9:.3f} s): "
-                f"{', '.join(bad)} (check the vehicle file and the physics parameters)"
+                f"{bad} (check the vehicle file and the physics parameters)"
             )
             return None
         self._held_from_core()
         tick = self._tick_messages()
         for outlet, data in tick:  # a controllers process starts on it while this one works
             outlet.send_ahead(data)
-        self._fin_bytes = convert.fin_state_bytes(applied.rudder, applied.stern, t_ns)
-        self._fin_out.publish(self._fin_bytes)
+        for i, fins in enumerate(applied):
+            self._fin_bytes[i] = convert.fin_state_bytes(fins.rudder, fins.stern, t_ns)
+            self._fin_outs[i].publish(self._fin_bytes[i])
         self._apply_pending()
         if run.end_time > 0.0 and self._lock.t_ns >= round(run.end_time * 1e9):
             self._publish_tick(tick)
@@ -289,9 +340,9 @@ class SimNode(Node):
 
     def _held_from_core(self) -> None:
         # A rejected (non-finite) command is held at the previous one by the core; keep that value.
-        for name in ("rudder", "stern"):
-            if not math.isfinite(self._cmd[name]):
-                self._cmd[name] = self._sim.last_command(name)
+        for name, value in self._cmd.items():
+            if not math.isfinite(value):
+                self._cmd[name] = self._fleet.last_command(name)
 
     def _publish_tick(self, sent: _Messages | None = None) -> None:
         """``/clock`` and the odometry of the current tick (``sent``: those messages, already
@@ -308,29 +359,33 @@ class SimNode(Node):
     def _tick_messages(self) -> _Messages:
         """``/clock`` (with ``publish_clock``), ``/tf`` and the odometry of the current tick."""
         odometry = self._odometry()
-        tf = self._tf.tick((self._published_state(),), self._lock.t_ns)
+        tf = self._tf.tick(self._published_states(), self._lock.t_ns)
         if not self._run.current.publish_clock:
             return [*tf, *odometry]
         return [(self._clock_out, convert.clock_bytes(self._lock.t_ns)), *tf, *odometry]
 
-    def _published_state(self) -> Sequence[float]:
-        """The state the current tick's odometry carries (measured, with the sensor model on)."""
-        return self._measured[1] if self._sensors.enabled else self._sim.state
+    def _published_states(self) -> Sequence[Sequence[float]]:
+        """The states the current tick's odometry carries, per vehicle (measured, with the
+        sensor model on: a single vehicle then)."""
+        return (self._measured[1],) if self._sensors.enabled else self._fleet.states
 
     def _odometry(self) -> _Messages:
         """The current tick's odometry messages in publish order: with the sensor options the
         truth, then what the sensors say (measured once per tick: a re-sent tick repeats it)."""
-        state, t_ns, frames = self._sim.state, self._lock.t_ns, self._frames
+        t_ns = self._lock.t_ns
         messages: _Messages = []
-        if self._sensors.enabled:
+        for state, frames, (ned_out, enu_out) in zip(
+            self._fleet.states, self._frames, self._odom_outs, strict=True
+        ):
+            if self._sensors.enabled:  # a single vehicle (check_world)
+                ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
+                messages += [(self._truth_out[0], ned), (self._truth_out[1], enu)]
+                if self._measured[0] != self._lock.tick:
+                    self._measured = (self._lock.tick, self._sensors.measure(state))
+                state = self._measured[1]
             ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
-            messages += [(self._truth_out[0], ned), (self._truth_out[1], enu)]
-            if self._measured[0] != self._lock.tick:
-                self._measured = (self._lock.tick, self._sensors.measure(state))
-            state = self._measured[1]
-        ned, enu = convert.odometry_pair_bytes(state, t_ns, **frames)
-        ned_out, enu_out = self._odom_out
-        return [*messages, (ned_out, ned), (enu_out, enu)]
+            messages += [(ned_out, ned), (enu_out, enu)]
+        return messages
 
     def _publish_odometry(self) -> None:
         for outlet, data in self._odometry():
@@ -339,7 +394,7 @@ class SimNode(Node):
     def _apply_pending(self) -> None:
         phys = self._phys.take_pending()
         if phys is not None:
-            self._sim.reconfigure(phys)
+            self._fleet.reconfigure(phys)
         self._run.take_pending()
 
     def _undiscovered(self) -> list[str]:
@@ -348,7 +403,7 @@ class SimNode(Node):
         our own publishers, not the graph cache: tick 0 reaches them)."""
         run = self._run.current
         missing = [
-            f"{getattr(run, f'{n}_source') or 'any node'} publishing {self._subs[n].topic_name}"
+            f"{self._source(n) or 'any node'} publishing {self._subs[n].topic_name}"
             for n in self._lock.every
             if not self._source_present(n)
         ]
@@ -361,7 +416,7 @@ class SimNode(Node):
             self.count_publishers(RECORDER_ACK.name) == 0 or not self._ack.receiving()
         ):
             missing.append(f"a {RECORDER_ACK.name} publisher (wait_recorder: true)")
-        subs = sum(self._pub[t].get_subscription_count() for t in (ODOM, ODOM_NED))
+        subs = sum(o.get_subscription_count() for outs in self._odom_outs for o in outs)
         if subs < run.min_subscribers:
             missing.append(f"{run.min_subscribers} odometry subscriptions (have {subs})")
         return missing
@@ -392,7 +447,7 @@ class SimNode(Node):
 
     def _source_present(self, name: str) -> bool:
         """A publisher of ``name``'s command from its source node (any node if no source)."""
-        source = getattr(self._run.current, f"{name}_source")
+        source = self._source(name)
         if self._source_on_bus(name):
             return True
         infos = self.get_publishers_info_by_topic(self._subs[name].topic_name)
@@ -402,7 +457,7 @@ class SimNode(Node):
         if not self.context.ok():
             return
         now, run = time.monotonic(), self._run.current
-        self._matched = {"rudder": -1, "stern": -1}  # look at the graph again (a publisher swap)
+        self._matched = dict.fromkeys(self._subs, -1)  # look at the graph again (a swap)
         if now - self._status_at > 1.0:
             self._publish_status("ok" if self.state != "fault" else "error", self.state)
         if run.time_mode == "realtime":
@@ -438,7 +493,7 @@ class SimNode(Node):
             elif now - self._waiting_since > run.command_timeout:
                 self.timeouts += 1
                 missing = ", ".join(
-                    f"{n} command from {getattr(run, f'{n}_source') or 'any node'}"
+                    f"{n} command from {self._source(n) or 'any node'}"
                     for n in self._lock.missing()
                 )
                 self._fault(
@@ -457,8 +512,9 @@ class SimNode(Node):
         if not self._recorded():
             if self._run.current.publish_clock:
                 self._pub[CLOCK].publish(convert.clock_bytes(self._lock.t_ns))
-            if self._fin_bytes is not None:
-                self._pub[FIN_STATE].publish(self._fin_bytes)
+            for outlet, data in zip(self._fin_outs, self._fin_bytes, strict=True):
+                if data is not None:
+                    outlet.publish(data)
         self._publish_odometry()
 
     # -- real time -----------------------------------------------------------------------------
@@ -494,10 +550,10 @@ class SimNode(Node):
         if self.state != "running":
             return
         if time.monotonic() - self._last_cmd_wall > run.command_timeout:
-            if self._cmd != {"rudder": 0.0, "stern": 0.0}:
+            if any(self._cmd.values()):
                 self.get_logger().warning("no fin command within command_timeout: fins centred")
                 self.timeouts += 1
-            self._cmd = {"rudder": 0.0, "stern": 0.0}
+            self._cmd = dict.fromkeys(self._cmd, 0.0)
         self._lock.tick += 1
         sent = self._integrate()
         if self.state == "running":
@@ -506,11 +562,12 @@ class SimNode(Node):
     # -- status --------------------------------------------------------------------------------
     def _fault(self, reason: str) -> None:
         self.get_logger().error(reason + "; fins centred, run ended")
-        self._cmd = {"rudder": 0.0, "stern": 0.0}
+        self._cmd = dict.fromkeys(self._cmd, 0.0)
         if self.state in ("running", "starting") and self.context.ok():
             # fins/state says so too: centred from the faulted tick on (nothing integrates after)
-            self._fin_bytes = convert.fin_state_bytes(0.0, 0.0, self._lock.t_ns)
-            self._pub[FIN_STATE].publish(self._fin_bytes)
+            for i, outlet in enumerate(self._fin_outs):
+                self._fin_bytes[i] = convert.fin_state_bytes(0.0, 0.0, self._lock.t_ns)
+                outlet.publish(self._fin_bytes[i])
         self._finish("fault", "error", reason)
         self.exit_code = EXIT_FAULT
 
@@ -526,8 +583,8 @@ class SimNode(Node):
             "state": self.state,
             "tick": self._lock.tick,
             "t": self._lock.t_ns * 1e-9,
-            "rejected": self._sim.rejected,
-            "saturated": self._sim.saturated,
+            "rejected": self._fleet.rejected,
+            "saturated": self._fleet.saturated,
             "timeouts": self.timeouts,
             "protocol_errors": self._lock.protocol_errors,
             "paced_holds": self._lock.holds,
@@ -539,7 +596,8 @@ class SimNode(Node):
         values["stale"] += self._lock.stale
         values["future"] += self._lock.protocol_errors
         status = convert.status(level, message, values, name=self.get_name())
-        self._pub[SIM_STATUS].publish(status)
+        for outlet in self._status_outs:
+            outlet.publish(status)
         self._diagnostics.publish(status, self._lock.t_ns)
 
     def close(self) -> None:
@@ -571,6 +629,12 @@ def usage(_: str | None = None) -> str:
                 param_group("run settings (SimRunConfig)", SimRunConfig),
                 param_group("physics (PhysicsConfig)", PhysicsConfig),
                 param_group("sensors (SensorConfig)", SensorConfig, prefix=SENSOR_PREFIX),
+                param_group(
+                    f"each hosted vehicle (VehicleConfig; {VEHICLES_PARAM}: "
+                    f"{VEHICLES_DESCRIPTION})",
+                    VehicleConfig,
+                    prefix="<vehicle>.",
+                ),
             ),
             notes=(
                 "Exit codes: 0 finished or stopped (SIGINT/SIGTERM), 2 invalid parameters or "

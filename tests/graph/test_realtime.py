@@ -63,4 +63,4 @@ def test_realtime_graph_runs_and_applies_held_commands(ros_context):
     assert heading.commands >= 50 and depth.commands >= 50  # nearly every tick answered
     # the controllers' commands were applied (held between their updates), not centred fins
     assert any(abs(m.position[1]) > 1e-4 for m in fins[len(fins) // 2 :])
-    assert sim._sim.rejected == 0
+    assert sim._fleet.rejected == 0

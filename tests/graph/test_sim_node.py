@@ -147,8 +147,8 @@ def test_a_mid_run_timeout_names_the_source_and_centres_the_fins_in_fins_state(r
 def test_nan_rejected_and_out_of_range_saturated(ros_context):
     sim, resp = _run(ros_context, {"rudder": math.nan, "stern": 1.0}, end_time=0.5)
     assert sim.state == "finished"
-    assert sim._sim.rejected == 10
-    assert sim._sim.saturated == 10
+    assert sim._fleet.rejected == 10
+    assert sim._fleet.saturated == 10
     last = tuple(resp.fins[-1].position)
     assert last[0] == 0.0  # NaN rejected: previous (centred) command held
     assert last[1] == pytest.approx(math.radians(13.8))  # saturated at the limit

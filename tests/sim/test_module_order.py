@@ -27,6 +27,7 @@ ORDER = (
     "simulator",
     "run_config",
     "lockstep",
+    "fleet",
     "__init__",
     "ros",
     "ros.tf_node",
@@ -48,12 +49,11 @@ MAY_IMPORT: dict[str, frozenset[str]] = {
     "simulator": frozenset({"dynamics", "integrate", "plant", "trim", "vehicle"}),
     "run_config": frozenset(),
     "lockstep": frozenset({"run_config"}),
+    "fleet": frozenset({"lockstep", "plant", "run_config", "simulator", "vehicle"}),
     "__init__": _CORE,
     "ros": frozenset(),
     "ros.tf_node": frozenset(),
-    "ros.node": frozenset(
-        {"lockstep", "plant", "run_config", "sensors", "simulator", "vehicle", "ros.tf_node"}
-    ),
+    "ros.node": frozenset({"fleet", "lockstep", "plant", "run_config", "sensors", "ros.tf_node"}),
     "__main__": frozenset({"ros.node"}),
 }
 """Each module and the modules of the package it may import."""
