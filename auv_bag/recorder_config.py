@@ -11,6 +11,7 @@ are *wall* time (how long the recorder keeps spinning after the run has ended).
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -19,7 +20,15 @@ from auv_contract.errors import ConfigError
 from auv_contract.interface import TOPICS, Topic
 from auv_contract.paramspec import check_ranges, param
 
-__all__ = ["ALL_TOPICS", "ForeignTopic", "RecorderConfig", "parse_topics", "select_topics"]
+__all__ = [
+    "ALL_TOPICS",
+    "ForeignTopic",
+    "RecorderConfig",
+    "contract_kind",
+    "contract_topic_of",
+    "parse_topics",
+    "select_topics",
+]
 
 ALL_TOPICS: tuple[str, ...] = tuple(t.name for t in TOPICS)
 """Default ``topics``: every topic of :data:`auv_contract.interface.TOPICS`, in README order."""
@@ -180,14 +189,37 @@ def parse_topics(value: str | Sequence[str]) -> tuple[str, ...]:
     return tuple(names)
 
 
+def contract_topic_of(name: str) -> Topic | None:
+    """The contract topic that ``name`` is under another namespace (``"/remus2/odom"`` ->
+    :data:`~auv_contract.interface.ODOM`: a vehicle of a simulator hosting several), or
+    ``None``. Absolute contract topics (``/clock``, ``/tf``) have no namespaced copies."""
+    if not name.startswith("/"):
+        return None
+    by_name = {t.name: t for t in TOPICS if not t.name.startswith("/")}
+    parts = name.strip("/").split("/")
+    for i in range(1, len(parts)):
+        found = by_name.get("/".join(parts[i:]))
+        if found is not None:
+            return found
+    return None
+
+
+def contract_kind(topic: Topic) -> Topic:
+    """The contract topic ``topic`` is (itself, or the one it is a namespaced copy of)."""
+    return contract_topic_of(topic.name) or topic
+
+
 def select_topics(names: Sequence[str]) -> tuple[tuple[Topic, ...], tuple[ForeignTopic, ...]]:
     """The contract :class:`~auv_contract.interface.Topic` records among ``names`` (parsed
-    first), and the other topics as :class:`ForeignTopic`."""
+    first; a contract topic under another namespace, ``/remus2/odom``, as a copy of it with that
+    name, see :func:`contract_topic_of`), and the other topics as :class:`ForeignTopic`."""
     by_name = {t.name: t for t in TOPICS}
     known, foreign = [], []
     for name in parse_topics(names):
         if name in by_name:
             known.append(by_name[name])
+        elif (contract := contract_topic_of(name)) is not None:
+            known.append(dataclasses.replace(contract, name=name))
         else:
             topic, _, msg_type = name.partition(":")
             foreign.append(ForeignTopic(topic, msg_type or None))

@@ -19,6 +19,7 @@ A description is a YAML file (``auv_launch/graphs/spiral_dive.yaml`` is the defa
         param_files: [pkg://auv_sim_node/params/sim.yaml]   # relative to this file, or pkg://
         parameters: {end_time: 60.0}  # inline overrides (-p name:=value), scalars or lists
         remap: {odom: /truth/odom}    # -r from:=to
+        namespace: /remus1            # the node's namespace (-r __ns:=/remus1); default: root
         ends_graph: true              # exactly one node: its finish ends the graph
         required: true                # default true: if it dies, the graph stops (node_died)
         drains: false                 # true: after the end node finishes, wait for this node to
@@ -68,6 +69,7 @@ _NODE_KEYS = frozenset(
         "param_files",
         "parameters",
         "remap",
+        "namespace",
         "ends_graph",
         "required",
         "drains",
@@ -85,6 +87,7 @@ _NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _DOTTED = r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*"
 _CLASS_REF = re.compile(rf"{_DOTTED}:[A-Za-z_][A-Za-z0-9_]*\Z")
 _MODULE = re.compile(rf"{_DOTTED}\Z")
+_NAMESPACE = re.compile(r"(/[A-Za-z_][A-Za-z0-9_]*)+/?\Z")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -109,6 +112,8 @@ class NodeSpec:
     """Inline parameter overrides; applied after the files (``-p`` wins)."""
     remap: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
     """Topic/service remappings ``from -> to``."""
+    namespace: str = ""
+    """The node's namespace (``-r __ns:=/remus1``); empty: the root namespace."""
     ends_graph: bool = False
     """This node's finish (process exit / ``done`` / state finished|fault) ends the graph."""
     required: bool = True
@@ -132,6 +137,8 @@ class NodeSpec:
     def ros_args(self) -> list[str]:
         """``--ros-args -r __node:=name --params-file f ... -p k:=v ... -r from:=to ...``."""
         out = ["--ros-args", "-r", f"__node:={self.name}"]
+        if self.namespace:
+            out += ["-r", f"__ns:={self.namespace}"]
         for path in self.param_files:
             out += ["--params-file", str(path)]
         for key, value in self.parameters.items():
@@ -432,6 +439,7 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
         param_files=tuple(files),
         parameters=MappingProxyType(parameters),
         remap=MappingProxyType(remaps),
+        namespace=_namespace(entry.get("namespace"), where, key),
         ends_graph=_bool(entry.get("ends_graph", False), where, f"{key}.ends_graph"),
         required=_bool(entry.get("required", True), where, f"{key}.required"),
         drains=_bool(entry.get("drains", False), where, f"{key}.drains"),
@@ -440,6 +448,17 @@ def _node(name: str, entry: Any, where: str, base: Path, check_files: bool) -> N
 
 
 # -- small validators --------------------------------------------------------------------------
+def _namespace(value: Any, where: str, key: str) -> str:
+    if value is None:
+        return ""
+    if not isinstance(value, str) or not _NAMESPACE.match(value):
+        raise GraphError(
+            f"{where}: '{key}.namespace' = {value!r}: expected an absolute ROS namespace "
+            "such as /remus1"
+        )
+    return value.rstrip("/")
+
+
 def _group(value: Any, cmd: tuple[str, ...], where: str, key: str) -> str | None:
     if value is None:
         return None

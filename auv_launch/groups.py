@@ -130,6 +130,7 @@ def spec_from_json(data: Mapping[str, Any]) -> NodeSpec:
             {k: tuple(v) if isinstance(v, list) else v for k, v in data["parameters"].items()}
         ),
         remap=MappingProxyType(dict(data["remap"])),
+        namespace=data.get("namespace", ""),
         ends_graph=data["ends_graph"],
         required=data["required"],
         drains=data["drains"],

@@ -72,6 +72,7 @@ from auv_bag.recorder_config import (
     ALL_TOPICS,
     TOPICS_DOC,
     RecorderConfig,
+    contract_kind,
     parse_topics,
     select_topics,
 )
@@ -239,8 +240,9 @@ class RecorderNode(Node):
             selected, foreign = select_topics(self._cfg.topics)
             selected = self._installed(selected)
             self._foreign = list(foreign)
-            self._channels = [self._subscribe(t) for t in selected if t.name not in _ODOMETRY]
-            self._deferred = [(t, True) for t in selected if t.name in _ODOMETRY]
+            odometry = {t.name for t in selected if contract_kind(t).name in _ODOMETRY}
+            self._channels = [self._subscribe(t) for t in selected if t.name not in odometry]
+            self._deferred = [(t, True) for t in selected if t.name in odometry]
             if self._cfg.ack and not self._deferred:  # acks need an odometry subscription
                 self._deferred.append((ODOM_NED, False))
             if self._cfg.stop_on_finish and SIM_STATUS.name not in self._cfg.topics:
@@ -293,12 +295,13 @@ class RecorderNode(Node):
     def _subscribe(self, topic: Topic, *, record: bool = True) -> _Channel:
         profile = qos_profile(topic)
         profile.depth = max(profile.depth, READER_DEPTH)
-        clock = topic in _CLOCK_TOPICS
+        kind = contract_kind(topic)  # a vehicle's topic under its namespace is of its kind
+        clock = kind in _CLOCK_TOPICS
         offset = stamp_offset(topic.msg_type)
-        ch = _Channel(topic, "", offset is not None, record, clock=clock)
+        ch = _Channel(kind, "", offset is not None, record, clock=clock)
         ch.stamp_at = 4 + (offset or 0)
-        ch.status, ch.odometry = topic is SIM_STATUS, topic in (ODOM, ODOM_NED)
-        ch.acked = topic in _ACKED
+        ch.status, ch.odometry = kind is SIM_STATUS, kind in (ODOM, ODOM_NED)
+        ch.acked = kind in _ACKED
         self._ack_inputs = None  # the channels _acked_tick reads, found again
         # On a composed graph's bus: called inside each publisher's publish (publish order).
         sub = Inlet(self, topic, partial(self._on_message, ch), qos=profile, immediate=True)
