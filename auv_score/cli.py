@@ -11,6 +11,7 @@ an option. ``auv-tuner score`` is this parser and this function (:func:`add_argu
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Sequence
 
@@ -26,6 +27,7 @@ from auv_score.fitness import ScoringOptions
 from auv_score.replay import DEFAULT_THRESHOLD_DEG
 
 PROG = "auv-score"
+_NAMESPACE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*\Z")
 DESCRIPTION = "score rosbag2 bags (MCAP or sqlite3) with the paper's Eq. 12"
 SCORING_GROUP = "scoring options (ScoringOptions)"
 SCORING_NOTE = (
@@ -37,7 +39,17 @@ SCORING_NOTE = (
 def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add the score command's arguments to ``parser`` (``auv-score`` or ``auv-tuner score``)."""
     parser.add_argument("bags", nargs="+", metavar="BAG")
-    parser.add_argument("--odom-topic", default="/odom_ned")
+    parser.add_argument(
+        "--namespace",
+        default="",
+        metavar="NS",
+        help="the vehicle to score in a bag of several (one simulator hosting vehicles, e.g. "
+        "/remus2): put before the default odometry, reference and fins topic names "
+        "(/remus2/odom_ned, ...); topics given with --*-topic are taken as they are",
+    )
+    parser.add_argument(
+        "--odom-topic", default=None, help="odometry topic (default <namespace>/odom_ned)"
+    )
     parser.add_argument(
         "--frame",
         choices=("ned", "enu"),
@@ -49,9 +61,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--reference-topic",
-        default="/guidance/reference",
+        default=None,
         help="references (JointState depth, yaw) at any rate, interpolated onto the odometry "
-        "stamps; absent: the profile",
+        "stamps; absent: the profile (default <namespace>/guidance/reference)",
     )
     parser.add_argument(
         "--no-reference-topic",
@@ -60,8 +72,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--fins-topic",
-        default="/fins/state",
-        help="applied fins (JointState rudder, stern_plane), optional (default /fins/state)",
+        default=None,
+        help="applied fins (JointState rudder, stern_plane), optional (default "
+        "<namespace>/fins/state)",
     )
     parser.add_argument(
         "--profile",
@@ -100,17 +113,39 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     return parser
 
 
+def namespaced(namespace: str, topic: str) -> str:
+    """``topic`` (absolute) under ``namespace`` (``"/remus2"``, ``"remus2"``; empty: as is).
+
+    Raises:
+        ConfigError: a namespace that is not a ROS namespace.
+    """
+    ns = namespace.strip("/")
+    if not ns:
+        return topic
+    if not _NAMESPACE.match(ns):
+        raise ConfigError(f"--namespace {namespace!r} is not a ROS namespace (e.g. /remus2)")
+    return f"/{ns}{topic}"
+
+
 def run(args: argparse.Namespace) -> int:
     """Score the bags of parsed arguments (from :func:`add_arguments`); returns the exit code."""
     try:
         options = config_from_options(ScoringOptions, args)
+        odom, reference, fins = (
+            given if given is not None else namespaced(args.namespace, default)
+            for given, default in (
+                (args.odom_topic, "/odom_ned"),
+                (args.reference_topic, "/guidance/reference"),
+                (args.fins_topic, "/fins/state"),
+            )
+        )
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     return score(
-        bags=args.bags, odom_topic=args.odom_topic, frame=args.frame,
-        reference_topic=None if args.no_reference_topic else args.reference_topic,
-        fins_topic=args.fins_topic, profile=args.profile, options=options,
+        bags=args.bags, odom_topic=odom, frame=args.frame,
+        reference_topic=None if args.no_reference_topic else reference,
+        fins_topic=fins, profile=args.profile, options=options,
         absolute_time=args.absolute_time, as_json=args.json, plot=args.plot,
         allow_gaps=args.allow_gaps, replay_threshold=args.replay_threshold,
     )  # fmt: skip
