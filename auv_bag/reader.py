@@ -40,7 +40,7 @@ from auv_bag.columns import MessageTable, merge_tables, table_of
 from auv_bag.db3 import Db3File
 from auv_bag.errors import BagError, TruncatedBagWarning
 from auv_bag.mcapfile import McapFile, index_file
-from auv_contract.yamlfile import YamlFileError, parse_yaml
+from auv_contract.yamlfile import YamlFileError, parse_yaml, read_text_file
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable, Iterator
@@ -97,7 +97,7 @@ def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
             )
         return files, None
     try:
-        metadata = parse_yaml(meta_path.read_text(encoding="utf-8"), where=str(meta_path))[
+        metadata = parse_yaml(read_text_file(meta_path), where=str(meta_path))[
             "rosbag2_bagfile_information"
         ]
         storage = metadata["storage_identifier"]

@@ -15,7 +15,7 @@ import yaml
 
 from auv_contract.errors import ConfigError
 
-__all__ = ["YamlFileError", "parse_yaml", "read_yaml"]
+__all__ = ["YamlFileError", "parse_yaml", "read_text_file", "read_yaml"]
 
 
 class YamlFileError(ConfigError):
@@ -70,16 +70,33 @@ def parse_yaml(text: str, *, where: str = "<string>") -> Any:
         raise YamlFileError(f"{where}: malformed YAML: {one_line(err)}") from err
 
 
+def read_text_file(path: Any, *, where: str | None = None, what: str = "") -> str:
+    """The text of a file that should be UTF-8 text (a path or an ``importlib.resources``
+    traversable); ``what`` names the kind of file in the messages (``"parameter file"``).
+
+    Raises:
+        YamlFileError: The file cannot be read (named with the OS reason) or is not UTF-8 text
+            (a binary file: the byte offset of the first bad byte is named).
+    """
+    name = where if where is not None else str(path)
+    source = Path(path) if isinstance(path, str) else path
+    try:
+        return source.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise YamlFileError(
+            f"{name}: not a text {what or 'file'} (byte {err.start} is not UTF-8: {err.reason})"
+        ) from err
+    except OSError as err:
+        kind = f" {what}" if what else ""
+        raise YamlFileError(f"{name}: cannot read{kind} ({err.strerror or err})") from err
+
+
 def read_yaml(path: str | Path, *, where: str | None = None) -> Any:
     """Read and parse a YAML file with :func:`parse_yaml`.
 
     Raises:
-        YamlFileError: The file cannot be read (named with the OS reason), or as in
-            :func:`parse_yaml`.
+        YamlFileError: The file cannot be read (named with the OS reason), is not UTF-8 text, or
+            as in :func:`parse_yaml`.
     """
     name = where if where is not None else str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as err:
-        raise YamlFileError(f"{name}: cannot read ({err.strerror or err})") from err
-    return parse_yaml(text, where=name)
+    return parse_yaml(read_text_file(path, where=name), where=name)

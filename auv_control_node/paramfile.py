@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import config_from_mapping, fields_of
-from auv_contract.yamlfile import parse_yaml
+from auv_contract.yamlfile import parse_yaml, read_text_file
 from auv_control_node.aids import IntegralConfig
 from auv_control_node.axis import INTEGRAL, AxisConfig
 from auv_control_node.registry import CONTROLLER_TYPES, config_class, make_config
@@ -117,12 +117,8 @@ def load_param_file(path: str | Path | Traversable) -> dict[str, Any]:
             holds an invalid controller type or axis parameter (the message names the file).
     """
     name = str(path)
-    try:
-        source = Path(path) if isinstance(path, str) else path
-        text = source.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ConfigError(f"{name}: cannot read parameter file ({err.strerror or err})") from err
-    doc = parse_yaml(text, where=name)  # YamlFileError is a ConfigError
+    text = read_text_file(path, where=name, what="parameter file")  # YamlFileError: a ConfigError
+    doc = parse_yaml(text, where=name)
     if not isinstance(doc, Mapping) or len(doc) != 1:
         raise ConfigError(f"{name}: expected exactly one node entry such as '/**:'")
     ((node, body),) = doc.items()

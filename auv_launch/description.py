@@ -46,7 +46,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from auv_contract.yamlfile import YamlFileError, parse_yaml
+from auv_contract.yamlfile import YamlFileError, parse_yaml, read_text_file
 from auv_launch.errors import GraphError
 from auv_launch.params import (
     ParamValue,
@@ -229,12 +229,15 @@ class GraphDescription:
         return dataclasses.replace(self, nodes=nodes)
 
     def with_param_files(self, name: str, files: Iterable[str | Path]) -> GraphDescription:
-        """A copy in which node ``name`` loads ``files`` (absolute or cwd-relative) instead."""
+        """A copy in which node ``name`` loads ``files`` (absolute or cwd-relative) instead, each
+        checked like a description's own (:func:`auv_launch.params.check_param_file`: the
+        strict YAML reader, then the ``<node>: ros__parameters:`` shape)."""
         self.node(name)
         paths = tuple(Path(f).resolve() for f in files)
         for path in paths:
             if not path.is_file():
                 raise GraphError(f"{self._where()}: {name}: parameter file {path} does not exist")
+            check_param_file(path, f"{self._where()}: {name}")
         nodes = tuple(
             dataclasses.replace(n, param_files=paths) if n.name == name else n for n in self.nodes
         )
@@ -316,10 +319,7 @@ def load_description(path: str | Path, *, check_files: bool = True) -> GraphDesc
     """
     path = Path(path).resolve()
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise GraphError(f"{path}: cannot read the graph description: {err.strerror}") from err
-    try:
+        text = read_text_file(path, what="graph description")
         data = parse_yaml(text, where=str(path))
     except YamlFileError as err:
         raise GraphError(str(err)) from err

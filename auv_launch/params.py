@@ -50,8 +50,9 @@ def check_param_file(path: Path, where: str) -> None:
     """Check that ``path`` is a readable ROS parameter file (``<node>: {ros__parameters: ...}``)."""
     try:
         text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise GraphError(f"{where}: cannot read parameter file {path}: {err.strerror}") from err
+    except (OSError, UnicodeDecodeError) as err:
+        why = err.strerror if isinstance(err, OSError) else f"byte {err.start} is not UTF-8"
+        raise GraphError(f"{where}: cannot read parameter file {path}: {why}") from err
     try:
         data = parse_yaml(text, where=str(path))
     except YamlFileError as err:

@@ -18,7 +18,7 @@ from typing import Any
 from auv_bag import TruncatedBagWarning
 from auv_contract.errors import AuvError, ConfigError
 from auv_contract.paramspec import config_from_mapping
-from auv_contract.yamlfile import parse_yaml
+from auv_contract.yamlfile import parse_yaml, read_text_file
 from auv_score.bagdata import Gap, load_run, window_options
 from auv_score.fitness import ScoringOptions
 from auv_score.run_status import RunStatus, run_status
@@ -31,11 +31,8 @@ __all__ = ["load_profile", "score", "strict_json"]
 def load_profile(path: str) -> GuidanceConfig:
     """The reference profile of a guidance parameter file (``guidance_node/params/guidance.yaml``
     shape: one node entry with ``ros__parameters``; run settings such as ``time_mode`` ignored)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read profile file ({err.strerror or err})") from err
-    doc = parse_yaml(text, where=str(path))  # YamlFileError is a ConfigError
+    text = read_text_file(path, what="profile file")  # YamlFileError: a ConfigError
+    doc = parse_yaml(text, where=str(path))
     if not isinstance(doc, dict) or len(doc) != 1:
         raise ConfigError(f"{path}: expected exactly one node entry such as '/**:'")
     body = next(iter(doc.values()))
@@ -120,6 +117,8 @@ def score(
     try:
         guidance = load_profile(profile) if profile else None
         opts.metric_set()  # a bad metric file is one error, not one per bag
+        if plot is not None and Path(plot).exists() and not Path(plot).is_dir():
+            raise ConfigError(f"--plot {plot}: exists and is not a folder")
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from auv_contract.yamlfile import YamlFileError, parse_yaml
+from auv_contract.yamlfile import YamlFileError, parse_yaml, read_text_file
 from auv_score.errors import MetricsError, ScoringFileError
 
 if TYPE_CHECKING:
@@ -46,15 +46,8 @@ def read_data(name: str, path: str | Path | None) -> tuple[str, dict[str, Any]]:
     """
     where = str(path) if path is not None else f"auv_score/data/{name}"
     try:
-        text = (
-            Path(path).read_text(encoding="utf-8")
-            if path is not None
-            else (files("auv_score") / "data" / name).read_text(encoding="utf-8")
-        )
-    except OSError as err:
-        raise ScoringFileError(f"{where}: cannot read ({err.strerror or err})") from err
-    try:
-        data = parse_yaml(text, where=where)
+        source = Path(path) if path is not None else files("auv_score") / "data" / name
+        data = parse_yaml(read_text_file(source, where=where), where=where)
     except YamlFileError as err:
         raise ScoringFileError(str(err)) from err
     if not isinstance(data, dict) or not isinstance(data.get("source"), str):

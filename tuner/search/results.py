@@ -159,8 +159,9 @@ def read_results(path: str | Path) -> ResultsLog:
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
-    except OSError as err:
-        raise ResultsError(f"{path}: cannot read results file ({err.strerror or err})") from err
+    except (OSError, UnicodeDecodeError) as err:
+        why = err.strerror or err if isinstance(err, OSError) else f"not UTF-8 text: {err.reason}"
+        raise ResultsError(f"{path}: cannot read results file ({why})") from err
     lines = text.split("\n")
     truncated = bool(lines[-1])  # a complete file ends with "\n"
     complete = lines[:-1]
