@@ -15,6 +15,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from auv_bag.schema import find_interface_file
 from auv_contract.errors import ConfigError
 from auv_contract.interface import TOPICS, Topic
 from auv_contract.paramspec import check_ranges, param
@@ -154,7 +155,8 @@ def parse_topics(value: str | Sequence[str]) -> tuple[str, ...]:
             ``-p topics:=odom,odom_ned`` gives).
 
     Raises:
-        ConfigError: Not strings, empty, a duplicate, or not a ROS topic name / interface type.
+        ConfigError: Not strings, empty, a duplicate, not a ROS topic name / interface type, or
+            a type that is not installed.
     """
     if isinstance(value, str):
         value = value.replace(",", " ").split()
@@ -171,6 +173,11 @@ def parse_topics(value: str | Sequence[str]) -> tuple[str, ...]:
                 f"topics: {raw!r} is not a ROS topic name (optionally ':pkg/msg/Type')"
             )
         name = known.get(_key(topic), text) if not msg_type else text
+        if msg_type and find_interface_file(msg_type) is None:
+            raise ConfigError(
+                f"topics: {raw!r}: no message type {msg_type!r} is installed (a typo, or its "
+                "interface package is missing)"
+            )
         if _key(topic) in seen:
             raise ConfigError(f"topics: {raw!r} is listed twice")
         seen.add(_key(topic))

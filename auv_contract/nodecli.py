@@ -38,6 +38,7 @@ from typing import Any, NoReturn, TypeVar
 from auv_contract.errors import AuvError
 from auv_contract.interface import Topic
 from auv_contract.paramspec import ParamInfo, config_from_mapping, fields_of
+from auv_contract.yamlfile import read_yaml
 
 __all__ = [
     "HELP_FLAGS",
@@ -46,6 +47,7 @@ __all__ = [
     "NodeUsage",
     "ParamGroup",
     "add_config_options",
+    "check_param_files",
     "command_line",
     "config_from_options",
     "param_group",
@@ -216,6 +218,22 @@ def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
         else:
             own.append(arg)
     return own, ros
+
+
+def check_param_files(argv: Sequence[str]) -> list[str]:
+    """Read every ``--params-file FILE`` of the ROS arguments in ``argv`` with the project's
+    strict YAML reader (:func:`auv_contract.yamlfile.read_yaml`: UTF-8 text, valid YAML, no
+    key given twice) before rcl parses it (rcl's parser keeps the last of two equal keys), and
+    return the files in order.
+
+    Raises:
+        YamlFileError: A file that cannot be read, is not text, is not YAML or repeats a key.
+    """
+    _, ros = split_ros_args(argv)
+    files = [ros[k + 1] for k, arg in enumerate(ros[:-1]) if arg == "--params-file"]
+    for name in files:
+        read_yaml(name, where=f"--params-file {name}")
+    return files
 
 
 @dataclass(frozen=True)

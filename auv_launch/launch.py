@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import logging
+import math
 import sys
 import tempfile
 import threading
@@ -126,6 +127,8 @@ def launch(
     """
     if mode not in MODES:
         raise ValueError(f"mode = {mode!r}, expected one of {', '.join(MODES)}")
+    if timeout is not None and not (math.isfinite(timeout) and timeout > 0):
+        raise GraphError(f"timeout = {timeout!r} s: expected a finite number > 0 (or None)")
     t0 = time.monotonic()
     desc = (
         description if isinstance(description, GraphDescription) else load_description(description)
@@ -215,6 +218,17 @@ def _without_logs(result: GraphResult) -> GraphResult:
 
 
 # -- command line ------------------------------------------------------------------------------
+def _positive(text: str) -> float:
+    """A finite number > 0 (argparse type)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``python -m auv_launch`` argument parser."""
     p = ArgumentParser(prog="auv-launch", description="Run a ROS 2 graph description once.")
@@ -247,7 +261,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="N",
         help="use this ROS_DOMAIN_ID (0-232) so outside nodes can join; default: a free one",
     )
-    p.add_argument("--timeout", type=float, help="wall-clock limit [s]")
+    p.add_argument("--timeout", type=_positive, help="wall-clock limit [s], > 0")
     p.add_argument(
         "--group",
         action="append",

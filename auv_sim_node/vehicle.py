@@ -10,6 +10,7 @@ derivative: ``Xuu`` is X_u|u|, ``Yvd`` is Y_vdot, ``Zuuds`` is Z_uu delta_s. All
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from importlib import resources
@@ -217,8 +218,22 @@ def load_vehicle(path: str | Path | None = None) -> VehicleParams:
     return parse_vehicle(text, where=where)
 
 
+@functools.cache
+def packaged_bounds() -> dict[str, tuple[float, float]]:
+    """The physical ``[lo, hi]`` of every entry of the packaged vehicle file, by key: what an
+    entry of another vehicle file is checked against when it gives no ``bounds`` of its own."""
+    resource = resources.files("auv_sim_node").joinpath("data", PACKAGED_FILE)
+    where = f"{PACKAGED_FILE} (packaged)"
+    data = parse_yaml(resource.read_text(encoding="utf-8"), where=where)
+    return {name: _bounds(entry["bounds"], name, where) for name, entry in data.items()}
+
+
 def parse_vehicle(text: str, *, where: str = "<string>") -> VehicleParams:
-    """Parse the YAML text of a vehicle file (see :func:`load_vehicle`); ``where`` names it."""
+    """Parse the YAML text of a vehicle file (see :func:`load_vehicle`); ``where`` names it.
+
+    Every value is checked against bounds: the entry's own ``bounds: [lo, hi]``, else the
+    packaged file's bounds of that key (:func:`packaged_bounds`), so a file that drops its
+    bounds is not a file without checks."""
     try:
         data = parse_yaml(text, where=where)
     except YamlFileError as err:
@@ -238,6 +253,13 @@ def parse_vehicle(text: str, *, where: str = "<string>") -> VehicleParams:
     for name in _POSITIVE:
         if values[name] <= 0.0:
             raise VehicleFileError(f"{where}: {name!r} = {values[name]!r} must be positive")
+    for name in (n for n in units if "bounds" not in data[n]):
+        lo, hi = packaged_bounds()[name]
+        if not lo <= values[name] <= hi:
+            raise VehicleFileError(
+                f"{where}: {name!r} value {values[name]!r} is outside the packaged file's bounds "
+                f"[{lo!r}, {hi!r}] (this file gives none for it)"
+            )
     return VehicleParams(**values)
 
 

@@ -7,19 +7,25 @@ function.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import PurePath
 
 from auv_contract.nodecli import ArgumentParser, run_command
+from auv_contract.paramspec import fields_of
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_score.cli import DESCRIPTION as SCORE_DESCRIPTION
 from auv_score.cli import PROG as SCORE_PROG
 from auv_score.cli import add_arguments as add_score_arguments
 from auv_score.cli import run as run_score
 from auv_score.fitness import ScoringOptions
+from auv_sim_node.run_config import SimRunConfig
 
 MIN_END_TIME = ScoringOptions().steady_window
 """Shortest mission that can be scored [s]: the Eq. 12 steady value needs a window of T_w."""
+MAX_END_TIME = next(i.hi for i in fields_of(SimRunConfig) if i.name == "end_time")
+"""Longest mission the simulator runs [s] (its ``end_time`` range)."""
 
 
 def _positive(text: str) -> float:
@@ -27,13 +33,28 @@ def _positive(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be > 0")
+    if not math.isfinite(value) or not value > 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
     return value
+
+
+def _name(text: str) -> str:
+    """A run or results name: one path component, so that it stays inside ``--out``."""
+    if not text or text in (".", "..") or PurePath(text).name != text or "\\" in text:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a name (no '/', no '..': the folder is --out)"
+        )
+    if "\x00" in text or text.startswith("-"):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a name")
+    return text
 
 
 def _end_time(text: str) -> float:
     value = _positive(text)
+    if value > MAX_END_TIME:
+        raise argparse.ArgumentTypeError(
+            f"{text} s is longer than the simulator's end_time range allows ({MAX_END_TIME:g} s)"
+        )
     if value < MIN_END_TIME:
         raise argparse.ArgumentTypeError(
             f"{text} s is shorter than the {MIN_END_TIME:g} s steady window the Eq. 12 metrics "
@@ -78,7 +99,11 @@ def _parser() -> argparse.ArgumentParser:
         "--paper", action="store_true", help="the paper's Table 3 parameters and direct structure"
     )
     run.add_argument("--out", default="bags", help="folder for the run folder (default: bags)")
-    run.add_argument("--name", help="run folder name (default: <controller>_<params>_<time>)")
+    run.add_argument(
+        "--name",
+        type=_name,
+        help="run folder name in --out (default: <controller>_<params>_<time>)",
+    )
     run.add_argument(
         "--mode",
         choices=("process", "composed"),
@@ -133,7 +158,11 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument("--backend", choices=("local", "dask", "inline"), default="local")
     tune.add_argument("--address", help="Dask scheduler address (default: a local cluster)")
     tune.add_argument("--out", default="bags/tuning")
-    tune.add_argument("--name", help="results file stem (default <controller>_<structure>_seed<n>)")
+    tune.add_argument(
+        "--name",
+        type=_name,
+        help="results file stem in --out (default <controller>_<structure>_seed<n>)",
+    )
     tune.add_argument("--resume", action="store_true", help="continue an interrupted run")
     tune.add_argument("--keep-bags", action="store_true", help="keep the bags of every run")
     tune.add_argument("--end-time", type=_end_time, default=300.0)

@@ -17,8 +17,11 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from auv_contract.errors import AuvError
+from auv_contract.errors import AuvError, ConfigError
+from auv_control_node.axis import STAGES
+from auv_control_node.paramfile import flatten, load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
+from auv_control_node.swap import missing_fields, refusal
 from auv_launch import GraphStatus
 from auv_launch.domains import allocate_domain
 from auv_launch.launch import launch
@@ -26,10 +29,48 @@ from auv_score.bagdata import load_run
 from auv_score.command import strict_json
 from auv_score.errors import MetricsError, SignalError
 from auv_score.summary import format_summary, summarize
+from tuner.errors import TunerError
 from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
 BAG_NAME = "spiral_dive.mcap"
+
+
+def output_folder(path: str | Path, option: str) -> Path:
+    """``path`` as a folder the command may write into (created if missing).
+
+    Raises:
+        TunerError: ``path`` exists and is not a folder, or cannot be created.
+    """
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise TunerError(f"{option} {folder}: exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise TunerError(f"{option} {folder}: cannot create it ({err.strerror or err})") from err
+    return folder
+
+
+def check_controller_file(path: Path, controller: str) -> None:
+    """Read a controller parameter file with the strict reader and check that ``controller`` is
+    complete in it (every gain of every stage of its structure), as both controller nodes will.
+
+    Raises:
+        ConfigError: unreadable, not text, malformed YAML, a key given twice, an invalid value,
+            or ``controller``'s gains not all given (naming the fields).
+    """
+    params = load_param_file(path)
+    structure = params.get("structure", "direct")
+    if structure not in ("direct", "cascade"):
+        raise ConfigError(f"{path}: structure = {structure!r}; expected direct or cascade")
+    given = set(flatten(params))
+    for axis in ("heading", "depth"):
+        missing = missing_fields(STAGES[(axis, structure if axis == "depth" else "direct")],
+                                 controller, given)  # fmt: skip
+        if missing:
+            what = f"{path}: --controller {controller}"
+            raise ConfigError(refusal(controller, missing, structure=structure, what=what))
 
 
 def default_param_file(controller: str, *, paper: bool) -> Path:
@@ -85,6 +126,7 @@ def run(
         return 2
     try:
         param_file = Path(params) if params else default_param_file(controller, paper=paper)
+        check_controller_file(param_file, controller)  # before any node starts
         desc, overrides = spiral_dive_graph(controller, param_file, end_time)
         live_note = ""
         if live is not None:
@@ -98,8 +140,8 @@ def run(
                 f"or {app_url(host, live)}"
             )
         stamp = time.strftime("%Y%m%d-%H%M%S")
-        run_dir = Path(out) / (name or f"{controller}_{param_file.stem}_{stamp}")
-        run_dir.mkdir(parents=True, exist_ok=True)
+        run_dir = output_folder(out, "--out") / (name or f"{controller}_{param_file.stem}_{stamp}")
+        output_folder(run_dir, "--name")
         log = sys.stderr
         if not as_json:
             print(
@@ -244,8 +286,11 @@ def tune(
     from tuner.search.tune import tune as run_tune
 
     stem = name or f"{controller}_{structure}_seed{seed}"
-    results = Path(out) / f"{stem}.jsonl"
-    results.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        results = output_folder(out, "--out") / f"{stem}.jsonl"
+    except TunerError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     log = sys.stderr
 
     def show(p: Any) -> None:

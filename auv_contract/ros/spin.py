@@ -24,7 +24,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from auv_contract.errors import AuvError
-from auv_contract.nodecli import command_line
+from auv_contract.nodecli import check_param_files, command_line
 from auv_contract.stop import StopRequest
 
 SPIN_TIMEOUT = 0.1
@@ -87,9 +87,15 @@ def run_nodes(factories: Sequence[Callable[[], Node]], argv: Sequence[str] | Non
     """Init rclpy, build the nodes, spin them, close them, shut down; return the exit code.
 
     A :class:`ConfigError` (or a subclass: a vehicle or controller file error) raised while
-    building a node, or a
-    malformed ``--params-file``, is printed as ``error: ...`` (no traceback): exit code 2.
+    building a node, or a malformed ``--params-file`` (read with the strict YAML reader before
+    rcl sees it: a repeated key, a binary file), is printed as ``error: ...`` (no traceback):
+    exit code 2.
     """
+    try:
+        check_param_files(list(argv) if argv is not None else sys.argv[1:])
+    except AuvError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     stop = StopRequest()
     with stop.handling_signals():
         try:
