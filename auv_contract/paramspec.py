@@ -46,6 +46,9 @@ class ParamInfo:
     length: int | None = None  # fixed length for tuple-valued fields
     kind: type = float  # float | int | bool | str | tuple (of floats)
     read_only: bool = False
+    placeholder: bool = False
+    """The default only fills the field; it is no usable value (a gain of 0): a user of the
+    config must give the field (see :func:`placeholder_fields`)."""
 
     def describe(self) -> str:
         """A one-line human description with unit and range, for descriptors and tables."""
@@ -69,6 +72,7 @@ def param(
     choices: Sequence[str] | None = None,
     length: int | None = None,
     read_only: bool = False,
+    placeholder: bool = False,
 ) -> Any:
     """A dataclass field carrying its description, unit and valid range.
 
@@ -81,6 +85,8 @@ def param(
         choices: Allowed strings for a string field.
         length: Required length for a tuple field.
         read_only: The value cannot change after start-up (ROS read-only parameter).
+        placeholder: The default is no usable value, only a filler (e.g. a controller gain):
+            the field must be given before the config is used (:func:`placeholder_fields`).
     """
     meta = {
         _META_KEY: {
@@ -91,6 +97,7 @@ def param(
             "choices": tuple(choices) if choices is not None else None,
             "length": length,
             "read_only": read_only,
+            "placeholder": placeholder,
         }
     }
     return dataclasses.field(default=default, metadata=meta)
@@ -117,6 +124,12 @@ def fields_of(cls_or_obj: Any) -> list[ParamInfo]:
             continue
         out.append(ParamInfo(name=f.name, default=f.default, kind=_kind_of(hints[f.name]), **meta))
     return out
+
+
+def placeholder_fields(cls_or_obj: Any) -> tuple[str, ...]:
+    """The fields of a config class whose defaults are placeholders (``param(placeholder=True)``):
+    they must be given, from a file or an explicit set, before the config may be used."""
+    return tuple(info.name for info in fields_of(cls_or_obj) if info.placeholder)
 
 
 def _coerce(info: ParamInfo, value: Any, where: str) -> Any:

@@ -48,13 +48,27 @@ class FopidConfig(OustaloupParams):
     [rad/(E s^lambda)]; kd [rad s^mu/E]; lam, mu [-]; fin_limit [rad].
     """
 
-    kp: float = param(0.0, "proportional gain Kp (E: m or rad)", unit="rad/E", lo=-1e3, hi=1e3)
-    ki: float = param(
-        0.0, "integral gain Ki (E: m or rad)", unit="rad/(E s^lambda)", lo=-1e3, hi=1e3
+    kp: float = param(
+        0.0, "proportional gain Kp (E: m or rad)", unit="rad/E", lo=-1e3, hi=1e3, placeholder=True
     )
-    kd: float = param(0.0, "derivative gain Kd (E: m or rad)", unit="rad s^mu/E", lo=-1e3, hi=1e3)
-    lam: float = param(1.0, "integral order lambda (D^-lambda)", lo=0.0, hi=1.99)
-    mu: float = param(1.0, "derivative order mu (D^mu)", lo=0.0, hi=1.99)
+    ki: float = param(
+        0.0,
+        "integral gain Ki (E: m or rad)",
+        unit="rad/(E s^lambda)",
+        lo=-1e3,
+        hi=1e3,
+        placeholder=True,
+    )
+    kd: float = param(
+        0.0,
+        "derivative gain Kd (E: m or rad)",
+        unit="rad s^mu/E",
+        lo=-1e3,
+        hi=1e3,
+        placeholder=True,
+    )
+    lam: float = param(1.0, "integral order lambda (D^-lambda)", lo=0.0, hi=1.99, placeholder=True)
+    mu: float = param(1.0, "derivative order mu (D^mu)", lo=0.0, hi=1.99, placeholder=True)
     integrator: str = param(
         "oustaloup", "integral: Oustaloup s^-lambda | exact s^-1 G(1-lambda)", choices=INTEGRATORS
     )

@@ -45,9 +45,16 @@ class SifoflcConfig(OustaloupParams):
     [s^alpha/E], making d_n, breakpoints and singletons dimensionless.
     """
 
-    alpha: float = param(1.0, "fractional order of the error derivative (Eq. 9)", lo=0.0, hi=1.99)
+    alpha: float = param(
+        1.0, "fractional order of the error derivative (Eq. 9)", lo=0.0, hi=1.99, placeholder=True
+    )
     r: float = param(
-        1.0, "output scale u = r u0 (negative for the depth axis)", unit="rad", lo=-1e3, hi=1e3
+        1.0,
+        "output scale u = r u0 (negative for the depth axis)",
+        unit="rad",
+        lo=-1e3,
+        hi=1e3,
+        placeholder=True,
     )
     lam: float = param(1.0, "switching-line slope lambda of Eq. 9 (paper: 1)", lo=0.0, hi=100.0)
     input_gain: float = param(1.0, "normalisation d_n = input_gain * d", lo=1e-6, hi=1e6)

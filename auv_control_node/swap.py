@@ -50,18 +50,25 @@ against 4.0 deg before the swap. ``swap_blend_time = 0`` switches the transfer o
 law's output is used from the swap tick on, no integrator initialisation): the hard switch of the
 code before the transfer, kept for comparisons.
 
-Which types may be swapped to: only those whose parameters were *loaded* for every stage of the
-axis, from a parameter file or an override (:func:`missing_stages`). The code defaults are not a
-usable set for any type: FOPID gains are zero, SIFOFLC and T-S FLC have r = +1 (the heading sign
-pattern; unstable on a depth stage), so a swap to a type never loaded would run placeholder
-gains; it is refused with :func:`refusal` as the reason.
+Which types may be started or swapped to: only *complete* ones, whose placeholder fields
+(:func:`auv_contract.paramspec.placeholder_fields`: SIFOFLC ``alpha``, ``r``; FOPID ``kp``,
+``ki``, ``kd``, ``lam``, ``mu``; T-S FLC ``r``) were all given for every stage of the axis, from a
+parameter file, an override or an explicit runtime set (:func:`missing_fields`). Their code
+defaults are not a usable set for any type: FOPID gains are zero, SIFOFLC and T-S FLC have r = +1
+(the heading sign pattern; unstable on a depth stage), so a type with one of them left at its
+default would run placeholder gains; it is refused with :func:`refusal` as the reason. The other
+fields (breakpoints, singletons, Oustaloup band, fin limit, ...) have real defaults: the paper's
+or this project's documented choices.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Iterable, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from typing import Protocol, runtime_checkable
+
+from auv_contract.paramspec import placeholder_fields
+from auv_control_node.registry import config_class
 
 BLEND_TIME_DEFAULT = 2.0
 """Default time constant of the swap blend [s] (module docstring)."""
@@ -172,28 +179,40 @@ class StageTransfer:
         return u
 
 
-def missing_stages(
+def missing_fields(
     stages: Iterable[str], type_name: str, given: Collection[str]
-) -> tuple[str, ...]:
-    """The stages whose ``<stage>.<type>.*`` parameters are not among the ``given`` names."""
-    return tuple(
-        stage
+) -> dict[str, tuple[str, ...]]:
+    """Per stage, the placeholder fields of ``type_name`` that are not among the ``given``
+    parameter names (``<stage>.<type>.<field>``); empty: the type is complete on ``stages``."""
+    required = placeholder_fields(config_class(type_name))
+    missing = {
+        stage: tuple(f for f in required if f"{stage}.{type_name}.{f}" not in given)
         for stage in stages
-        if not any(name.startswith(f"{stage}.{type_name}.") for name in given)
-    )
+    }
+    return {stage: fields for stage, fields in missing.items() if fields}
 
 
-def refusal(type_name: str, missing: Sequence[str], *, structure: str = "cascade") -> str:
-    """The reason a swap to ``type_name`` is refused (its ``missing`` stages were never loaded).
+def refusal(
+    type_name: str,
+    missing: Mapping[str, Sequence[str]],
+    *,
+    structure: str = "cascade",
+    what: str = "",
+) -> str:
+    """The reason ``type_name`` cannot run: its ``missing`` fields per stage
+    (:func:`missing_fields`) were never given.
 
     ``structure`` picks the shipped file named in the hint (``<type>_cascade.yaml`` or the
-    paper's ``<type>.yaml`` for ``direct``).
+    paper's ``<type>.yaml`` for ``direct``); ``what`` says what was refused (default: the
+    ``controller_type`` setting).
     """
     suffix = "_cascade" if structure == "cascade" else ""
+    names = "; ".join(f"{stage}.{type_name}.{{{', '.join(f)}}}" for stage, f in missing.items())
+    first = next(iter(missing))
     return (
-        f"controller_type = {type_name!r} refused: the {type_name} parameters of stage(s) "
-        f"{', '.join(missing)} were never loaded (the code defaults are placeholders: zero FOPID "
-        f"gains, r = 1); start the node with their file too, e.g. --params-file "
-        f"auv_control_node/params/{type_name}{suffix}.yaml (several --params-file are allowed; "
-        f"the last one sets controller_type), or set {missing[0]}.{type_name}.* first"
+        f"{what or f'controller_type = {type_name!r}'} refused: {names} never given (their "
+        f"code defaults are placeholders: zero FOPID gains, r = 1, not a set); load the type's "
+        f"file, e.g. --params-file auv_control_node/params/{type_name}{suffix}.yaml (several "
+        f"--params-file are allowed; the last one sets controller_type), or set each of them "
+        f"(e.g. {first}.{type_name}.{missing[first][0]}) first"
     )

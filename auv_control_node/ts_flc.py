@@ -43,7 +43,12 @@ class TsFlcConfig:
     """
 
     r: float = param(
-        1.0, "output scale u = r u0 (negative for the depth axis)", unit="rad", lo=-1e3, hi=1e3
+        1.0,
+        "output scale u = r u0 (negative for the depth axis)",
+        unit="rad",
+        lo=-1e3,
+        hi=1e3,
+        placeholder=True,
     )
     k_e: float = param(1.0, "error normalisation e_n = k_e e", lo=1e-6, hi=1e6)
     k_edot: float = param(1.0, "rate normalisation e_dot_n = k_edot e_dot", lo=1e-6, hi=1e6)

@@ -10,12 +10,16 @@ Parameters: the run settings of :class:`~auv_control_node.axis.AxisConfig` (``co
 ``controller_type`` finds its parameters already declared. Changes are validated when set (a bad
 value is refused with a reason, the old one kept) and applied at the next control tick.
 
-Swaps: ``controller_type`` may only name a type whose parameters were loaded for every stage of
-the axis (from a ``--params-file``, an override or an earlier runtime set); the code defaults
-are placeholders (:mod:`auv_control_node.swap`), so any other swap is refused with a reason that
-names the type and how to load it. A node meant to swap is started with the parameter file of
-every type it may swap to (``--params-file`` repeated; the last one sets ``controller_type``).
-The swap itself is a bumpless transfer (``swap_blend_time``) in the law.
+No placeholder gains: the node starts only if its active type is complete, i.e. every
+placeholder field of that type (:func:`auv_control_node.swap.missing_fields`: the gains, whose
+code defaults are zeros and r = 1) was given for every stage of the axis, from a
+``--params-file`` or an override; otherwise it ends at start-up with ``error: ...`` naming the
+fields and the file to load (exit code 2). Swaps: ``controller_type`` may only name a type that
+is complete in the same sense (files, overrides, earlier runtime sets, or the same set call);
+any other swap is refused with a reason that names the fields and the file. A node meant to swap
+is started with the parameter file of every type it may swap to (``--params-file`` repeated; the
+last one sets ``controller_type``). The swap itself is a bumpless transfer
+(``swap_blend_time``) in the law.
 
 Timing, event-driven in every time mode of the simulator (lockstep or real time): the node answers
 each odometry tick whose stamp is a multiple of ``control_period`` once both the odometry and the
@@ -40,6 +44,7 @@ from rclpy.parameter import Parameter
 
 from auv_contract import convert
 from auv_contract.cdr import decode_odometry
+from auv_contract.errors import ConfigError
 from auv_contract.frames import euler_from_quat
 from auv_contract.interface import (
     FIN_RUDDER,
@@ -65,7 +70,7 @@ from auv_control_node.axis import (
     Measurement,
 )
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
-from auv_control_node.swap import missing_stages, refusal
+from auv_control_node.swap import missing_fields, refusal
 
 
 def measurement(data: bytes) -> tuple[int, Measurement]:
@@ -194,27 +199,31 @@ class ControllerNode(Node):
 
     # -- parameters ----------------------------------------------------------------------------
     def _watch_loaded(self) -> None:
-        """Note the stage parameters given at start-up; refuse swaps to types never loaded."""
+        """Note the stage parameters given at start-up; refuse to start on, or swap to, a type
+        with placeholder gains.
+
+        Raises:
+            ConfigError: The active type is not complete (the node does not start).
+        """
         self._structure = self._axis_cfg.current.structure  # names the file in a refusal
         self._loaded = {  # names given by a file or an override (not code defaults)
             name for name in (getattr(self, "_parameter_overrides", {}) or {}) if "." in name
         }
         self._changed = False  # a parameter was set since the last _apply_pending
+        active = self.law.active_type
+        missing = missing_fields(self.law.stages, active, self._loaded)
+        if missing:
+            what = f"{self.get_name()}: starting with controller_type = {active!r}"
+            raise ConfigError(refusal(active, missing, structure=self._structure, what=what))
         self.add_on_set_parameters_callback(self._check_swap)
         self.add_post_set_parameters_callback(self._note_loaded)
-        missing = missing_stages(self.law.stages, self.law.active_type, self._loaded)
-        if missing:
-            self.get_logger().warning(
-                f"{self.law.active_type} runs on code defaults (placeholders) in stage(s) "
-                f"{', '.join(missing)}: no parameters were given for them"
-            )
 
     def _check_swap(self, params: list[Parameter]) -> SetParametersResult:
-        """Refuse ``controller_type`` naming a type whose parameters were never loaded."""
+        """Refuse ``controller_type`` naming a type that is not complete (placeholder gains)."""
         for p in params:
             if p.name == "controller_type" and p.value in CONTROLLER_TYPES:
                 given = self._loaded | {q.name for q in params}
-                missing = missing_stages(self.law.stages, p.value, given)
+                missing = missing_fields(self.law.stages, p.value, given)
                 if missing and p.value != self.get_parameter("controller_type").value:
                     reason = refusal(p.value, missing, structure=self._structure)
                     return SetParametersResult(successful=False, reason=reason)
@@ -306,6 +315,10 @@ def usage(axis: str | None = None) -> str:
         "file holds them all and a runtime swap of controller_type (ros2 param set /<node> "
         "controller_type fopid) finds them in place; changes are validated when set and applied "
         "at the next control tick.",
+        "No placeholder gains: the active type, and any type swapped to, must have every gain "
+        "field (SIFOFLC alpha, r; FOPID kp, ki, kd, lam, mu; T-S FLC r) given for every stage, "
+        "from a --params-file or -p; else the node exits 2 at start-up (the swap is refused) "
+        "naming the fields and the file to load.",
     ]
     if len(stages) > 1:
         where = "; ".join(f"{', '.join(st)} ({ax} axis, structure {s})" for ax, s, st in layouts)
@@ -323,8 +336,9 @@ def usage(axis: str | None = None) -> str:
             examples=(
                 "auv-controller depth --ros-args --params-file "
                 "auv_control_node/params/sifoflc_cascade.yaml",
-                "ros2 run auv_control_node auv-controller heading --ros-args "
-                "-p controller_type:=fopid",
+                "ros2 run auv_control_node auv-controller heading --ros-args --params-file "
+                "auv_control_node/params/fopid_cascade.yaml --params-file "
+                "auv_control_node/params/sifoflc_cascade.yaml -p controller_type:=fopid",
             ),
         )
     )

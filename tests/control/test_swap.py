@@ -11,7 +11,7 @@ import pytest
 from auv_control_node.axis import AxisConfig, AxisController, Measurement
 from auv_control_node.fopid import Fopid, FopidConfig
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_control_node.swap import RATE_PEAK, StageTransfer, missing_stages, refusal
+from auv_control_node.swap import RATE_PEAK, StageTransfer, missing_fields, refusal
 from tuner.mission import axis_setup_from_files
 from tuner.study.closed_loop import param_file
 
@@ -174,16 +174,25 @@ def test_prime_mode_is_bumpless_too():
         prev = out
 
 
-def test_missing_stages_and_the_refusal_reason():
-    given = {"cascade_depth.fopid.kp", "cascade_pitch.sifoflc.r", "heading.fopid.kp"}
+def test_a_type_is_complete_only_with_every_gain_of_every_stage():
+    """One field per stage does not make a set: FOPID needs kp, ki, kd, lam and mu everywhere."""
+    fopid = ("kp", "ki", "kd", "lam", "mu")
     stages = ("cascade_depth", "cascade_pitch")
-    assert missing_stages(stages, "fopid", given) == ("cascade_pitch",)
-    assert missing_stages(("heading",), "fopid", given) == ()
-    reason = refusal("fopid", ("cascade_pitch",))
-    assert "'fopid' refused" in reason and "never loaded" in reason
+    one_each = {"cascade_depth.fopid.kp", "cascade_pitch.fopid.kp"}
+    assert missing_fields(stages, "fopid", one_each) == dict.fromkeys(stages, fopid[1:])
+    full = {f"{s}.fopid.{f}" for s in stages for f in fopid}
+    assert missing_fields(stages, "fopid", full) == {}
+    assert missing_fields(stages, "fopid", full - {"cascade_pitch.fopid.mu"}) == {
+        "cascade_pitch": ("mu",)
+    }
+    assert missing_fields(("heading",), "sifoflc", {"heading.sifoflc.r"}) == {"heading": ("alpha",)}
+    assert missing_fields(("depth",), "ts_flc", {"depth.ts_flc.r"}) == {}  # k_e, k_edot: real
+    reason = refusal("fopid", missing_fields(stages, "fopid", one_each))
+    assert "'fopid' refused" in reason and "placeholders" in reason
+    assert "cascade_depth.fopid.{ki, kd, lam, mu}" in reason
     assert "--params-file auv_control_node/params/fopid_cascade.yaml" in reason
-    assert "cascade_pitch.fopid.*" in reason
-    assert "params/ts_flc.yaml" in refusal("ts_flc", ("depth",), structure="direct")
+    direct = refusal("ts_flc", {"depth": ("r",)}, structure="direct")
+    assert "params/ts_flc.yaml" in direct
 
 
 def test_a_swap_waits_for_the_next_valid_step():

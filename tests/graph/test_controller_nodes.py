@@ -51,9 +51,11 @@ def _ns(msg) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
-def _graph(ctx, end_time, ctrl_type="sifoflc", **ctrl):
+def _graph(ctx, end_time, ctrl_type="sifoflc", *, also=(), **ctrl):
     p = [Parameter(k, value=v) for k, v in ctrl.items()]
-    files = ["--ros-args", "--params-file", str(packaged_param_file(ctrl_type))]
+    files = ["--ros-args"]
+    for t in (*also, ctrl_type):  # the last file sets controller_type
+        files += ["--params-file", str(packaged_param_file(t))]
     sim = SimNode(
         context=ctx,
         parameter_overrides=[
@@ -94,12 +96,15 @@ def test_slower_controller_answers_every_other_tick(ros_context):
             Parameter("min_subscribers", value=3),
         ],
     )
+    files = ["--ros-args", "--params-file", str(packaged_param_file("sifoflc"))]
     nodes = [
         sim,
         GuidanceNode(context=ros_context),
-        HeadingControllerNode(context=ros_context),
+        HeadingControllerNode(context=ros_context, cli_args=files),
         DepthControllerNode(
-            context=ros_context, parameter_overrides=[Parameter("control_period", value=0.1)]
+            context=ros_context,
+            cli_args=files,
+            parameter_overrides=[Parameter("control_period", value=0.1)],
         ),
         CommandLog(context=ros_context),
     ]
@@ -150,7 +155,7 @@ def test_hard_swap_mid_run_uses_the_shadow_history(ros_context):
         "swap_blend_time": 0.0,
     }
     sim, (_, _, _, depth, log), ex = _graph(
-        ros_context, 4.0, ctrl_type="sifoflc", controller_type="fopid", **gentle
+        ros_context, 4.0, ctrl_type="sifoflc", also=("fopid",), controller_type="fopid", **gentle
     )
     assert spin_until(ex, lambda: len(log.stern) >= 40, 30.0)
     assert depth.set_parameters([Parameter("controller_type", value="sifoflc")])[0].successful

@@ -122,29 +122,31 @@ def test_swap_to_a_type_never_loaded_is_refused_with_how_to_load_it(ros_context)
     files = ["--ros-args", "--params-file", _file("sifoflc_cascade")]
     depth = DepthControllerNode(context=ros_context, cli_args=files)
     head = HeadingControllerNode(context=ros_context, cli_args=files)
-    for node, stages in ((depth, "cascade_depth, cascade_pitch"), (head, "heading")):
+    for node, stages in ((depth, ("cascade_depth", "cascade_pitch")), (head, ("heading",))):
         for t in ("fopid", "ts_flc"):
             result = node.set_parameters([Parameter("controller_type", value=t)])[0]
             assert not result.successful
             assert f"controller_type = '{t}' refused" in result.reason
-            assert f"stage(s) {stages} were never loaded" in result.reason
+            assert all(f"{stage}.{t}." in result.reason for stage in stages)
             assert f"--params-file auv_control_node/params/{t}_cascade.yaml" in result.reason
             assert node.get_parameter("controller_type").value == "sifoflc"
-    half = depth.set_parameters(
+    one_each = depth.set_parameters(  # one field per stage is not a set of gains
         [
             Parameter("cascade_depth.fopid.kp", value=-1.5),
-            Parameter("controller_type", value="fopid"),
-        ]
-    )
-    assert half[0].successful and not half[1].successful  # cascade_pitch.fopid still missing
-    assert "stage(s) cascade_pitch were never loaded" in half[1].reason
-    atomic = depth.set_parameters_atomically(
-        [
             Parameter("cascade_pitch.fopid.kp", value=-0.6),
             Parameter("controller_type", value="fopid"),
         ]
     )
-    assert atomic.successful  # the set that loads the last stage may carry the swap
+    assert one_each[0].successful and one_each[1].successful and not one_each[2].successful
+    assert "cascade_depth.fopid.{ki, kd, lam, mu}" in one_each[2].reason
+    gains = {"cascade_depth": (-0.1, 0.0, 1.0, 1.0), "cascade_pitch": (0.0, -1.4, 1.0, 1.4)}
+    rest = [
+        Parameter(f"{stage}.fopid.{name}", value=value)
+        for stage, values in gains.items()
+        for name, value in zip(("ki", "kd", "lam", "mu"), values, strict=True)
+    ]
+    atomic = depth.set_parameters_atomically([*rest, Parameter("controller_type", value="fopid")])
+    assert atomic.successful  # the set that gives the last gains may carry the swap
     assert depth.get_parameter("controller_type").value == "fopid"
     back = depth.set_parameters([Parameter("controller_type", value="sifoflc")])[0]
     assert back.successful  # loaded from the file
