@@ -315,6 +315,19 @@ class BagWriter:
             raise BagError(f"{self.data_path}: the 'rosbag2' metadata record is the writer's own")
         self._records[name] = {str(k): str(v) for k, v in data.items()}
 
+    def write_metadata_now(self, name: str, data: Mapping[str, str]) -> None:
+        """Write an MCAP ``Metadata`` record at once, between chunks, and flush it (a writer
+        killed later still leaves it; :meth:`add_metadata` records are written on close).
+
+        Raises:
+            BagError: Writer closed, or the name is ``rosbag2``.
+        """
+        self._check_open()
+        if name == "rosbag2":
+            raise BagError(f"{self.data_path}: the 'rosbag2' metadata record is the writer's own")
+        self._writer.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+        self._stream.flush()
+
     def flush(self) -> None:
         """Close the open chunk and flush it to the OS (survives a killed process, not a crash)."""
         self._check_open()

@@ -14,13 +14,27 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
 * **Any topic**: contract topics are subscribed at once with their QoS; any other topic (any
   installed type) once a publisher appears, with the type and a QoS compatible with its
   publishers (best effort if any publisher is, transient local if all are).
-* **Log time = sim time** [ns]: the simulator's clock is the latest stamp of ``/clock``,
-  ``odom``, ``odom_ned`` or ``sim/status``; before its first tick 0 once one of those has a
-  publisher, and without a simulator the node's own clock. Another
+* **Log time = sim time** [ns], following the simulator's ticks. The clock topics are the
+  one-message-per-tick topics (``/clock``, ``odom``, ``odom_ned``, the truth twins) and
+  ``sim/status`` (its ``t``); the simulator's status also gives its ``tick_period`` and
+  ``end_time``. The clock moves forward one tick at a time and never past the run's end: a
+  clock-topic stamp is *in line* when it is the current tick or the next (at most 1.5 tick periods
+  ahead, on the tick grid once the simulator's period is known, not after ``end_time``) or less
+  than ``stamp_tolerance`` behind; it is then its message's log time and may advance the clock.
+  A stamp out of line (one ``/odom`` stamped 1e6 s, a stamp off the grid) is counted
+  (:attr:`RecorderNode.out_of_line`), logged at the clock and never adopted, so one message
+  cannot move the clock, stretch the bag or empty its expected span. One exception keeps a
+  recorder that lost ticks at the publishers (no ``wait_recorder``) on the run: when the same
+  topic delivers the tick right after an out-of-line forward stamp, the stream has really moved
+  there and the clock follows (:attr:`RecorderNode.resyncs`). Before the first tick the clock is
+  0 once a clock topic has a publisher, and without a simulator the node's own clock. Another
   message is logged at its stamp (types that start with a ``std_msgs/Header`` or a
   ``builtin_interfaces/Time``) when that is within ``stamp_tolerance`` of the clock, else at the
   clock (counted: wall-clock or far-future stamps can neither stretch the bag nor stop its
-  flushing). ``publish_time = log_time`` (deterministic bags).
+  flushing). ``publish_time = log_time`` (deterministic bags). At the start the bag gets an MCAP
+  metadata record ``auv_bag/recorder`` (written at once, so a killed recorder's file has it): a
+  reader then knows that a one-per-tick message logged at another time than its stamp was out of
+  line (``auv_score.bagdata`` leaves such odometry out of the run).
 * **Lockstep acknowledgement**: the recorder publishes ``recorder/ack``
   (``builtin_interfaces/msg/Time``, ``ack``, default on): the latest tick whose messages are all
   written: both odometry topics, ``/clock``, the truth topics (sensor options on) and the fin state
@@ -34,9 +48,15 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   it ticks are lost at the publishers, not here: a reliable ``keep_last(10)`` writer overwrites what
   a stopped reader has not acknowledged, however deep this node's queue (``READER_DEPTH``) is.
 * **What the bag should hold**: on finishing, an MCAP metadata record ``auv_bag/expected``
-  (:meth:`RecorderNode.expected`: tick period, the run's span from ``sim/status`` or the
-  odometry stamps, ticks per one-message-per-tick topic); fewer ticks written is logged as an
-  ``incomplete bag``. The scorer compares the odometry with it (``auv_score.bagdata``).
+  (:meth:`RecorderNode.expected`: tick period, the run's span from ``sim/status`` (to the final
+  status of a finished or faulted run, else to the simulator's ``end_time``) or the odometry
+  stamps, ticks per one-message-per-tick topic, the out-of-line counts); fewer ticks written is
+  logged as an ``incomplete bag``. The scorer compares the odometry with it
+  (``auv_score.bagdata``).
+* **How the run ended**: on finishing, an MCAP metadata record ``auv_bag/verdict``
+  (:meth:`RecorderNode.verdict`, :mod:`auv_contract.verdict`): ``finished`` or ``fault`` (the
+  simulator's final status, with its message and time) or ``stopped`` (the bag was finished
+  before the simulator reported an end: SIGINT/SIGTERM, a write error, the run still going).
 * **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
   by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
   what it has. ``auv_bag.repair`` turns a killed recorder's file into a finished one.
@@ -76,6 +96,7 @@ from auv_bag.recorder_config import (
     select_topics,
 )
 from auv_bag.writer import BagWriter
+from auv_contract import verdict as verdict_module
 from auv_contract.cdr import decode_time, time_bytes
 from auv_contract.errors import ConfigError
 from auv_contract.interface import (
@@ -96,6 +117,7 @@ from auv_contract.ros.bus import Inlet, Outlet
 from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
 from auv_contract.ros.qos import msg_class, qos_profile
 from auv_contract.ros.spin import run_command_line
+from auv_contract.verdict import Verdict
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -103,6 +125,8 @@ if TYPE_CHECKING:
 __all__ = [
     "EXPECTED_METADATA",
     "READER_DEPTH",
+    "RECORDER_METADATA",
+    "VERDICT_METADATA",
     "RecorderNode",
     "cdr_stamp_ns",
     "main",
@@ -124,8 +148,13 @@ _TRUTH = (ODOM_TRUTH, ODOM_NED_TRUTH)
 """The true state when the simulator's sensor options are on (a tick's message like /clock)."""
 _ACKED = (ODOM, ODOM_NED, CLOCK, FIN_STATE, *_TRUTH)
 """Topics whose messages can complete a tick for ``recorder/ack``."""
-_CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, SIM_STATUS)
-"""Topics whose stamps are the simulator's clock."""
+_CLOCK_TOPICS = (CLOCK, ODOM, ODOM_NED, *_TRUTH, SIM_STATUS)
+"""Topics whose stamps are the simulator's clock (one message per tick, and its status)."""
+RECORDER_METADATA = "auv_bag/recorder"
+"""Name of the MCAP metadata record written when the bag is opened: who recorded it and how its
+log times relate to the stamps (so that a killed recorder's file says it too)."""
+VERDICT_METADATA = verdict_module.VERDICT_METADATA
+"""Name of the MCAP metadata record that says how the run ended (:meth:`RecorderNode.verdict`)."""
 _DISCOVERY_POLL = 0.05  # wall [s]: how often topics without a publisher yet are looked up
 _STAMP_FIRST = ("std_msgs/Header", "builtin_interfaces/Time")
 _STAMP_LE = struct.Struct("<iI")
@@ -154,19 +183,46 @@ def _offered_qos(infos: Sequence[Any]) -> Qos:
     )
 
 
-def _status_report(data: bytes) -> tuple[str, int | None, int]:
-    """``(state, t [ns] or None, tick or -1)`` of a raw ``sim/status`` ``DiagnosticStatus``."""
+@dataclass(frozen=True)
+class _Report:
+    """What the recorder reads from one ``sim/status`` message."""
+
+    state: str
+    t_ns: int | None  # the status's sim time [ns]
+    tick: int  # its tick index (-1: none)
+    tick_ns: int  # the simulator's tick period [ns] (0: not given)
+    end_ns: int  # the run's end time [ns] (0: none, or not given)
+    message: str
+
+
+def _ns(value: str | None) -> int | None:
+    """A non-negative number of seconds (text) as integer ns, else ``None``."""
+    try:
+        x = float(value) if value is not None else math.nan
+    except ValueError:
+        return None
+    return round(x * 1e9) if math.isfinite(x) and 0.0 <= x <= 1e9 else None
+
+
+def _status_report(data: bytes) -> _Report:
+    """The report of a raw ``sim/status`` ``DiagnosticStatus`` (empty state if malformed)."""
     try:
         msg = deserialize_message(data, msg_class(SIM_STATUS))
     except Exception:  # malformed bytes: recorded as they are, but not a status
-        return "", None, -1
+        return _Report("", None, -1, 0, 0, "")
     values = {kv.key: kv.value for kv in msg.values}
     try:
-        t, tick = float(values.get("t", "nan")), int(values.get("tick", "-1"))
+        tick = int(values.get("tick", "-1"))
     except ValueError:
-        t, tick = math.nan, -1
-    t_ns = round(t * 1e9) if math.isfinite(t) and t >= 0.0 else None
-    return values.get("state", ""), t_ns, tick
+        tick = -1
+    return _Report(
+        values.get("state", ""),
+        _ns(values.get("t")),
+        tick,
+        _ns(values.get("tick_period")) or 0,
+        _ns(values.get("end_time")) or 0,
+        str(msg.message),
+    )
 
 
 @dataclass
@@ -179,6 +235,9 @@ class _Channel:
     record: bool = True
     clock: bool = False  # its stamps are the simulator's clock
     retimed: int = 0  # messages logged at the clock instead of their stamp
+    out_of_line: int = 0  # clock topic: stamps out of line with the ticks (logged at the clock)
+    first_out_ns: int = -1  # the first of those stamps [ns]
+    jump: int = -1  # clock topic: the last out-of-line forward stamp (a lost-ticks resync)
     last_ns: int = -1  # latest sim stamp seen [ns]
     first_ns: int = -1  # earliest sim stamp seen [ns]
     min_step: int = 0  # smallest positive step between successive stamps [ns]
@@ -213,6 +272,11 @@ class RecorderNode(Node):
         self._drain_timer: Any = None
         self._sim_clock_ns: int | None = None
         self._status_ns, self._tick_ns = -1, 0  # latest sim/status time; tick period from it
+        self._grid_ns = 0  # the simulator's own tick period (its status): stamps on its grid
+        self._end_ns = 0  # the run's end time from the simulator's status [ns]; 0: none
+        self._step_ns = self._tolerance_ns  # largest in-line forward step of the clock [ns]
+        self._final_message = ""
+        self.resyncs = 0  # the clock followed a stream that continued after lost ticks
         self._acked = -1  # latest tick stamp acknowledged on recorder/ack [ns]
         self._ack_inputs: tuple[list[_Channel], ...] | None = None
         self._ack_pub = Outlet(self, RECORDER_ACK) if self._cfg.ack else None
@@ -259,17 +323,28 @@ class RecorderNode(Node):
 
     def _open_bag(self) -> BagWriter:
         cfg = self._cfg
+        recorder = self.get_fully_qualified_name()
         try:
-            return BagWriter(
+            writer = BagWriter(
                 cfg.output,
                 compression=cfg.compression,  # one of the choices
                 flush_every_ns=cfg.flush_every_ns,
                 layout=cfg.layout,
                 overwrite=cfg.overwrite,
-                custom_data={"log_time": "sim", "recorder": self.get_fully_qualified_name()},
+                custom_data={"log_time": "sim", "recorder": recorder},
+            )
+            writer.write_metadata_now(
+                RECORDER_METADATA,
+                {
+                    "recorder": recorder,
+                    "log_time": "sim ticks: a one-per-tick message whose log time is not its "
+                    "stamp was out of line with the ticks",
+                    "clock_topics": ",".join(t.name for t in _CLOCK_TOPICS),
+                },
             )
         except BagError as err:
             raise ConfigError(f"{self.get_name()}: output = {cfg.output!r}: {err}") from err
+        return writer
 
     def _subscribe(self, topic: Topic, *, record: bool = True) -> _Channel:
         profile = qos_profile(topic)
@@ -327,18 +402,67 @@ class RecorderNode(Node):
             self._foreign_timer.cancel()
 
     # -- recording ------------------------------------------------------------------------------
-    def _log_time(self, ch: _Channel, stamp: int | None) -> int:
-        if ch.clock and stamp is not None:
-            self._sim_clock_ns = max(self._sim_clock_ns or 0, stamp)
-            return stamp
+    def _clock_now(self) -> int:
+        """The clock [ns]: the latest in-line tick; before the first, 0 while a clock topic has
+        a publisher (a simulator that has not ticked yet), else the node's own clock."""
         clock = self._sim_clock_ns
-        if clock is None:  # a simulator that has not ticked yet is at 0; without one: own clock
+        if clock is None:
             simulator = any(c.clock and c.sub.get_publisher_count() for c in self._channels)
             clock = 0 if simulator else max(0, self.get_clock().now().nanoseconds)
+        return clock
+
+    def _log_time(self, ch: _Channel, stamp: int | None) -> int:
+        """A message of a topic that is not a clock topic: its stamp when within
+        ``stamp_tolerance`` of the clock, else the clock (counted)."""
+        clock = self._clock_now()
         if stamp is not None and abs(stamp - clock) <= self._tolerance_ns:
             return stamp
         ch.retimed += 1
         return clock
+
+    def _in_line(self, ch: _Channel, stamp: int, clock: int) -> bool:
+        """Whether a clock-topic stamp is the current tick, the next one, or a little behind (a
+        status report any amount behind: it is published on a wall-clock timer and lags)."""
+        if stamp > self._end_ns > 0 or (self._grid_ns and stamp % self._grid_ns):
+            return False
+        behind = clock if ch.status else self._tolerance_ns
+        return -behind <= stamp - clock <= self._step_ns
+
+    def _clock_stamp(self, ch: _Channel, stamp: int | None) -> int:
+        """The log time of a clock-topic message stamped ``stamp`` (the slow path: the first
+        tick, a stamp out of line, a resync; see the module docstring)."""
+        clock = self._sim_clock_ns
+        if stamp is None:
+            ch.retimed += 1
+            return self._clock_now()
+        if clock is None:
+            if not self._end_ns or stamp <= self._end_ns:
+                self._sim_clock_ns = stamp  # the first tick seen
+                return stamp
+        elif self._in_line(ch, stamp, clock):
+            if stamp > clock:
+                self._sim_clock_ns = stamp
+            return stamp
+        elif (
+            stamp > clock
+            and ch.jump >= 0
+            and stamp - ch.jump == self._period_ns()
+            and not (self._end_ns and stamp > self._end_ns)
+        ):  # the tick after an out-of-line one, on the same topic: the run is there
+            self._sim_clock_ns, ch.jump = stamp, -1
+            self.resyncs += 1
+            return stamp
+        ch.jump = stamp if clock is not None and stamp > clock else -1
+        ch.out_of_line += 1
+        if ch.first_out_ns < 0:
+            ch.first_out_ns = stamp
+        return self._clock_now()
+
+    def _period_ns(self) -> int:
+        """The tick period [ns]: the simulator's, else the smallest odometry step (0: unknown)."""
+        if self._tick_ns:
+            return self._tick_ns
+        return min((c.min_step for c in self._channels if c.odometry and c.min_step), default=0)
 
     def _on_message(self, ch: _Channel, data: bytes) -> None:
         if self._writer.closed:
@@ -346,19 +470,31 @@ class RecorderNode(Node):
         self._last_msg_wall = time.monotonic()
         report = _status_report(data) if ch.status else None
         if ch.stamped and data[:4] == _LE_HEAD and len(data) >= 12:
-            # the per-tick path: cdr_stamp_ns and _log_time inline for a stamp on the clock
+            # the per-tick path: cdr_stamp_ns and the in-line test inline for a stamp on the clock
             sec, nanosec = _STAMP_LE.unpack_from(data, 4)
             stamp, clock = sec * 1_000_000_000 + nanosec, self._sim_clock_ns
             if sec < 0 or nanosec >= 1_000_000_000:
-                stamp = self._log_time(ch, None)
+                stamp = self._clock_stamp(ch, None) if ch.clock else self._log_time(ch, None)
             elif ch.clock:
-                if clock is None or stamp > clock:
+                step = stamp - clock if clock is not None else None
+                if (
+                    step is None
+                    or not -self._tolerance_ns <= step <= self._step_ns
+                    or stamp > self._end_ns > 0
+                    or (self._grid_ns and stamp % self._grid_ns)
+                ):
+                    stamp = self._clock_stamp(ch, stamp)  # first tick, out of line, resync
+                elif step > 0:
                     self._sim_clock_ns = stamp
             elif clock is None or not -self._tolerance_ns <= stamp - clock <= self._tolerance_ns:
                 stamp = self._log_time(ch, stamp)  # before the first tick, or off the clock
+        elif ch.clock:
+            given = cdr_stamp_ns(data) if ch.stamped else (report.t_ns if report else None)
+            stamp = self._clock_stamp(ch, given)
+            if report is not None and given is not None and stamp != given:
+                report = None  # a status out of line with the ticks says nothing of the run
         else:
-            stamp = cdr_stamp_ns(data) if ch.stamped else (report[1] if report else None)
-            stamp = self._log_time(ch, stamp)
+            stamp = self._log_time(ch, cdr_stamp_ns(data) if ch.stamped else None)
         last = ch.last_ns  # the per-message path: plain comparisons, no min()/max() calls
         advanced = stamp > last
         if advanced:
@@ -374,15 +510,21 @@ class RecorderNode(Node):
             if repeat or (advanced and not (ch.odometry and self._odometry_behind(stamp))):
                 self._ack(repeat=repeat)  # else the acknowledged tick cannot have moved
         if report is not None:
-            self._status_seen(*report, stamp)
+            self._status_seen(report, stamp)
 
-    def _status_seen(self, state: str, t_ns: int | None, tick: int, stamp: int) -> None:
-        if t_ns is not None:
-            self._status_ns = max(self._status_ns, t_ns)
-            if tick > 0:
-                self._tick_ns = round(t_ns / tick)
-        if state in _END_STATES and self.final_time_ns is None:
-            self._run_ended(state, stamp)
+    def _status_seen(self, report: _Report, stamp: int) -> None:
+        if report.t_ns is not None:
+            self._status_ns = max(self._status_ns, report.t_ns)
+            if report.tick_ns:  # the simulator's own period: the clock keeps to its grid
+                self._tick_ns = self._grid_ns = report.tick_ns
+            elif report.tick > 0:
+                self._tick_ns = round(report.t_ns / report.tick)
+            if self._tick_ns:
+                self._step_ns = self._tick_ns + self._tick_ns // 2
+            self._end_ns = report.end_ns
+        if report.state in _END_STATES and self.final_time_ns is None:
+            self._final_message = report.message
+            self._run_ended(report.state, stamp)
 
     def _odometry_behind(self, stamp: int) -> bool:
         """Whether an odometry topic has not reached ``stamp`` yet (then no tick completes)."""
@@ -508,14 +650,24 @@ class RecorderNode(Node):
         """Messages written so far per bag topic name."""
         return self._writer.topic_counts
 
+    @property
+    def out_of_line(self) -> dict[str, int]:
+        """Per clock topic, the messages whose stamps were out of line with the ticks (logged at
+        the clock, never adopted as the clock)."""
+        return {c.name: c.out_of_line for c in self._channels if c.out_of_line}
+
     def expected(self) -> dict[str, str]:
         """What the bag should hold: the ``auv_bag/expected`` metadata record (strings).
 
-        ``tick_ns`` is the simulator's tick period (``t / tick`` of ``sim/status``, else the
-        smallest step between odometry stamps); ``start_ns .. end_ns`` the ticks of the run (from
-        0 and to the final time when ``sim/status`` was seen, else the odometry stamps
-        recorded); one entry per recorded one-message-per-tick topic (odometry, ``/clock``) with
-        the number of ticks in that span; ``source`` says where the numbers come from.
+        ``tick_ns`` is the simulator's tick period (its status's ``tick_period``, else ``t /
+        tick``, else the smallest step between odometry stamps); ``start_ns .. end_ns`` the ticks
+        of the run: with ``sim/status`` seen, from 0 to the final status of a finished or faulted
+        run, else to the simulator's ``end_time`` (a bag finished before the run ended lacks the
+        rest; without an end time: the clock), never the largest stamp seen; without a status,
+        the in-line odometry stamps recorded. One entry per recorded one-message-per-tick topic
+        (odometry, ``/clock``) with the number of ticks in that span; ``source`` says where the
+        numbers come from; ``out_of_line`` lists the clock topics' stamps that were out of line
+        (``<topic> <count> (first <stamp> ns)``, empty if none).
         """
         ticked = [
             c for c in self._channels if c.record and c.topic in (ODOM, ODOM_NED, CLOCK, *_TRUTH)
@@ -523,19 +675,50 @@ class RecorderNode(Node):
         seen = [c for c in ticked if c.last_ns >= 0]
         tick = self._tick_ns or min((c.min_step for c in seen if c.min_step), default=0)
         if self._status_ns >= 0:
-            start, end = 0, max(self.final_time_ns or 0, self._status_ns)
-            end = max([end] + [c.last_ns for c in seen if c.topic is not CLOCK])
-            source = f"sim/status ({self._final_state or 'not finished'})"
+            start = 0
+            if self.final_time_ns is not None:
+                end, why = self.final_time_ns, self._final_state
+            elif self._end_ns:
+                end, why = self._end_ns, "not finished: expected up to its end_time"
+            else:
+                end, why = self._clock_now(), "not finished, no end_time: up to the clock"
+            source = f"sim/status ({why})"
         else:
             start = min((c.first_ns for c in seen), default=0)
             end = max((c.last_ns for c in seen), default=0)
             source = "odometry stamps"
         out = {"tick_ns": str(tick), "start_ns": str(start), "end_ns": str(end), "source": source}
+        out["out_of_line"] = "; ".join(
+            f"{c.name} {c.out_of_line} (first {c.first_out_ns} ns)"
+            for c in self._channels
+            if c.out_of_line
+        )
         if tick > 0:
             for c in ticked:
                 if c.odometry or c.last_ns >= 0:  # /clock may be off, truth only with sensors
                     out[c.name] = str((end - start) // tick + 1)
         return out
+
+    def verdict(self) -> Verdict:
+        """How the run ended, as far as this recorder saw: the simulator's final status
+        (``finished``, ``fault`` with its message), else ``stopped`` (the bag is being finished
+        before an end was reported), with the sim time [s]."""
+        if self.final_time_ns is not None:
+            t = self.final_time_ns * 1e-9
+            return Verdict(self._final_state, self._final_message, t, "recorder: sim/status")
+        t = self._clock_now() * 1e-9
+        last = (
+            f"its last status at t = {self._status_ns * 1e-9:.3f} s"
+            if self._status_ns >= 0
+            else "no sim/status"
+        )
+        return Verdict(
+            "stopped",
+            f"the recorder finished the bag at t = {t:.3f} s before the simulator reported the "
+            f"end of the run ({last}; stopped, killed or cut off)",
+            t,
+            "recorder",
+        )
 
     def close(self) -> None:
         """Finish the bag with what has been recorded (idempotent; works after shutdown)."""
@@ -549,8 +732,10 @@ class RecorderNode(Node):
         start = meta["starting_time"]["nanoseconds_since_epoch"] * 1e-9
         end = start + meta["duration"]["nanoseconds"] * 1e-9
         expected = self.expected()
+        verdict = self.verdict()
         try:
             writer.add_metadata(EXPECTED_METADATA, expected)
+            writer.add_metadata(VERDICT_METADATA, verdict.as_record())
             writer.close()
         except (BagError, OSError) as err:
             self.exit_code = 1
@@ -563,6 +748,13 @@ class RecorderNode(Node):
                 f"logged at the sim clock (stamps more than stamp_tolerance = "
                 f"{self._cfg.stamp_tolerance} s off it): {retimed}"
             )
+        if expected["out_of_line"]:
+            self._close_logger().warning(
+                "stamps out of line with the simulator's ticks (counted, logged at the clock, "
+                f"never adopted): {expected['out_of_line']}"
+            )
+        if verdict.state != "finished":
+            self._close_logger().warning(f"verdict: {verdict}")
         if self._foreign:
             names = ", ".join(r.name for r in self._foreign)
             self._close_logger().warning(f"never recorded (no publisher appeared): {names}")
