@@ -50,6 +50,18 @@ from auv_sim_node.simulator import VehicleSimulator
 from auv_sim_node.vehicle import load_vehicle
 
 EXIT_FAULT = 3
+
+
+def _endpoint(info: Any) -> str:
+    """``/namespace/node`` of a graph endpoint."""
+    return f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+
+
+def _gid(info: Any) -> str:
+    """A graph endpoint's gid in hex (rmw's identity of the publisher)."""
+    return bytes(info.endpoint_gid).hex()
+
+
 INTAKE_COUNTS = (
     "rejected_foreign",
     "stale",
@@ -82,6 +94,7 @@ class SimNode(Node):
         self._seen: set[str] = set()  # realtime: inputs heard from (the start handshake)
         self._frames = {"frame_prefix": run.frame_prefix, "variance": run.odom_variance}
         self.state, self.exit_code, self.done = "discovering", 0, False
+        self.end_message = ""  # how the run ended, in words (the final status message)
         self.timeouts = 0
         self._fin_bytes: bytes | None = None  # the latest fins/state (re-sent with a tick)
         self._pub = {
@@ -114,7 +127,8 @@ class SimNode(Node):
         self._on_bus: dict[str, tuple[Any, bool]] = {}  # name -> ((bus epoch, config), found)
         self._intake = dict.fromkeys(INTAKE_COUNTS, 0)  # rejections by kind (sim/status values)
         self._matched = {"rudder": -1, "stern": -1}  # publishers matched at the last graph look
-        self._verdict = {"rudder": "ok", "stern": "ok"}  # ok | unknown | foreign nodes
+        self._verdict = {"rudder": "ok", "stern": "ok"}  # ok | unknown | a fault's message
+        self._foreign_seen: dict[str, set[str]] = {"rudder": set(), "stern": set()}  # gids
         self._acked_ns = -1  # wait_recorder: latest tick stamp the recorder acknowledged [ns]
         if run.wait_recorder:
             self._ack = Inlet(self, RECORDER_ACK, self._on_ack)
@@ -223,25 +237,71 @@ class SimNode(Node):
             return True
         self._intake["rejected_foreign"] += 1
         if verdict != "unknown":
-            topic = self._subs[name].topic_name
-            self._fault(
-                f"{topic} has publisher(s) {verdict} besides {name}_source = {source!r}: "
-                "its commands cannot be attributed"
-            )
+            self._fault(verdict)
         return False
 
     def _publisher_verdict(self, name: str, source: str, matched: int) -> str:
-        infos = self.get_publishers_info_by_topic(self._subs[name].topic_name)
+        """``ok``, ``unknown`` (a publisher not discovered yet) or the fault's message: another
+        node publishes on the topic, or two publishers carry the source's name."""
+        topic = self._subs[name].topic_name
+        infos = self.get_publishers_info_by_topic(topic)
+        twins = self._twins(name, source, infos)
+        if twins:
+            return twins
         foreign = sorted(
-            f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+            _endpoint(i)
             for i in infos
             if i.node_name != UNKNOWN_NODE
             and not source_matches(source, i.node_name, i.node_namespace)
         )
         if foreign:
-            return ", ".join(foreign)
+            return (
+                f"{topic} has publisher(s) {', '.join(foreign)} besides {name}_source = "
+                f"{source!r}: its commands cannot be attributed"
+            )
         known = sum(1 for i in infos if i.node_name != UNKNOWN_NODE)
         return "ok" if known >= matched else "unknown"
+
+    def _twins(self, name: str, source: str, infos: Sequence[Any]) -> str:
+        """The fault's message if more than one publisher of ``name``'s topic carries the
+        source's name (a node that took the controller's name beside the real one), else ``""``.
+        Names are not credentials: a rogue that *replaced* the source is one publisher and
+        passes; two where one is expected can be seen."""
+        named = [
+            i
+            for i in infos
+            if i.node_name != UNKNOWN_NODE and source_matches(source, i.node_name, i.node_namespace)
+        ]
+        if len(named) < 2:
+            return ""
+        listed = ", ".join(f"{_endpoint(i)} (gid {_gid(i)})" for i in named)
+        return (
+            f"{self._subs[name].topic_name} has {len(named)} publishers named {source!r} where "
+            f"{name}_source expects one: {listed}; a second node uses the source's name, so no "
+            "command on it can be trusted"
+        )
+
+    def _check_publishers(self) -> None:
+        """Every mode, every watchdog period: the publishers of each command topic whose source
+        is set, as far as rclpy shows them (node name, namespace, endpoint gid). Two under the
+        source's name end the run (a fault listing both); the others are remembered by gid
+        (``foreign_publishers_seen``: a count that survives their leaving)."""
+        run = self._run.current
+        for name, inlet in self._subs.items():
+            source = getattr(run, f"{name}_source")
+            if not source:
+                continue
+            infos = self.get_publishers_info_by_topic(inlet.topic_name)
+            self._foreign_seen[name].update(
+                _gid(i)
+                for i in infos
+                if i.node_name != UNKNOWN_NODE
+                and not source_matches(source, i.node_name, i.node_namespace)
+            )
+            twins = self._twins(name, source, infos)
+            if twins:
+                self._fault(twins)
+                return
 
     def _step_lockstep(self) -> None:
         while self.state == "running" and self._lock.ready() and self._recorded():
@@ -364,6 +424,8 @@ class SimNode(Node):
             return
         now, run = time.monotonic(), self._run.current
         self._matched = {"rudder": -1, "stern": -1}  # look at the graph again (a publisher swap)
+        if self.state in ("discovering", "starting", "running"):
+            self._check_publishers()
         if now - self._status_at > 1.0:
             self._publish_status("ok" if self.state != "fault" else "error", self.state)
         if run.time_mode == "realtime":
@@ -471,17 +533,20 @@ class SimNode(Node):
         self.exit_code = EXIT_FAULT
 
     def _finish(self, state: str, level: str, message: str) -> None:
-        self.state = state
+        self.state, self.end_message = state, message
         self._publish_status(level, message)
         if self._run.current.exit_on_finish:
             self.done = True
 
     def _publish_status(self, level: str, message: str) -> None:
         self._status_at = time.monotonic()
+        run = self._run.current
         values = {
             "state": self.state,
             "tick": self._lock.tick,
             "t": self._lock.t_ns * 1e-9,
+            "tick_period": run.tick_period,  # the recorder's clock follows these ticks
+            "end_time": run.end_time,  # and ends the bag's expected span there (0: none)
             "rejected": self._sim.rejected,
             "saturated": self._sim.saturated,
             "timeouts": self.timeouts,
@@ -491,6 +556,7 @@ class SimNode(Node):
             "foreign_publishers": sum(
                 self._subs[n].foreign_publishers() for n in self._subs if self._source_on_bus(n)
             ),
+            "foreign_publishers_seen": sum(len(g) for g in self._foreign_seen.values()),
         }
         values["stale"] += self._lock.stale
         values["future"] += self._lock.protocol_errors

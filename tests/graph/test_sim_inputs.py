@@ -117,10 +117,11 @@ def test_a_empty_source_accepts_any_publisher(ros_context):
 
 @pytest.mark.parametrize(("stamp_ns", "kind"), [(0, "stale"), (10**15, "future")])
 def test_b_realtime_rejects_stamps_off_sim_time(ros_context, stamp_ns, kind):
-    # The source node itself stamps in another clock (wall time, or none): stamp 0 or 1e6 s.
+    # A source that stamps in another clock (wall time, or none): stamp 0 or 1e6 s. With any
+    # publisher accepted (a second node under the source's name would be a fault instead).
     def off_clock(ctx: object) -> Rogue:
         bad = convert.fin_command(FIN_RUDDER, 0.2, convert.time_msg(stamp_ns))
-        return Rogue(lambda _: bad, name="responder", context=ctx)
+        return Rogue(lambda _: bad, context=ctx)
 
     age = 4
     sim, resp, status = _run(
@@ -130,6 +131,7 @@ def test_b_realtime_rejects_stamps_off_sim_time(ros_context, stamp_ns, kind):
         real_time_factor=5.0,
         end_time=3.0,
         command_max_age=age,
+        rudder_source="",
     )
     assert sim.state == "finished"
     steered = sum(1 for m in resp.fins if abs(m.position[0] - 0.2) < 1e-12)
@@ -165,13 +167,13 @@ def test_c_malformed_commands_are_counted_by_kind(ros_context, kind, make):
 
 
 def _blown_up_vehicle(tmp_path: Path) -> Path:
-    """A copy of the packaged file with a finite but absurd pitch damping and no bounds on it."""
+    """A copy of the packaged file with a finite but absurd pitch damping, its bounds widened."""
     from importlib import resources
 
     text = resources.files("auv_sim_node").joinpath("data", PACKAGED_FILE).read_text()
     data = yaml.safe_load(text)
     data["Mqq"]["value"] = 1e308
-    data["Mqq"].pop("bounds", None)
+    data["Mqq"]["bounds"] = [-1e308, 1e308]  # widened in the file (else the packaged bounds hold)
     path = tmp_path / "vehicle.yaml"
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
     return path

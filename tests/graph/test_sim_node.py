@@ -43,6 +43,8 @@ def _run(ctx: object, responder_kw: dict, timeout: float = 20.0, **params: objec
     spin_until(ex, lambda: sim.state in ("finished", "fault"), timeout)
     spin_until(ex, lambda: False, 0.1)  # drain the last messages
     ex.shutdown(timeout_sec=0.1)
+    for node in (resp, sim):  # gone from the graph: a next run in this domain sees no twin
+        node.destroy_node()
     return sim, resp
 
 
