@@ -36,6 +36,7 @@ from typing import Any, TextIO
 from auv_contract.errors import AuvError
 from auv_contract.nodecli import ArgumentParser
 from auv_contract.stop import StopRequest
+from auv_contract.verdict import Verdict, write_sidecar
 from auv_launch.description import GraphDescription, load_description
 from auv_launch.domains import allocate_domain
 from auv_launch.errors import GraphError
@@ -44,6 +45,9 @@ from auv_launch.params import parse_override
 from auv_launch.result import GraphResult, GraphStatus
 
 MODES = ("process", "composed")
+RECORDER_CLASS = "auv_bag.ros.recorder_node:RecorderNode"
+"""The recorder's class in a description: the launcher writes the run's verdict next to its
+``output`` bag (:func:`write_verdicts`)."""
 _logger = logging.getLogger("auv_launch")
 
 
@@ -154,6 +158,7 @@ def launch(
         desc = desc.with_run_dir(folder)
     log = _RunLog(folder / "launcher.log" if folder else None)
     request = StopRequest(stop)
+    started = time.time() - 0.05  # file times: a bag written during this run is newer
     try:
         with request.handling_signals(), _domain(domain_id) as domain:
             scope = "local only" if local else "all interfaces"
@@ -187,18 +192,48 @@ def launch(
                     )
                     if folder is None:  # the logs are gone with the folder
                         result = _without_logs(result)
+        final = GraphResult(
+            status=result.status,
+            message=result.message,
+            wall_time=time.monotonic() - t0,
+            domain_id=result.domain_id,
+            mode=mode,
+            nodes=result.nodes,
+            failed_node=result.failed_node,
+            run_dir=folder,
+        )
+        for path in write_verdicts(desc, final, since=started):
+            log(f"verdict of the run ({final.status.value}) written to {path}")
     finally:
         log.close()
-    return GraphResult(
-        status=result.status,
-        message=result.message,
-        wall_time=time.monotonic() - t0,
-        domain_id=result.domain_id,
-        mode=mode,
-        nodes=result.nodes,
-        failed_node=result.failed_node,
-        run_dir=folder,
-    )
+    return final
+
+
+def recorder_outputs(desc: GraphDescription) -> list[Path]:
+    """The bags the recorder nodes of ``desc`` write (their ``output`` parameter)."""
+    return [
+        Path(str(n.parameters["output"]))
+        for n in desc.nodes
+        if n.cls == RECORDER_CLASS and isinstance(n.parameters.get("output"), str)
+    ]
+
+
+def write_verdicts(desc: GraphDescription, result: GraphResult, *, since: float) -> list[Path]:
+    """Write the graph's verdict next to each bag its recorders wrote during this run
+    (modified at or after ``since``, a ``time.time()``): :func:`auv_contract.verdict.write_sidecar`
+    with the status, the summary line and the failing node's own error lines."""
+    reason = result.summary
+    if not result.ok and (cause := result.cause()):
+        reason += " | " + " | ".join(cause)
+    verdict = Verdict(result.status.value, reason, None, "launcher")
+    written = []
+    for bag in recorder_outputs(desc):
+        try:
+            if bag.exists() and bag.stat().st_mtime >= since:
+                written.append(write_sidecar(bag, verdict))
+        except OSError as err:  # the bag's folder went away or is read-only: say so, go on
+            _logger.warning("cannot write the verdict of %s: %s", bag, err)
+    return written
 
 
 @contextlib.contextmanager

@@ -269,8 +269,10 @@ class ComposedGraph:
         state = getattr(node, "state", None)
         code = int(getattr(node, "exit_code", 0))
         if state == "fault" or (state is None and getattr(node, "done", False) and code != 0):
+            why = getattr(node, "end_message", "")  # the simulator's own words, as in its log
             return self._result(
-                GraphStatus.FAULT, f"end node '{end}' reported a fault (exit {code})"
+                GraphStatus.FAULT,
+                f"end node '{end}' reported a fault (exit {code})" + (f"\n{why}" if why else ""),
             )
         if state == "finished" or (state is None and getattr(node, "done", False)):
             return self._result(GraphStatus.FINISHED, f"end node '{end}' finished (exit {code})")
