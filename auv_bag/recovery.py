@@ -7,8 +7,9 @@ file without footer). :func:`repair` walks the file record by record (its own fr
 damaged record does not end the walk), checks each chunk's CRC-32, and rewrites the schemas,
 channels (with their metadata), messages (log time, publish time, sequence and bytes unchanged)
 and metadata records into a new file with chunk indexes, statistics, summary and footer, plus a
-``rosbag2`` metadata record that describes what was recovered. What could not be read is
-reported, with its log-time span when the damaged chunk's header says it:
+``rosbag2`` metadata record that describes what was recovered and an ``auv_bag/repaired`` record
+(:data:`REPAIRED_METADATA`) that marks the file as repaired, with what it lost. What could not
+be read is reported, with its log-time span when the damaged chunk's header says it:
 
 * a chunk whose CRC or compression is damaged is skipped (``damaged chunk at byte N (log time a
   .. b s)``) and the walk goes on after it;
@@ -44,7 +45,12 @@ from auv_bag.writer import bag_metadata, yaml_text
 if TYPE_CHECKING:
     from collections.abc import Iterator
 
-__all__ = ["RepairReport", "repair"]
+__all__ = ["REPAIRED_METADATA", "RepairReport", "repair"]
+
+REPAIRED_METADATA = "auv_bag/repaired"
+"""The MCAP metadata record of a repaired file: its source, whether the source was finished, the
+last log time recovered and what was lost (``; ``-separated sentences with their spans), so that
+a reader knows the file is not a complete recording (``auv_score`` scores it as truncated)."""
 
 _RECORD = struct.Struct("<BQ")  # opcode, length
 _CHUNK_TIMES = struct.Struct("<QQ")  # message start, end time: the chunk record's first fields
@@ -189,7 +195,17 @@ def repair(source: str | Path, output: str | Path) -> RepairReport:
             until = f"log time {last / 1e9:.3f} s" if last is not None else "the header"
             lost.append(f"no footer: nothing after {until} was flushed by the writer")
         for record in extra:
-            writer.add_metadata(record.name, dict(record.metadata))
+            if record.name != REPAIRED_METADATA:  # an older repair's record: this one replaces it
+                writer.add_metadata(record.name, dict(record.metadata))
+        writer.add_metadata(
+            REPAIRED_METADATA,
+            {
+                "source": src.name,
+                "source_finished": "true" if finished else "false",
+                "recovered_until_ns": "" if last is None else str(last),
+                "lost": "; ".join(lost) or "nothing",
+            },
+        )
         meta = bag_metadata(topics=[], start_ns=first or 0, end_ns=last or 0, file_name=out.name)
         meta["message_count"] = meta["files"][0]["message_count"] = sum(counts.values())
         meta["topics_with_message_count"] = [
