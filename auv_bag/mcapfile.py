@@ -38,6 +38,9 @@ MCAP_MAGIC = b"\x89MCAP0\r\n"
 _SCAN_ERRORS = (McapError, EOFError, struct.error, ValueError, RuntimeError, ZstdError)
 
 
+_CHUNK_CRC_AT = 1 + 8 + 8 + 8 + 8  # opcode, length, start and end time, uncompressed size
+
+
 @dataclass
 class McapFile:
     """What one ``.mcap`` file holds (from its summary or a forward scan)."""
@@ -74,6 +77,17 @@ class McapFile:
     def indexed(self) -> bool:
         """Summary with chunk indexes: read chunk by chunk in log-time order."""
         return bool(self.chunk_indexes)
+
+    def chunks_without_crc(self) -> int:
+        """Chunks of an indexed file whose writer stored no CRC-32 (0: every chunk's records are
+        checked when read); reads each chunk record's fixed header only."""
+        missing = 0
+        with self.path.open("rb") as stream:
+            for index in self.chunk_indexes:
+                stream.seek(index.chunk_start_offset + _CHUNK_CRC_AT)
+                if stream.read(4) == b"\x00\x00\x00\x00":
+                    missing += 1
+        return missing
 
     def payloads(self, channels: Mapping[int, str]) -> Iterator[Payload]:
         """Messages of ``channels`` (id -> topic): by log time if indexed, else in file order.

@@ -245,6 +245,33 @@ class BagReader:
         return self.end_time_ns - self.start_time_ns
 
     @property
+    def storage(self) -> str:
+        """``mcap`` or ``sqlite3`` (rosbag2's storage plugin of the bag's files)."""
+        return "sqlite3" if all(isinstance(f, Db3File) for f in self._files) else "mcap"
+
+    @property
+    def integrity(self) -> str:
+        """What a reader can verify of this bag's bytes, in a sentence: MCAP chunks carry
+        CRC-32s (checked whenever a chunk is read; a mismatch is a :class:`BagError`); rosbag2's
+        sqlite3 storage has none, so a changed byte inside a message cannot be detected."""
+        if self.storage == "sqlite3":
+            return (
+                "sqlite3: no checksums, cannot be verified (a changed byte in a message goes "
+                "unseen); tables, counts and stamp order checked"
+            )
+        mcap = [f for f in self._files if isinstance(f, McapFile)]
+        if any(not f.indexed for f in mcap):
+            return "mcap (no summary, scanned): the CRC-32 of every chunk that stores one checked"
+        chunks = sum(len(f.chunk_indexes) for f in mcap)
+        bare = sum(f.chunks_without_crc() for f in mcap)
+        if bare:
+            return (
+                f"mcap: CRC-32 of {chunks - bare} of {chunks} chunks checked; {bare} store none "
+                "(their writer's choice) and cannot be verified"
+            )
+        return f"mcap: CRC-32 of all {chunks} chunks checked"
+
+    @property
     def profile(self) -> str:
         """Header profile of the first file (``ros2`` for rosbag2-compatible bags)."""
         return self._files[0].header.profile if self._files[0].header else ""

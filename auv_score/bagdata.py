@@ -23,7 +23,28 @@ Completeness: :attr:`RunData.gaps` lists the odometry ticks the bag lacks, each 
 recorder's ``auv_bag/expected`` metadata record when the bag has one (so a lost head or tail
 counts too); without it (bags of other recorders, killed recorders) from the stamps themselves:
 successive odometry stamps more than 1.5 tick periods apart (the period is their median step)
-are a gap. Scoring never fills a gap; the callers refuse or flag such a run.
+are a gap. Scoring never fills a gap; the callers refuse or flag such a run. A bag of the
+project's recorder without the record (killed, or repaired) whose ``sim/status`` messages give
+the simulator's ``tick_period`` and ``end_time`` is checked against those from tick 0, so a
+lost tail is a gap too.
+
+Out of line: in a bag of the project's recorder (its ``auv_bag/recorder`` record), a
+one-per-tick message is logged at its own stamp when that stamp was in line with the
+simulator's ticks, and at the recorder's clock when it was not (one ``/odom_ned`` stamped 1e6 s,
+from whatever published it). Odometry logged at another time than its stamp is therefore not
+part of the run: it is left out and counted (:attr:`RunData.out_of_line`).
+
+How the run ended: :attr:`RunData.verdict` is the worst of the bag's own ``auv_bag/verdict``
+record and the launcher's verdict file next to it (:mod:`auv_contract.verdict`); ``None`` when
+there is neither (how the run ended is unknown). A bag rewritten by ``auv_bag.repair`` (its
+``auv_bag/repaired`` record) is truncated, with what it lost in :attr:`RunData.repaired`.
+
+Integrity (:attr:`RunData.integrity`): an MCAP file's chunks carry CRC-32s, which the reader
+checks (a damaged chunk is an error, never a different fitness). rosbag2's sqlite3 storage has
+no checksum: a changed byte inside a message cannot be detected. For such a bag the reader
+checks what it can (the tables and their columns, each topic's count against the stored
+metadata, odometry stamps that never go back in receive order) and the integrity line says
+that the rest is unverified.
 
 Speed: only the fields scoring needs are decoded, straight from the CDR bytes and for all
 messages of a topic at once (:meth:`auv_bag.BagReader.tables`,
@@ -50,10 +71,11 @@ from auv_bag.schema import flat_fields
 from auv_contract.cdr import JOINT_STATE_FIELDS, ODOMETRY_FIELDS
 from auv_contract.frames import quat_mul
 from auv_contract.interface import REF_DEPTH, REF_YAW
+from auv_contract.verdict import VERDICT_METADATA, Verdict, combine, read_sidecar
 from guidance_node.profiles import GuidanceConfig, SpiralReference
 
 if TYPE_CHECKING:
-    from collections.abc import Sequence
+    from collections.abc import Callable, Sequence
 
     from auv_bag import BagReader
     from auv_score.fitness import ScoringOptions
@@ -67,6 +89,11 @@ _Q_FLU_FSD = (1.0, 0.0, 0.0, 0.0)
 _LAYOUTS = {ODOMETRY: ODOMETRY_FIELDS, JOINT_STATE: JOINT_STATE_FIELDS}
 EXPECTED_RECORD = "auv_bag/expected"
 """The recorder's metadata record of what the bag should hold (``auv_bag.ros.recorder_node``)."""
+RECORDER_RECORD = "auv_bag/recorder"
+"""The recorder's metadata record written when the bag was opened (its log-time rule)."""
+REPAIRED_RECORD = "auv_bag/repaired"
+"""The metadata record of a bag written by ``auv_bag.repair`` (what was lost)."""
+STATUS_TOPIC = "/sim/status"
 TRUTH_SUFFIX = "/truth"
 """The truth twin of an odometry topic is named ``<topic>/truth``
 (:data:`auv_contract.interface.ODOM_TRUTH`, :data:`~auv_contract.interface.ODOM_NED_TRUTH`)."""
@@ -165,6 +192,15 @@ class RunData:
     """Odometry ticks the bag lacks (see the module docstring); empty for a complete run."""
     odom_topic: str = ""
     """The odometry topic the state was read from (the truth twin when the bag has it)."""
+    verdict: Verdict | None = None
+    """How the run ended (:mod:`auv_contract.verdict`); ``None``: the bag does not say."""
+    out_of_line: tuple[int, int] = (0, -1)
+    """Odometry messages left out because the recorder logged them off their stamps (out of
+    line with the ticks), and the first such stamp [ns] (-1: none)."""
+    repaired: str = ""
+    """What ``auv_bag.repair`` lost when it rewrote this bag (empty: not a repaired bag)."""
+    integrity: str = ""
+    """How far the bag's bytes were verified (per storage format, see the module docstring)."""
 
     @property
     def speed(self) -> np.ndarray:
@@ -243,10 +279,16 @@ def uses_fixed_layout(bag: BagReader, topic: str) -> bool:
 
 
 def _columns(
-    bag: BagReader, table: MessageTable, keys: Sequence[str] | None, *, generic: bool
+    bag: BagReader,
+    table: MessageTable,
+    keys: Sequence[str] | None,
+    *,
+    generic: bool,
+    keep: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> tuple[np.ndarray, ...]:
     """Odometry ``(stamps, pose, twist)`` or, with ``keys``, JointState ``(stamps, values)``, one
-    row per distinct stamp (the first message in reading order), sorted by stamp."""
+    row per distinct stamp (the first message in reading order), sorted by stamp; ``keep`` maps
+    the stamps in reading order to a mask of the messages to use."""
     fixed = not generic and uses_fixed_layout(bag, table.topic)
     try:
         if keys is None:
@@ -255,8 +297,69 @@ def _columns(
             cols = joint_columns(table, keys) if fixed else _generic_joints(bag, table, keys)
     except (ValueError, struct.error) as err:
         raise BagError(f"{bag.path}: cannot decode {table.topic!r}: {err}") from err
+    if keep is not None:
+        mask = keep(cols[0])
+        cols = tuple(c[mask] for c in cols)
     _, first = np.unique(cols[0], return_index=True)  # sorted stamps, first occurrence of each
     return tuple(c[first] for c in cols)
+
+
+def _status_span(bag: BagReader) -> tuple[int | None, int | None]:
+    """``(tick_ns, end_ns)`` from the simulator's ``sim/status`` values in the bag (its
+    ``tick_period`` and ``end_time``, the largest given), or ``None`` where not given."""
+    if STATUS_TOPIC not in {t.name for t in bag.topics}:
+        return None, None
+    tick = end = None
+    for message in bag.messages(STATUS_TOPIC):
+        try:
+            values = {kv.key: kv.value for kv in bag.decode(message).values}
+            period, until = float(values.get("tick_period", "nan")), float(values["end_time"])
+        except (BagError, KeyError, ValueError, AttributeError):
+            continue
+        if math.isfinite(period) and period > 0:
+            tick = round(period * 1e9)
+        if math.isfinite(until) and until > 0:
+            end = max(end or 0, round(until * 1e9))
+    return tick, end
+
+
+def _verdict(bag: BagReader, path: str | Path) -> Verdict | None:
+    """The worst of the bag's own verdict record and the launcher's verdict file beside it."""
+    record = bag.metadata_record(VERDICT_METADATA)
+    own = Verdict.from_mapping(record, where=f"{path}: {VERDICT_METADATA}") if record else None
+    return combine(own, read_sidecar(path))
+
+
+def _integrity(bag: BagReader, stamps: np.ndarray, topic: str) -> str:
+    """The integrity line of a bag; for sqlite3 storage also the checks it allows.
+
+    Raises:
+        BagError: A sqlite3 bag whose odometry stamps go back in receive order, or whose stored
+            metadata counts another number of messages on a topic than its table holds.
+    """
+    if bag.storage != "sqlite3":
+        return bag.integrity
+    back = np.flatnonzero(np.diff(stamps) < 0)
+    if len(back):
+        k = int(back[0])
+        raise BagError(
+            f"{bag.path}: {topic} stamps go back at message {k + 1} ({stamps[k] / 1e9:.9f} s, "
+            f"then {stamps[k + 1] / 1e9:.9f} s): a sqlite3 bag has no checksum, so this is read "
+            "as damage (or more than one run in one bag)"
+        )
+    stored = {
+        t["topic_metadata"]["name"]: t.get("message_count")
+        for t in (bag.metadata or {}).get("topics_with_message_count", [])
+        if isinstance(t, dict) and isinstance(t.get("topic_metadata"), dict)
+    }
+    for info in bag.topics:
+        n = stored.get(info.name)
+        if isinstance(n, int) and n != info.message_count:
+            raise BagError(
+                f"{bag.path}: its metadata counts {n} messages on {info.name}, the messages "
+                f"table holds {info.message_count}: the bag is damaged"
+            )
+    return bag.integrity + f"; {len(stamps)} {topic} stamps in order"
 
 
 def _seconds(stamps_ns: np.ndarray, origin_ns: int) -> np.ndarray:
@@ -343,18 +446,31 @@ def load_run(
                 )
             wanted.append(topic)
     tables = bag.tables(wanted)
-    stamps, pose, twist = _columns(bag, tables[odom_topic], None, generic=generic)
+    odometry = tables[odom_topic]
+    ours = bag.metadata_record(RECORDER_RECORD) is not None
+    rows: list[np.ndarray] = []  # the odometry stamps in reading order
+
+    def in_line(row_stamps: np.ndarray) -> np.ndarray:
+        rows.append(row_stamps)
+        if not ours:
+            return np.ones(len(row_stamps), bool)
+        return row_stamps == odometry.log_times  # the recorder logs out-of-line ones elsewhere
+
+    stamps, pose, twist = _columns(bag, odometry, None, generic=generic, keep=in_line)
+    off = rows[0][rows[0] != odometry.log_times] if ours else rows[0][:0]
     if not len(stamps):
         raise BagError(f"{path}: {odom_topic} has no messages")
+    integrity = _integrity(bag, rows[0], odom_topic)
     origin = int(stamps[0])
     expected = bag.metadata_record(EXPECTED_RECORD)
-    gaps = find_gaps(
-        stamps,
-        odom_topic,
-        tick_ns=_int(expected, "tick_ns"),
-        start_ns=_int(expected, "start_ns"),
-        end_ns=_int(expected, "end_ns"),
-    )
+    tick_ns, end_ns = _int(expected, "tick_ns"), _int(expected, "end_ns")
+    start_ns = _int(expected, "start_ns")
+    if expected is None:  # a killed recorder's bag: the simulator's status may say the span
+        tick_ns, end_ns = _status_span(bag)
+        start_ns = 0 if end_ns is not None and ours else None
+        end_ns = end_ns if ours else None
+    gaps = find_gaps(stamps, odom_topic, tick_ns=tick_ns, start_ns=start_ns, end_ns=end_ns)
+    repaired = bag.metadata_record(REPAIRED_RECORD)
     t = _seconds(stamps, origin)
     state = _state(pose, twist, frame)
     if reference_topic in tables:
@@ -379,8 +495,11 @@ def load_run(
         hit[hit] = fin_stamps[pos[hit]] == stamps[hit]
         fin[hit] = values[pos[hit]]
     return RunData(
-        Path(path), t, state, ref[:, 0], ref[:, 1], fin[:, 0], fin[:, 1], bag.truncated, source,
-        note, origin, gaps, odom_topic,
+        Path(path), t, state, ref[:, 0], ref[:, 1], fin[:, 0], fin[:, 1],
+        bag.truncated or repaired is not None, source, note, origin, gaps, odom_topic,
+        verdict=_verdict(bag, path), out_of_line=(len(off), int(off[0]) if len(off) else -1),
+        repaired=(repaired or {}).get("lost", "nothing") if repaired is not None else "",
+        integrity=integrity,
     )  # fmt: skip
 
 

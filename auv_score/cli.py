@@ -79,6 +79,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
         "lines either way)",
     )
     parser.add_argument(
+        "--allow-unfinished",
+        action="store_true",
+        help="exit 0 for bags whose run did not finish (fault, stopped recording, dead node, "
+        "timeout; listed as unfinished lines either way)",
+    )
+    parser.add_argument(
         "--plot",
         metavar="DIR",
         help="also write each bag's figures (trajectory, states, rates, fins, tracking errors "
@@ -100,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         reference_topic=None if args.no_reference_topic else args.reference_topic,
         fins_topic=args.fins_topic, profile=args.profile, options=options,
         absolute_time=args.absolute_time, as_json=args.json, plot=args.plot,
-        allow_gaps=args.allow_gaps,
+        allow_gaps=args.allow_gaps, allow_unfinished=args.allow_unfinished,
     )  # fmt: skip
 
 

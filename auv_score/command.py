@@ -18,6 +18,7 @@ from typing import Any
 from auv_bag import TruncatedBagWarning
 from auv_contract.errors import AuvError, ConfigError
 from auv_contract.paramspec import config_from_mapping
+from auv_contract.verdict import Verdict
 from auv_contract.yamlfile import parse_yaml, read_text_file
 from auv_score.bagdata import Gap, load_run, window_options
 from auv_score.fitness import ScoringOptions
@@ -73,6 +74,15 @@ class _Scored:
     error: str = ""
     status: RunStatus | None = None
     gaps: tuple[Gap, ...] = ()
+    verdict: Verdict | None = None
+    out_of_line: tuple[int, int] = (0, -1)
+    repaired: str = ""
+    integrity: str = ""
+
+    @property
+    def unfinished(self) -> bool:
+        """The bag says its run did not finish (fault, stopped, a dead node, a timeout)."""
+        return self.verdict is not None and not self.verdict.finished
 
     def as_dict(self) -> dict[str, Any]:
         if self.summary is None:
@@ -84,7 +94,11 @@ class _Scored:
             "reference_note": self.reference_note,
             "t_origin_ns": self.t_origin_ns,
             "run_status": dataclasses.asdict(self.status) if self.status else None,
+            "verdict": self.verdict.as_dict() if self.verdict else None,
             "gaps": [g.as_dict() for g in self.gaps],
+            "out_of_line": {"messages": self.out_of_line[0], "first_stamp_ns": self.out_of_line[1]},
+            "repaired": self.repaired or None,
+            "integrity": self.integrity,
         }
 
 
@@ -101,6 +115,7 @@ def score(
     as_json: bool = False,
     plot: str | None = None,
     allow_gaps: bool = False,
+    allow_unfinished: bool = False,
 ) -> int:
     """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
     write each bag's run figures (trajectory, states, rates, fins, tracking errors vs time) as
@@ -108,7 +123,11 @@ def score(
 
     A bag whose odometry has gaps (ticks the recorder lost) is scored and listed with a
     ``gap: <topic> missing a .. b s (n ticks)`` line, and the exit code is 2 unless
-    ``allow_gaps``.
+    ``allow_gaps``. A bag whose verdict says the run did not finish (a fault, a stopped
+    recording, a dead node, a timeout: :mod:`auv_contract.verdict`) is scored and listed with an
+    ``unfinished:`` line naming why and when, and the exit code is 2 unless ``allow_unfinished``;
+    a bag without a verdict gets a ``note:`` line (how its run ended is unknown). Each bag's
+    integrity line says how far its bytes were verified (MCAP: chunk CRCs; sqlite3: cannot be).
 
     Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
     unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
@@ -142,6 +161,10 @@ def score(
                         data.t_origin_ns,
                         status=run_status(path),
                         gaps=data.gaps,
+                        verdict=data.verdict,
+                        out_of_line=data.out_of_line,
+                        repaired=data.repaired,
+                        integrity=data.integrity,
                     )
                 )
                 if plot is not None:
@@ -157,11 +180,19 @@ def score(
     else:
         print(_score_table(rows))
     gaps = any(r.gaps for r in rows)
+    unfinished = any(r.unfinished for r in rows)
     if gaps and not allow_gaps and not as_json:
         print(
             "error: bags with gaps are not complete runs (--allow-gaps to accept)", file=sys.stderr
         )
-    return 0 if all(r.summary is not None for r in rows) and (allow_gaps or not gaps) else 2
+    if unfinished and not allow_unfinished and not as_json:
+        print(
+            "error: bags of runs that did not finish are not complete runs (--allow-unfinished "
+            "to accept)",
+            file=sys.stderr,
+        )
+    refused = (gaps and not allow_gaps) or (unfinished and not allow_unfinished)
+    return 0 if all(r.summary is not None for r in rows) and not refused else 2
 
 
 def _reference_kind(source: str) -> str:
@@ -196,12 +227,26 @@ def _score_table(rows: list[_Scored]) -> str:
         trunc = [p for p, s in ok if s.truncated]
         if trunc:
             lines.append(f"truncated (scored on what they hold): {', '.join(trunc)}")
-        lines += [
-            f"warning: {_label(r.bag)}: the run faulted at t = {r.status.t:.2f} s "
-            f"({r.status.message}); scored on the record up to the fault"
-            for r in scored
-            if r.status is not None and r.status.faulted
-        ]
+        for (label, _), r in zip(ok, scored, strict=True):
+            if r.repaired:
+                lines.append(f"repaired: {label}: rewritten by auv_bag.repair; lost: {r.repaired}")
+            if r.verdict is None:
+                lines.append(
+                    f"note: {label} carries no verdict (a killed recorder, another stack's bag): "
+                    "how its run ended is unknown"
+                )
+            elif r.unfinished:
+                lines.append(
+                    f"unfinished: {label}: {r.verdict}; scored on the record it holds, not a "
+                    "complete run"
+                )
+            if r.out_of_line[0]:
+                lines.append(
+                    f"note: {label}: {r.out_of_line[0]} odometry message(s) out of line with the "
+                    f"simulator's ticks (first stamped {r.out_of_line[1] / 1e9:.3f} s) left out"
+                )
+            if r.integrity.startswith("sqlite3") or "cannot be verified" in r.integrity:
+                lines.append(f"integrity: {label}: {r.integrity}")
         lines += [
             f"references of {p}: {r.reference_note}" for (p, _), r in zip(ok, scored, strict=True)
         ]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -125,10 +126,15 @@ def test_score_flags_a_truncated_bag_and_scores_what_it_holds(short_run, tmp_pat
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: int(len(data) * 0.7)])  # as if the recorder had been killed
     res = _tuner("score", str(cut), "--json", "--steady-window", "2")
+    assert res.returncode == 2, res.stdout + res.stderr  # the lost tail is a gap
+    (row,) = json.loads(res.stdout)
+    assert row["summary"]["truncated"] is True
+    assert 0.0 < row["summary"]["duration_s"] < 10.0
+    (gap,) = row["gaps"]  # up to the run's end time, from the simulator's status in the bag
+    assert gap["end_s"] == pytest.approx(10.0) and gap["start_s"] > row["summary"]["duration_s"]
+    assert row["verdict"] is None  # the cut removed the records written on close
+    res = _tuner("score", str(cut), "--steady-window", "2", "--allow-gaps")
     assert res.returncode == 0, res.stdout + res.stderr
-    summary = json.loads(res.stdout)[0]["summary"]
-    assert summary["truncated"] is True
-    assert 0.0 < summary["duration_s"] < 10.0
 
 
 def test_score_reads_a_bag_written_by_another_writer(short_run, tmp_path: Path):
@@ -286,17 +292,18 @@ def test_score_plot_writes_the_figures_of_any_bag(short_run, tmp_path: Path):
 
 def test_run_reports_the_failing_nodes_own_error_line(tmp_path: Path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text(
-        "/**:\n  ros__parameters:\n    controller_type: sifoflc\n"
-        "    heading:\n      sifoflc:\n        alpha: 7.5\n"
+    bad.write_text(  # a complete set with a run setting only the node checks
+        "/**:\n  ros__parameters:\n    controller_type: sifoflc\n    control_period: 5.0\n"
+        "    heading:\n      sifoflc: {alpha: 1.08, r: 131.02}\n"
+        "    depth:\n      sifoflc: {alpha: 1.21, r: -102.5}\n"
     )
     res = _tuner(
         "run", "--params", str(bad), "--end-time", "10", "--out", str(tmp_path), "--no-plots",
         "--no-progress",
     )  # fmt: skip
     assert res.returncode == 4  # node_died
-    assert "required node 'heading_controller' exited with code 2" in res.stderr
-    assert "heading.sifoflc.alpha" in res.stderr and "7.5" in res.stderr  # its own words
+    assert re.search(r"required node '(heading|depth)_controller' exited with code 2", res.stderr)
+    assert "control_period out of range" in res.stderr and "5.0" in res.stderr  # its own words
     assert "no topic" not in res.stderr and "Traceback" not in res.stderr
 
 
@@ -324,12 +331,22 @@ def test_score_flags_a_faulted_run(tmp_path: Path):
     }
     result = launch(desc, overrides=overrides, run_dir=tmp_path, timeout=120)
     assert result.status is GraphStatus.FAULT, result.message
-    res = _tuner("score", str(tmp_path / "spiral_dive.mcap"), "--json")
-    assert res.returncode == 0, res.stderr
-    status = json.loads(res.stdout)[0]["run_status"]
+    bag = tmp_path / "spiral_dive.mcap"
+    res = _tuner("score", str(bag), "--json")
+    assert res.returncode == 2, res.stderr  # refused: not a complete run
+    (row,) = json.loads(res.stdout)
+    status, verdict = row["run_status"], row["verdict"]
     assert status["state"] == "fault" and "timeout" in status["message"]
-    text = _tuner("score", str(tmp_path / "spiral_dive.mcap")).stdout
-    assert "the run faulted at t = 15.0" in text and "scored on the record up to the fault" in text
+    assert verdict["state"] == "fault" and verdict["t"] == pytest.approx(15.0)
+    assert "timeout" in verdict["reason"] and "launcher: fault" in verdict["reason"]
+    launcher = json.loads((tmp_path / "spiral_dive.mcap.verdict.json").read_text())
+    assert launcher["state"] == "fault" and launcher["source"] == "launcher"
+    res = _tuner("score", str(bag))
+    assert res.returncode == 2
+    assert "unfinished: short" not in res.stdout  # the label is the run folder's
+    assert f"unfinished: {tmp_path.name}/spiral_dive.mcap: fault at t = 15.000 s" in res.stdout
+    assert "not complete runs (--allow-unfinished to accept)" in res.stderr
+    assert _tuner("score", str(bag), "--allow-unfinished").returncode == 0
 
 
 def test_truncated_bag_is_reported_in_the_table_not_as_a_python_warning(short_run, tmp_path):

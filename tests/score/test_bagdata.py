@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
+import sqlite3
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -262,3 +265,54 @@ def test_wrong_types_and_encodings_are_bag_errors(tmp_path, mission):
         writer.finish()
     with pytest.raises(BagError, match="/odom_ned is 'json', expected 'cdr'"):
         load_run(json_bag)
+
+
+def _rewrite_db3(db: Path, topic: str, k: int, change: Any) -> None:
+    """Apply ``change(bytes) -> bytes`` to message ``k`` of ``topic`` in a bag's sqlite3 file."""
+    with sqlite3.connect(next(db.glob("*.db3"))) as con:
+        (tid,) = con.execute("SELECT id FROM topics WHERE name = ?", (topic,)).fetchone()
+        rowid, data = con.execute(
+            "SELECT id, data FROM messages WHERE topic_id = ? ORDER BY timestamp, id "
+            "LIMIT 1 OFFSET ?",
+            (tid, k),
+        ).fetchone()
+        con.execute("UPDATE messages SET data = ? WHERE id = ?", (change(bytes(data)), rowid))
+
+
+def _flip(offset: int, bit: int) -> Any:
+    return lambda data: data[:offset] + bytes([data[offset] ^ (1 << bit)]) + data[offset + 1 :]
+
+
+def test_integrity_is_stated_per_format_and_sqlite3_checks_what_it_can(tmp_path, mission, capsys):
+    """MCAP chunks carry CRC-32s; sqlite3 has none: the scorer says so, and refuses what it can
+    see (a stamp that goes back, a count that differs from the stored metadata)."""
+    mcap = write_run(tmp_path / "run.mcap", mission)
+    db = rosbags_sqlite3(mcap, tmp_path / "run_db3")
+    rows = score_json(capsys, str(mcap), str(db))
+    assert (
+        rows[0]["integrity"].startswith("mcap: CRC-32 of all ")
+        and "chunks checked" in (rows[0]["integrity"])
+    )
+    assert rows[1]["integrity"].startswith("sqlite3: no checksums, cannot be verified")
+    assert cli.main([str(db)]) == 0
+    assert "/run_db3: sqlite3: no checksums, cannot be verified" in capsys.readouterr().out
+    stamp_seconds = 4  # CDR header, then the stamp's int32 seconds
+    late = tmp_path / "late_db3"
+    shutil.copytree(db, late)
+    _rewrite_db3(late, "/odom_ned", 100, _flip(stamp_seconds + 1, 0))  # +256 s on one stamp
+    with pytest.raises(BagError, match=r"/odom_ned stamps go back at message 101"):
+        load_run(late)
+    short = tmp_path / "short_db3"
+    shutil.copytree(db, short)
+    with sqlite3.connect(next(short.glob("*.db3"))) as con:
+        con.execute("DELETE FROM messages WHERE id = (SELECT MAX(id) FROM messages)")
+    with pytest.raises(BagError, match=r"its metadata counts \d+ messages on /\S+, the messages"):
+        load_run(short)
+    # What no reader can see: a flipped bit in a value (position.x of one tick) scores, the
+    # same as the bag with the honest value would, unnoticed; hence the integrity line.
+    quiet = tmp_path / "quiet_db3"
+    shutil.copytree(db, quiet)
+    x_offset = len(odometry_ned_bytes(mission.state[0], 0)) - 8 * (6 + 36 + 36 + 7)
+    _rewrite_db3(quiet, "/odom_ned", 100, _flip(x_offset + 6, 0))
+    a, b = load_run(db), load_run(quiet)
+    assert b.integrity.startswith("sqlite3") and not np.array_equal(a.state, b.state)
