@@ -174,6 +174,10 @@ def run(
         data = load_run(bag)
         for gap in data.gaps:  # a run on part of the mission is no result
             print(f"error: {bag}: gap: {gap}", file=sys.stderr)
+        unfinished = data.verdict is None or not data.verdict.finished
+        if unfinished:  # nor is a run that faulted or whose end nobody saw
+            why = data.verdict or "the bag carries no verdict: how the run ended is unknown"
+            print(f"error: {bag}: the run did not finish: {why}", file=sys.stderr)
         try:
             summary = summarize(data)
         except (SignalError, MetricsError) as err:  # e.g. a run that faulted within T_w
@@ -201,6 +205,7 @@ def run(
         "plots": [str(p) for p in pngs],
         "summary": summary.as_dict(),
         "gaps": [g.as_dict() for g in data.gaps],
+        "verdict": data.verdict.as_dict() if data.verdict else None,
     }
     (run_dir / "summary.json").write_text(strict_json(record, indent=2))
     if as_json:
@@ -214,8 +219,8 @@ def run(
         print(f"  bag                 {bag}")
         for png in pngs:
             print(f"  plot                {png}")
-    if data.gaps:
-        return 1
+    if data.gaps or unfinished:
+        return result.exit_code or 1
     return 0 if result.ok else result.exit_code or 1
 
 

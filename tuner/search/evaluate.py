@@ -19,7 +19,8 @@ Failures never stop the search. A run that does not give a fitness gets ``penalt
 can never look better than a flown one. Statuses: ``ok``; ``diverged`` (non-finite state, or
 |z_ref - z| > ``max_depth_error`` anywhere); ``timeout`` (the wall-clock limit passed); ``failed``
 (a node died or faulted, the bag is missing or short or has gaps - ticks the recorder lost, see
-:attr:`auv_score.bagdata.RunData.gaps` -, scoring raised, any other exception);
+:attr:`auv_score.bagdata.RunData.gaps` -, the bag's verdict is not ``finished`` or is missing -
+:attr:`auv_score.bagdata.RunData.verdict` -, scoring raised, any other exception);
 ``interrupted`` (the graph was stopped by a signal: the search stops, the point is re-run on
 resume). ``timeout`` and ``failed`` are retried ``retries`` times (default once); a divergence
 is a deterministic property of the parameters and is not retried. Every attempt is returned;
@@ -149,7 +150,11 @@ def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData |
         return "failed", result.message, None, bag_path
     if bag_path is None:
         return "failed", f"no bag {bag} after {result.summary}", None, None
-    return "ok", "", load_run(bag), bag_path
+    run = load_run(bag)
+    if run.verdict is None or not run.verdict.finished:  # the bag's word on how the run ended
+        why = run.verdict or "none (how the run ended is unknown)"
+        return "failed", f"{bag}: the run did not finish: verdict {why}", None, bag_path
+    return "ok", "", run, bag_path
 
 
 def _graph_path(options: EvaluationOptions) -> str:
