@@ -1,5 +1,5 @@
-"""Benchmark: what a flood of stale fin commands does to a lockstep mission, measured only while
-the flood is on.
+"""Flood benchmark: what a flood of stale fin commands does to a lockstep mission, measured only
+while the flood is on.
 
 The spiral-dive graph (``auv_launch/graphs/spiral_dive.yaml``, no recorder) runs a mission of
 ``--end-time`` s of sim time in each mode of ``--mode`` (process, composed or both), four ways,

@@ -8,7 +8,7 @@ every version has are used).
     PYTHONPATH=. python bench/probe_faults.py [--only stamp,stall,repair,placeholder,spoof,
         gauge,sqlite,inputs]
 
-* ``stamp``: one ``/odom``, ``/odom_ned`` or ``/clock`` message stamped 1e6 s during a 5 s run
+* ``stamp``: one ``/odom``, ``/odom_ned`` or ``/clock`` message stamped 1e6 s during a 10 s run
   (in-process graph with the recorder): failure = the bag lasts longer than the run, or
   ``auv-score`` refuses it;
 * ``stall``: the recorder process stopped (SIGSTOP) for 7 s in a process-mode run (the default
@@ -154,7 +154,7 @@ def probe_stamp(tmp: Path) -> None:
         out = tmp / f"stamp{k}.mcap"
         try:
             sim = SimNode(context=ctx, parameter_overrides=[
-                Parameter("end_time", value=5.0), Parameter("min_subscribers", value=4),
+                Parameter("end_time", value=10.0), Parameter("min_subscribers", value=4),
                 Parameter("wait_recorder", value=True), Parameter("rudder_source", value="answer"),
                 Parameter("stern_source", value="answer")])  # fmt: skip
             answer = Answer(context=ctx)
@@ -162,14 +162,16 @@ def probe_stamp(tmp: Path) -> None:
                 context=ctx, parameter_overrides=[Parameter("output", value=str(out))]
             )
             rogue = Node("stamp_rogue", context=ctx)
-            pub = rogue.create_publisher(msg_class(topic), topic.name, qos_profile(topic))
+            pub = None  # made mid-run: a second /clock before the first tick may be refused
             nodes = [sim, GuidanceNode(context=ctx), answer, rec, rogue]
             ex = EventsExecutor(context=ctx)
             for n in nodes:
                 ex.add_node(n)
             deadline, sent = time.monotonic() + 60.0, False
             while not rec.done and time.monotonic() < deadline:
-                if not sent and answer.ticks >= 10 and pub.get_subscription_count():
+                if pub is None and answer.ticks >= 10:
+                    pub = rogue.create_publisher(msg_class(topic), topic.name, qos_profile(topic))
+                if not sent and pub is not None and pub.get_subscription_count():
                     pub.publish(
                         convert.clock_bytes(FAR)
                         if name == "/clock"
@@ -188,7 +190,7 @@ def probe_stamp(tmp: Path) -> None:
             bag = open_bag(out)
             expected = bag.metadata_record("auv_bag/expected") or {}
         code, _ = _score(out, "--steady-window", "1")
-        bad = bag.duration_ns > 6e9 or code != 0
+        bad = bag.duration_ns > 11e9 or code != 0
         failed += bad
         details.append(
             f"{name}: bag {bag.duration_ns / 1e9:.2f} s, expected end "

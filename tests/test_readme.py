@@ -49,9 +49,18 @@ def test_every_relative_link_resolves(page: Path):
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
 def test_every_named_module_and_script_exists(page: Path):
     text = page.read_text()
-    for module in set(re.findall(r"python -m ([a-z_][\w.]*)", text)):
+    for module in set(re.findall(r"python -m ([a-z_]\w*(?:\.\w+)*)", text)):
         assert importlib.util.find_spec(module) is not None, f"{page.name}: no module {module}"
     for script in set(re.findall(r"`(auv-[a-z]+)", text)):
         assert script in SCRIPTS, f"{page.name}: {script} is not a console script"
     for path in set(re.findall(r"`((?:bench|examples|scripts)/[\w./-]+\.(?:py|sh|yaml))", text)):
         assert (ROOT / path).is_file(), f"{page.name}: {path} does not exist"
+
+
+def test_the_speed_page_holds_the_table_its_bench_writes():
+    page = (ROOT / "docs" / "speed.md").read_text()
+    block = re.search(r"<!-- bench-graph:start -->\n(.*?)\n<!-- bench-graph:end -->", page, re.S)
+    assert block is not None
+    lines = block.group(1).splitlines()
+    assert lines[0].startswith("`python bench/bench_graph.py")
+    assert sum(ln.startswith("| 20 Hz |") for ln in lines) == 6

@@ -54,6 +54,7 @@ ROOT = Path(__file__).resolve().parents[2]
 GRAPH = ROOT / "auv_launch" / "graphs" / "spiral_dive.yaml"
 FAR = 1_000_000 * 1_000_000_000  # 1e6 s [ns]
 SHORT = ScoringOptions(steady_window=0.5)  # runs of a few seconds
+ONE_PER_TICK = {"/odom": ODOM, "/odom_ned": ODOM_NED, "/clock": CLOCK}
 
 
 def _p(**values: object) -> list[Parameter]:
@@ -61,14 +62,18 @@ def _p(**values: object) -> list[Parameter]:
 
 
 class StampRogue(Node):
-    """Publishes one message on a one-per-tick topic with a stamp of its choosing."""
+    """Publishes one message on a one-per-tick topic with a stamp of its choosing (its publisher
+    made mid-run: a second /clock before the first tick is refused by the simulator)."""
 
     def __init__(self, **kw: Any) -> None:
         super().__init__("stamp_rogue", **kw)
-        self.pubs = {
-            "/" + t.name.lstrip("/"): self.create_publisher(msg_class(t), t.name, qos_profile(t))
-            for t in (ODOM, ODOM_NED, CLOCK)
-        }
+        self.pubs: dict[str, Any] = {}
+
+    def matched(self, topic: str) -> bool:
+        if topic not in self.pubs:
+            t = ONE_PER_TICK[topic]
+            self.pubs[topic] = self.create_publisher(msg_class(t), t.name, qos_profile(t))
+        return self.pubs[topic].get_subscription_count() > 0
 
     def send(self, topic: str, stamp_ns: int) -> None:
         data = (
@@ -83,7 +88,7 @@ class StampRogue(Node):
 def test_one_stamp_of_1e6_s_moves_neither_the_clock_nor_the_bag(ros_context, tmp_path, topic):
     """Before: every later command, reference and fin state was logged at 1e6 s, the bag lasted
     1e6 s and the recorder expected 20000001 ticks (``score``: a gap, exit 2)."""
-    out, end = tmp_path / "run.mcap", 5.0
+    out, end = tmp_path / "run.mcap", 10.0
     sim = SimNode(
         context=ros_context,
         parameter_overrides=_p(
@@ -98,7 +103,7 @@ def test_one_stamp_of_1e6_s_moves_neither_the_clock_nor_the_bag(ros_context, tmp
     for node in nodes:
         ex.add_node(node)
     try:
-        ready = lambda: len(resp.odom_ned) >= 10 and rogue.pubs[topic].get_subscription_count()  # noqa: E731
+        ready = lambda: len(resp.odom_ned) >= 10 and rogue.matched(topic)  # noqa: E731
         assert spin_until(ex, ready, 30.0)
         rogue.send(topic, FAR)
         assert spin_until(ex, lambda: rec.done, 30.0)
@@ -106,7 +111,7 @@ def test_one_stamp_of_1e6_s_moves_neither_the_clock_nor_the_bag(ros_context, tmp
         ex.shutdown(timeout_sec=0.1)
         for node in reversed(nodes):
             node.destroy_node()
-    assert sim.state == "finished"
+    assert sim.state == "finished", resp.last_status().get("message")
     assert rec.out_of_line == {topic: 1}  # it arrived, was counted, and was not adopted
     bag = open_bag(out)
     assert bag.end_time_ns <= round((end + 0.05) * 1e9)  # (guidance's look-ahead), not 1e6 s

@@ -141,6 +141,8 @@ def test_whole_run_recorded_with_sim_time_and_the_final_tick(
     for topic, items in msgs.items():
         if topic == "/clock":
             assert [t for t, _ in items] == [_ns(m.clock) for _, m in items] == TICKS
+        elif topic in ("/tf", "/tf_static"):  # stamped in the first transform
+            assert [t for t, _ in items] == [_ns(m.transforms[0].header.stamp) for _, m in items]
         elif topic != "/sim/status":
             assert [t for t, _ in items] == [_ns(m.header.stamp) for _, m in items]
     assert [t for t, _ in msgs["/odom_ned"]] == [t for t, _ in msgs["/odom"]] == TICKS
@@ -430,7 +432,7 @@ def test_topic_names_normalised_and_defaults():
     assert cfg.compression == "zstd" and cfg.stop_on_finish
 
 
-# -- a stalled recorder (issue 11) -------------------------------------------------------------
+# -- a stalled recorder -------------------------------------------------------------------------
 @pytest.mark.parametrize("stall", [0.5, 2.0])
 def test_stalled_recorder_process_loses_no_tick_with_wait_recorder(ros_context, tmp_path, stall):
     """SIGSTOP/SIGCONT of the recorder mid-run (any scheduling stall). Without the ack the

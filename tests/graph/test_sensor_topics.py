@@ -22,9 +22,9 @@ from auv_score.bagdata import load_run
 from auv_score.summary import summarize
 from auv_sim_node.ros.node import SimNode
 from auv_sim_node.sensors import SensorConfig
+from auv_studies.missions import param_file
+from auv_studies.sensor_runs import sensor_overrides
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
-from tuner.study.closed_loop import param_file
-from tuner.study.sensors import sensor_overrides
 
 pytestmark = pytest.mark.graph
 
