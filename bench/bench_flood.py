@@ -168,13 +168,13 @@ def main() -> None:
     ap.add_argument("--end-time", type=float, default=60.0, help="mission length [s sim time]")
     ap.add_argument("--rate", type=float, default=10_000.0, help="flood rate [msg/s]")
     ap.add_argument("--mode", default="both", choices=("process", "composed", "both"))
-    ap.add_argument("--repeat", type=int, default=2, help="rounds; the fastest of each case")
+    ap.add_argument("--repeat", type=int, default=2, help="repeats; the fastest of each case kept")
     args = ap.parse_args()
     modes = ("process", "composed") if args.mode == "both" else (args.mode,)
     print(f"mission {args.end_time} s of sim time, flood {args.rate:.0f}/s; run = first odometry")
     print("to final status, timed by the flooder; sent = during the run / in all")
     best: dict[tuple[str, str], tuple[dict, float, int, str]] = {}
-    for _ in range(args.repeat):  # rounds interleaved; the fastest run of each case kept
+    for _ in range(args.repeat):  # the cases interleaved; the fastest run of each kept
         for mode in modes:
             for label, flooding, name, extra in CASES:
                 with allocate_domain() as lease:  # a free domain, leased like the launcher's
