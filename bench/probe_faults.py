@@ -218,7 +218,7 @@ def probe_stall(tmp: Path, trials: int = 2) -> None:
         run = tmp / f"stall{k}"
         proc = subprocess.Popen(
             [PY, "-m", "auv_launch", str(GRAPH), "--run-dir", str(run), "-p",
-             "auv_sim.end_time:=120.0"],
+             "auv_sim.end_time:=300.0"],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=NEUTRAL,
         )  # fmt: skip
         bag = run / "spiral_dive.mcap"

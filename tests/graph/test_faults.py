@@ -165,7 +165,7 @@ def test_a_run_that_stalled_on_its_recorder_and_faulted_is_refused(tmp_path):
     (exit 3). Before: the bag said ``source: sim/status (not finished)`` and ``score`` printed
     a fitness, exit 0. Now the bag's verdict and the launcher's say so, and ``score`` refuses."""
     box: dict[str, Any] = {}
-    overrides = {"auv_sim.end_time": 60.0, "auv_sim.command_timeout": 1.0}
+    overrides = {"auv_sim.end_time": 300.0, "auv_sim.command_timeout": 1.0}  # time to stop it
     graph = threading.Thread(
         target=lambda: box.update(
             result=launch(GRAPH, overrides=overrides, run_dir=tmp_path, timeout=120.0)
@@ -180,21 +180,29 @@ def test_a_run_that_stalled_on_its_recorder_and_faulted_is_refused(tmp_path):
         pid = _child_with(str(tmp_path))
         assert pid > 0, "no recorder process found"
         os.kill(pid, signal.SIGSTOP)
+        stopped_at = _flushed_until(bag)
         try:
-            time.sleep(3.0)  # three times command_timeout
+            time.sleep(0.2)
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+            assert state == "T", f"recorder {pid} is in state {state}, not stopped"
+            time.sleep(2.8)  # three times command_timeout in all
         finally:
             os.kill(pid, signal.SIGCONT)
     finally:
         graph.join()
     result = box["result"]
-    assert result.status is GraphStatus.FAULT and result.exit_code == EXIT_FAULT, result.message
+    assert result.status is GraphStatus.FAULT and result.exit_code == EXIT_FAULT, (
+        f"{result.message} (recorder {pid} stopped with {stopped_at / 1e9:.2f} s in its bag)"
+    )
     assert json.loads((tmp_path / "spiral_dive.mcap.verdict.json").read_text())["state"] == "fault"
     run = load_run(bag)
     assert run.verdict is not None and run.verdict.state == "fault"
     code, out, err = _score(bag, options=SHORT)
     assert code == 2, out + err
     line = next((ln for ln in out.splitlines() if ln.startswith("unfinished:")), out)
-    assert "fault" in line and "recorder/ack" in line, line  # why (and the tick: when)
+    assert "fault at t = " in line and "timeout: no " in line, line  # why, and when
+    # (the missing ack, or a controller's command: a reader stopped on the shared-memory
+    # transport can hold up the simulator's other readers too)
     assert "not complete runs" in err
     assert _score(bag, options=SHORT, allow_unfinished=True, allow_gaps=True)[0] == 0
 
