@@ -22,6 +22,8 @@ from auv_contract.verdict import Verdict
 from auv_contract.yamlfile import parse_yaml, read_text_file
 from auv_score.bagdata import Gap, load_run, window_options
 from auv_score.fitness import ScoringOptions
+from auv_score.replay import DEFAULT_THRESHOLD_DEG, ReplayComparison, compare_replay
+from auv_score.replay import format_comparison as format_replay
 from auv_score.run_status import RunStatus, run_status
 from auv_score.summary import RunSummary, summarize
 from guidance_node.profiles import GuidanceConfig
@@ -79,6 +81,7 @@ class _Scored:
     out_of_line: tuple[int, int] = (0, -1)
     repaired: str = ""
     integrity: str = ""
+    replay: ReplayComparison | None = None
 
     @property
     def unfinished(self) -> bool:
@@ -101,6 +104,7 @@ class _Scored:
             "out_of_line": {"messages": self.out_of_line[0], "first_stamp_ns": self.out_of_line[1]},
             "repaired": self.repaired or None,
             "integrity": self.integrity,
+            "replay": self.replay.as_dict() if self.replay is not None else None,
         }
 
 
@@ -118,6 +122,7 @@ def score(
     plot: str | None = None,
     allow_gaps: bool = False,
     allow_unfinished: bool = False,
+    replay_threshold: float = DEFAULT_THRESHOLD_DEG,
 ) -> int:
     """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
     write each bag's run figures (trajectory, states, rates, fins, tracking errors vs time) as
@@ -130,6 +135,8 @@ def score(
     ``unfinished:`` line naming why and when, and the exit code is 2 unless ``allow_unfinished``;
     a bag without a verdict gets a ``note:`` line (how its run ended is unknown). Each bag's
     integrity line says how far its bytes were verified (MCAP: chunk CRCs; sqlite3: cannot be).
+    An open-loop replay bag (``auv-tuner replay``) also gets its replayed
+    against recorded commands per fin (:mod:`auv_score.replay`; ``replay_threshold`` [deg]).
 
     Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
     unless ``absolute_time`` (then in the bag's clock, ``t0 = 0`` meaning the first stamp).
@@ -168,6 +175,7 @@ def score(
                         repaired=data.repaired,
                         integrity=data.integrity,
                         frame_note=data.frame.note if data.frame else "",
+                        replay=compare_replay(path, threshold_deg=replay_threshold),
                     )
                 )
                 if plot is not None:
@@ -252,6 +260,8 @@ def _score_table(rows: list[_Scored]) -> str:
                 lines.append(f"integrity: {label}: {r.integrity}")
         lines += _input_notes(ok, scored)
         lines += [f"gap: {g} in {p}" for (p, _), r in zip(ok, scored, strict=True) for g in r.gaps]
+        for (p, _), r in zip(ok, scored, strict=True):
+            lines += format_replay(r.replay, p) if r.replay is not None else []
     lines += [
         f"error: {r.error if r.bag in r.error else f'{r.bag}: {r.error}'}"
         for r in rows
