@@ -237,7 +237,13 @@ class SimNode(Node):
             return True
         if origin is not None or self._source_on_bus(name):
             if origin is not None and source_matches(source, *origin):
-                return True
+                bus = self._subs[name].bus
+                if bus is None or len(bus.outlets(self._subs[name].topic_name)) < 2:
+                    return True  # the per-command path: one outlet on the topic, the source's
+                twins = self._bus_twins(name, source)
+                if not twins:
+                    return True
+                self._fault(twins)
             self._intake["rejected_foreign"] += 1
             return False
         matched = self._subs[name].matched_publishers()
@@ -291,6 +297,22 @@ class SimNode(Node):
             f"{self._subs[name].topic_name} has {len(named)} publishers named {source!r} where "
             f"{name}_source expects one: {listed}; a second node uses the source's name, so no "
             "command on it can be trusted"
+        )
+
+    def _bus_twins(self, name: str, source: str) -> str:
+        """The fault's message if two outlets of this process's bus publish ``name``'s command
+        under the source's name (a second node took it inside a composed graph), else ``""``:
+        the bus names each message's node, not which of two such nodes sent it."""
+        inlet = self._subs[name]
+        named = [s for s in inlet.bus_sources() if source_matches(source, *s)]
+        if len(named) < 2:
+            return ""
+        infos = self.get_publishers_info_by_topic(inlet.topic_name)
+        listed = ", ".join(f"{ns.rstrip('/')}/{node}" for node, ns in named)
+        return self._twins(name, source, infos) or (
+            f"{inlet.topic_name} has {len(named)} publishers named {source!r} on this graph's "
+            f"bus where {name}_source expects one: {listed}; a second node uses the source's "
+            "name, so no command on it can be trusted"
         )
 
     def _check_publishers(self) -> None:
