@@ -157,13 +157,17 @@ SIM_STATUS = Topic(
     LATCHED,
     "auv_sim",
     "Run status: level OK while running/finished, ERROR on a fault (message says which: a "
-    "command timeout, another node publishing on a command topic, a non-finite state). Values: "
-    "state, tick, t [s]; command counts rejected (NaN/inf, held), saturated, timeouts, "
+    "command timeout, another node publishing on a command topic, a second publisher under the "
+    "source's name, a non-finite state). Values: state, tick, t [s], tick_period [s], end_time "
+    "[s] (0: none; the recorder's clock follows these ticks); command counts rejected "
+    "(NaN/inf, held), saturated, timeouts, "
     "paced_holds, stale (older than the tick; realtime: than command_max_age ticks), future "
     "(after the tick; protocol_errors: the lockstep share), rejected_foreign (arrived while the "
     "topic had a publisher other than rudder_source/stern_source; in a composed graph: a command "
     "from another node on the bus), foreign_publishers (composed graph: publishers outside the "
-    "graph on a command topic whose source is on the bus, ignored unread), malformed_empty, "
+    "graph on a command topic whose source is on the bus, ignored unread; a gauge), "
+    "foreign_publishers_seen (how many such publishers appeared in the run, a count that "
+    "survives their leaving), malformed_empty, "
     "malformed_joint (fin's joint not named), malformed_length (position not as long as name), "
     "malformed_cdr.",
 )
