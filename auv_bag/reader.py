@@ -40,7 +40,7 @@ from auv_bag.columns import MessageTable, merge_tables, table_of
 from auv_bag.db3 import Db3File
 from auv_bag.errors import BagError, TruncatedBagWarning
 from auv_bag.mcapfile import McapFile, index_file
-from auv_contract.yamlfile import YamlFileError, parse_yaml
+from auv_contract.yamlfile import YamlFileError, parse_yaml, read_text_file
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Iterable, Iterator
@@ -97,7 +97,7 @@ def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
             )
         return files, None
     try:
-        metadata = parse_yaml(meta_path.read_text(encoding="utf-8"), where=str(meta_path))[
+        metadata = parse_yaml(read_text_file(meta_path), where=str(meta_path))[
             "rosbag2_bagfile_information"
         ]
         storage = metadata["storage_identifier"]
@@ -243,6 +243,33 @@ class BagReader:
     def duration_ns(self) -> int:
         """``end_time_ns - start_time_ns`` [ns], as rosbag2 metadata counts it."""
         return self.end_time_ns - self.start_time_ns
+
+    @property
+    def storage(self) -> str:
+        """``mcap`` or ``sqlite3`` (rosbag2's storage plugin of the bag's files)."""
+        return "sqlite3" if all(isinstance(f, Db3File) for f in self._files) else "mcap"
+
+    @property
+    def integrity(self) -> str:
+        """What a reader can verify of this bag's bytes, in a sentence: MCAP chunks carry
+        CRC-32s (checked whenever a chunk is read; a mismatch is a :class:`BagError`); rosbag2's
+        sqlite3 storage has none, so a changed byte inside a message cannot be detected."""
+        if self.storage == "sqlite3":
+            return (
+                "sqlite3: no checksums, cannot be verified (a changed byte in a message goes "
+                "unseen); tables, counts and stamp order checked"
+            )
+        mcap = [f for f in self._files if isinstance(f, McapFile)]
+        if any(not f.indexed for f in mcap):
+            return "mcap (no summary, scanned): the CRC-32 of every chunk that stores one checked"
+        chunks = sum(len(f.chunk_indexes) for f in mcap)
+        bare = sum(f.chunks_without_crc() for f in mcap)
+        if bare:
+            return (
+                f"mcap: CRC-32 of {chunks - bare} of {chunks} chunks checked; {bare} store none "
+                "(their writer's choice) and cannot be verified"
+            )
+        return f"mcap: CRC-32 of all {chunks} chunks checked"
 
     @property
     def profile(self) -> str:

@@ -18,7 +18,8 @@ from typing import Any
 from auv_bag import TruncatedBagWarning
 from auv_contract.errors import AuvError, ConfigError
 from auv_contract.paramspec import config_from_mapping
-from auv_contract.yamlfile import parse_yaml
+from auv_contract.verdict import Verdict
+from auv_contract.yamlfile import parse_yaml, read_text_file
 from auv_score.bagdata import Gap, load_run, window_options
 from auv_score.fitness import ScoringOptions
 from auv_score.replay import DEFAULT_THRESHOLD_DEG, ReplayComparison, compare_replay
@@ -33,11 +34,8 @@ __all__ = ["load_profile", "score", "strict_json"]
 def load_profile(path: str) -> GuidanceConfig:
     """The reference profile of a guidance parameter file (``guidance_node/params/guidance.yaml``
     shape: one node entry with ``ros__parameters``; run settings such as ``time_mode`` ignored)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read profile file ({err.strerror or err})") from err
-    doc = parse_yaml(text, where=str(path))  # YamlFileError is a ConfigError
+    text = read_text_file(path, what="profile file")  # YamlFileError: a ConfigError
+    doc = parse_yaml(text, where=str(path))
     if not isinstance(doc, dict) or len(doc) != 1:
         raise ConfigError(f"{path}: expected exactly one node entry such as '/**:'")
     body = next(iter(doc.values()))
@@ -79,7 +77,16 @@ class _Scored:
     status: RunStatus | None = None
     gaps: tuple[Gap, ...] = ()
     frame_note: str = ""
+    verdict: Verdict | None = None
+    out_of_line: tuple[int, int] = (0, -1)
+    repaired: str = ""
+    integrity: str = ""
     replay: ReplayComparison | None = None
+
+    @property
+    def unfinished(self) -> bool:
+        """The bag says its run did not finish (fault, stopped, a dead node, a timeout)."""
+        return self.verdict is not None and not self.verdict.finished
 
     def as_dict(self) -> dict[str, Any]:
         if self.summary is None:
@@ -92,7 +99,11 @@ class _Scored:
             "frame": self.frame_note,
             "t_origin_ns": self.t_origin_ns,
             "run_status": dataclasses.asdict(self.status) if self.status else None,
+            "verdict": self.verdict.as_dict() if self.verdict else None,
             "gaps": [g.as_dict() for g in self.gaps],
+            "out_of_line": {"messages": self.out_of_line[0], "first_stamp_ns": self.out_of_line[1]},
+            "repaired": self.repaired or None,
+            "integrity": self.integrity,
             "replay": self.replay.as_dict() if self.replay is not None else None,
         }
 
@@ -110,6 +121,7 @@ def score(
     as_json: bool = False,
     plot: str | None = None,
     allow_gaps: bool = False,
+    allow_unfinished: bool = False,
     replay_threshold: float = DEFAULT_THRESHOLD_DEG,
 ) -> int:
     """Score recorded bags with the paper's Eq. 12 (several bags side by side); with ``plot``,
@@ -118,7 +130,12 @@ def score(
 
     A bag whose odometry has gaps (ticks the recorder lost) is scored and listed with a
     ``gap: <topic> missing a .. b s (n ticks)`` line, and the exit code is 2 unless
-    ``allow_gaps``. An open-loop replay bag (``auv-tuner replay``) also gets its replayed
+    ``allow_gaps``. A bag whose verdict says the run did not finish (a fault, a stopped
+    recording, a dead node, a timeout: :mod:`auv_contract.verdict`) is scored and listed with an
+    ``unfinished:`` line naming why and when, and the exit code is 2 unless ``allow_unfinished``;
+    a bag without a verdict gets a ``note:`` line (how its run ended is unknown). Each bag's
+    integrity line says how far its bytes were verified (MCAP: chunk CRCs; sqlite3: cannot be).
+    An open-loop replay bag (``auv-tuner replay``) also gets its replayed
     against recorded commands per fin (:mod:`auv_score.replay`; ``replay_threshold`` [deg]).
 
     Times (``options.t0``/``t_end``, the profile) are relative to each bag's first odometry stamp
@@ -128,6 +145,8 @@ def score(
     try:
         guidance = load_profile(profile) if profile else None
         opts.metric_set()  # a bad metric file is one error, not one per bag
+        if plot is not None and Path(plot).exists() and not Path(plot).is_dir():
+            raise ConfigError(f"--plot {plot}: exists and is not a folder")
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -151,6 +170,10 @@ def score(
                         data.t_origin_ns,
                         status=run_status(path),
                         gaps=data.gaps,
+                        verdict=data.verdict,
+                        out_of_line=data.out_of_line,
+                        repaired=data.repaired,
+                        integrity=data.integrity,
                         frame_note=data.frame.note if data.frame else "",
                         replay=compare_replay(path, threshold_deg=replay_threshold),
                     )
@@ -168,11 +191,19 @@ def score(
     else:
         print(_score_table(rows))
     gaps = any(r.gaps for r in rows)
+    unfinished = any(r.unfinished for r in rows)
     if gaps and not allow_gaps and not as_json:
         print(
             "error: bags with gaps are not complete runs (--allow-gaps to accept)", file=sys.stderr
         )
-    return 0 if all(r.summary is not None for r in rows) and (allow_gaps or not gaps) else 2
+    if unfinished and not allow_unfinished and not as_json:
+        print(
+            "error: bags of runs that did not finish are not complete runs (--allow-unfinished "
+            "to accept)",
+            file=sys.stderr,
+        )
+    refused = (gaps and not allow_gaps) or (unfinished and not allow_unfinished)
+    return 0 if all(r.summary is not None for r in rows) and not refused else 2
 
 
 def _reference_kind(source: str) -> str:
@@ -207,12 +238,26 @@ def _score_table(rows: list[_Scored]) -> str:
         trunc = [p for p, s in ok if s.truncated]
         if trunc:
             lines.append(f"truncated (scored on what they hold): {', '.join(trunc)}")
-        lines += [
-            f"warning: {_label(r.bag)}: the run faulted at t = {r.status.t:.2f} s "
-            f"({r.status.message}); scored on the record up to the fault"
-            for r in scored
-            if r.status is not None and r.status.faulted
-        ]
+        for (label, _), r in zip(ok, scored, strict=True):
+            if r.repaired:
+                lines.append(f"repaired: {label}: rewritten by auv_bag.repair; lost: {r.repaired}")
+            if r.verdict is None:
+                lines.append(
+                    f"note: {label} carries no verdict (a killed recorder, another stack's bag): "
+                    "how its run ended is unknown"
+                )
+            elif r.unfinished:
+                lines.append(
+                    f"unfinished: {label}: {r.verdict}; scored on the record it holds, not a "
+                    "complete run"
+                )
+            if r.out_of_line[0]:
+                lines.append(
+                    f"note: {label}: {r.out_of_line[0]} odometry message(s) out of line with the "
+                    f"simulator's ticks (first stamped {r.out_of_line[1] / 1e9:.3f} s) left out"
+                )
+            if r.integrity.startswith("sqlite3") or "cannot be verified" in r.integrity:
+                lines.append(f"integrity: {label}: {r.integrity}")
         lines += _input_notes(ok, scored)
         lines += [f"gap: {g} in {p}" for (p, _), r in zip(ok, scored, strict=True) for g in r.gaps]
         for (p, _), r in zip(ok, scored, strict=True):

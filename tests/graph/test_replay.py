@@ -149,7 +149,7 @@ def test_the_fopid_set_differs_as_the_two_bags_say(main_bag, tmp_path):
     [
         (["no_such.mcap"], "no_such.mcap: no such bag file or directory"),
         (["{bag}", "--graph", str(GRAPH), "--node", "nobody"], "no node 'nobody'"),
-        (["{bag}", "--threshold", "0"], "'0' must be > 0"),
+        (["{bag}", "--threshold", "0"], "'0' must be a finite number > 0"),
     ],
 )
 def test_bad_replay_input_is_one_error_line(main_bag, args, match):
