@@ -71,9 +71,11 @@ class Listener(Node):
         self.odom: dict[int, Any] = {}
         self.create_subscription(TFMessage, "/tf", self.tf.append, 100)
         self.create_subscription(TFMessage, "/tf_static", self.static.append, LATCHED)
-        self.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
+        # Depth 100: the simulator (not waiting for commands here) sends its 21 ticks within
+        # milliseconds, faster than the executor takes them; a depth-10 reader kept the last 10.
+        self.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 100)
         self.create_subscription(
-            Odometry, "/remus1/odom", lambda m: self.odom.setdefault(_ns(m.header.stamp), m), 10
+            Odometry, "/remus1/odom", lambda m: self.odom.setdefault(_ns(m.header.stamp), m), 100
         )
 
     def join_late(self) -> None:
