@@ -11,6 +11,7 @@ are *wall* time (how long the recorder keeps spinning after the run has ended).
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -19,7 +20,18 @@ from auv_contract.errors import ConfigError
 from auv_contract.interface import TOPICS, Topic
 from auv_contract.paramspec import check_ranges, param
 
-__all__ = ["ALL_TOPICS", "ForeignTopic", "RecorderConfig", "parse_topics", "select_topics"]
+__all__ = [
+    "ALL_TOPICS",
+    "RUN_METADATA",
+    "ForeignTopic",
+    "RecorderConfig",
+    "parse_run_metadata",
+    "parse_topics",
+    "select_topics",
+]
+
+RUN_METADATA = "auv_bag/run"
+"""Name of the MCAP metadata record holding ``run_metadata`` (what the run flew)."""
 
 ALL_TOPICS: tuple[str, ...] = tuple(t.name for t in TOPICS)
 """Default ``topics``: every topic of :data:`auv_contract.interface.TOPICS`, in README order."""
@@ -111,6 +123,12 @@ class RecorderConfig:
         "simulator with wait_recorder never runs ahead of the bag",
         read_only=True,
     )
+    run_metadata: str = param(
+        "",
+        "What the run flew (e.g. its off-nominal scenario) as a JSON object of strings, written "
+        f"to the bag's {RUN_METADATA} metadata record when the bag is finished; empty = none",
+        read_only=True,
+    )
     topics: tuple[str, ...] = field(default=ALL_TOPICS)
     """Topics to record (see :func:`parse_topics`); not a paramspec field."""
 
@@ -119,11 +137,31 @@ class RecorderConfig:
         if not self.output.strip():
             raise ConfigError("output = '': a bag path is required (e.g. -p output:=run.mcap)")
         object.__setattr__(self, "topics", parse_topics(self.topics))
+        parse_run_metadata(self.run_metadata)
 
     @property
     def flush_every_ns(self) -> int:
         """``flush_period`` as integer sim nanoseconds (0 = no periodic flush)."""
         return round(self.flush_period * 1e9)
+
+
+def parse_run_metadata(text: str) -> dict[str, str]:
+    """The string pairs of a ``run_metadata`` value (``{}`` for an empty one).
+
+    Raises:
+        ConfigError: not a JSON object whose keys and values are strings.
+    """
+    if not text.strip():
+        return {}
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ConfigError(f"run_metadata: not JSON ({err})") from err
+    if not isinstance(data, dict) or not all(
+        isinstance(k, str) and isinstance(v, str) for k, v in data.items()
+    ):
+        raise ConfigError(f"run_metadata = {text!r}: expected a JSON object of strings")
+    return data
 
 
 def _key(name: str) -> str:

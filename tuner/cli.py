@@ -92,6 +92,12 @@ def _parser() -> argparse.ArgumentParser:
         metavar="S",
         help="sim time to run [s] (default 300)",
     )
+    run.add_argument(
+        "--scenario",
+        metavar="NAME|FILE",
+        help="fly an off-nominal scenario (tuner/data/scenarios: e.g. held_out:ballast_thesis, "
+        "noise, or FILE[:NAME]); the bag's auv_bag/run metadata record names it",
+    )
     run.add_argument("--no-plots", action="store_true")
     run.add_argument("--no-progress", action="store_true")
     run.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -177,6 +183,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             controller=args.controller, params=args.params, paper=args.paper, out=args.out,
             mode=args.mode, end_time=args.end_time, name=args.name, plots=not args.no_plots,
             as_json=args.json, progress=not args.no_progress, live=args.live,
+            scenario=args.scenario,
         )  # fmt: skip
     if args.command == "bag":
         return commands.bag_repair(source=args.source, output=args.output, as_json=args.json)

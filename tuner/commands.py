@@ -26,6 +26,7 @@ from auv_score.bagdata import load_run
 from auv_score.command import strict_json
 from auv_score.errors import MetricsError, SignalError
 from auv_score.summary import format_summary, summarize
+from tuner.scenarios import resolve_one, scenario_run_overrides
 from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
@@ -74,9 +75,12 @@ def run(
     as_json: bool = False,
     progress: bool = True,
     live: int | None = None,
+    scenario: str | None = None,
 ) -> int:
     """Run the spiral dive as a ROS graph, record it, summarize it, plot it; with ``live`` (a TCP
-    port) the live view for Foxglove runs in the graph, on 127.0.0.1:<live>."""
+    port) the live view for Foxglove runs in the graph, on 127.0.0.1:<live>; with ``scenario``
+    (:func:`tuner.scenarios.resolve_one`) the simulator flies that off-nominal condition and the
+    bag's ``auv_bag/run`` metadata record says which."""
     if controller not in CONTROLLER_TYPES:
         print(
             f"error: unknown controller {controller!r}; known: {', '.join(CONTROLLER_TYPES)}",
@@ -97,14 +101,19 @@ def run(
                 f"live view: open {websocket_url(host, live)} in Foxglove (Open connection), "
                 f"or {app_url(host, live)}"
             )
+        flown = resolve_one(scenario) if scenario else None
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = Path(out) / (name or f"{controller}_{param_file.stem}_{stamp}")
         run_dir.mkdir(parents=True, exist_ok=True)
+        if flown is not None:
+            overrides = {**overrides, **scenario_run_overrides(flown, run_dir)}
         log = sys.stderr
         if not as_json:
             print(
                 f"spiral dive: {controller}, parameters {param_file}, {mode} mode, "
-                f"{end_time:.0f} s of sim time -> {run_dir}",
+                f"{end_time:.0f} s of sim time"
+                + (f", scenario {flown.name} ({flown.source})" if flown else "")
+                + f" -> {run_dir}",
                 file=log,
             )
         if live_note:
@@ -156,6 +165,7 @@ def run(
         "graph_message": result.summary,
         "wall_time_s": result.wall_time,
         "bag": str(bag),
+        "scenario": flown.to_dict() if flown is not None else None,
         "plots": [str(p) for p in pngs],
         "summary": summary.as_dict(),
         "gaps": [g.as_dict() for g in data.gaps],

@@ -46,16 +46,21 @@ HYDRODYNAMIC = (
 """The coefficients perturbed by :func:`perturb_vehicle` (Prestero's names)."""
 
 
+def coefficient_factors(spread: float, rng: np.random.Generator) -> dict[str, float]:
+    """One factor U(1 - spread, 1 + spread) per :data:`HYDRODYNAMIC` coefficient, in that order
+    (one ``rng.uniform`` call of ``len(HYDRODYNAMIC)`` draws) [-]."""
+    if not 0.0 <= spread < 1.0:
+        raise ValueError(f"spread = {spread!r}: expected 0 <= spread < 1")
+    factors = rng.uniform(1.0 - spread, 1.0 + spread, size=len(HYDRODYNAMIC))
+    return {name: float(f) for name, f in zip(HYDRODYNAMIC, factors, strict=True)}
+
+
 def perturb_vehicle(
     vehicle: VehicleParams, spread: float, rng: np.random.Generator
 ) -> VehicleParams:
     """A copy with each :data:`HYDRODYNAMIC` coefficient scaled by U(1 - spread, 1 + spread)."""
-    if not 0.0 <= spread < 1.0:
-        raise ValueError(f"spread = {spread!r}: expected 0 <= spread < 1")
-    factors = rng.uniform(1.0 - spread, 1.0 + spread, size=len(HYDRODYNAMIC))
     changes = {
-        name: getattr(vehicle, name) * float(f)
-        for name, f in zip(HYDRODYNAMIC, factors, strict=True)
+        name: getattr(vehicle, name) * f for name, f in coefficient_factors(spread, rng).items()
     }
     return dataclasses.replace(vehicle, **changes)
 

@@ -37,6 +37,8 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   (:meth:`RecorderNode.expected`: tick period, the run's span from ``sim/status`` or the
   odometry stamps, ticks per one-message-per-tick topic); fewer ticks written is logged as an
   ``incomplete bag``. The scorer compares the odometry with it (``auv_score.bagdata``).
+* **What the run flew**: ``run_metadata`` (a JSON object of strings, e.g. the off-nominal
+  scenario ``auv-tuner run --scenario`` gives it) becomes the ``auv_bag/run`` metadata record.
 * **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
   by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
   what it has. ``auv_bag.repair`` turns a killed recorder's file into a finished one.
@@ -70,8 +72,10 @@ from rclpy.serialization import deserialize_message
 from auv_bag.errors import BagError
 from auv_bag.recorder_config import (
     ALL_TOPICS,
+    RUN_METADATA,
     TOPICS_DOC,
     RecorderConfig,
+    parse_run_metadata,
     parse_topics,
     select_topics,
 )
@@ -551,6 +555,8 @@ class RecorderNode(Node):
         expected = self.expected()
         try:
             writer.add_metadata(EXPECTED_METADATA, expected)
+            if self._cfg.run_metadata:  # what the run flew (e.g. its scenario)
+                writer.add_metadata(RUN_METADATA, parse_run_metadata(self._cfg.run_metadata))
             writer.close()
         except (BagError, OSError) as err:
             self.exit_code = 1
