@@ -16,7 +16,12 @@ equal terms. Each is an option of the axis, off in the paper's structure:
 * **Reference feed-forward** (:class:`~auv_control_node.axis.AxisConfig` ``feedforward``): the
   cascade's pitch command gets the pitch that the depth ramp needs at the measured speed,
   ``theta_ff = -asin(z_dot_ref / u)`` (NED: descending, ``z_dot_ref > 0``, needs nose down; the
-  flight-path relation z_dot = -u sin(theta) at zero angle of attack), and the rudder gets
+  flight-path relation z_dot = -u sin(theta) at zero angle of attack). The relation holds for
+  the speed through the water: the odometry's u is over ground, so in a 0.3 m/s current it is
+  off by up to 0.3 m/s and the feed-forward with it. ``feedforward_speed`` gives the speed
+  through the water the vehicle is commanded to instead (``params/water_speed.yaml``: the
+  cruise speed sqrt(X_prop / -X_u|u|) = 1.5436 m/s of the 1500 rpm propeller); a uniform current
+  then changes nothing the controllers see (Galilean invariance). The rudder gets
   ``yaw_rate_ff_gain * r_ref`` from the heading ramp's rate (the gain is the rudder a steady turn
   needs per unit yaw rate, a property of the vehicle: ``auv_studies.feedforward.yaw_rate_ff_gain``
   solves the nonlinear model for the mission's steady spiral).

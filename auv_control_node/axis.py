@@ -95,6 +95,15 @@ class AxisConfig:
         "command + the pitch the depth ramp needs at the measured speed; rudder + "
         "yaw_rate_ff_gain times the reference yaw rate",
     )
+    feedforward_speed: float = param(
+        0.0,
+        "Speed through the water for the pitch feed-forward (the commanded cruise speed; "
+        "params/water_speed.yaml: 1.5436 m/s); 0 = the odometry's forward speed u, which is "
+        "over ground and so wrong in a current",
+        unit="m/s",
+        lo=0.0,
+        hi=10.0,
+    )
     yaw_rate_ff_gain: float = param(
         0.0,
         "Feed-forward rudder per unit of reference yaw rate (plant sign convention)",
@@ -289,7 +298,8 @@ class AxisController:
             )
             if ff:
                 lim = self.cfg.pitch_limit
-                theta_cmd += pitch_feedforward(z_dot, meas.u, lim)
+                speed = self.cfg.feedforward_speed or meas.u  # through the water, or u
+                theta_cmd += pitch_feedforward(z_dot, speed, lim)
                 theta_cmd = min(max(theta_cmd, -lim), lim)
             self.pitch_command = theta_cmd
             e_theta = pitch_error(theta_cmd, meas.theta)

@@ -51,3 +51,24 @@ def test_a_scenario_in_the_graph_is_the_plain_loop_and_its_bag_names_it(tmp_path
     assert record is not None and record["scenario"] == "everything"
     assert record["scenario_digest"] == sc.digest()
     assert json.loads(record["scenario_spec"])["sensors"]["latency_ticks"] == 1
+
+
+def test_the_water_speed_feedforward_in_a_current_is_the_plain_loop(tmp_path: Path):
+    params = packaged_param_file("sifoflc").parent
+    files = [params / "sifoflc_cascade.yaml", params / "aids_water.yaml"]
+    sc = parse_scenarios(
+        "source: t\nscenarios:\n  drift:\n    current: {speed: 0.3, from_deg: 45.0}\n",
+        where="drift.yaml",
+    ).get("drift")
+    desc, overrides = spiral_dive_graph("sifoflc", files[-1], END)
+    for node in ("heading_controller", "depth_controller"):
+        desc = desc.with_param_files(node, files)
+    overrides.update(scenario_run_overrides(sc, tmp_path))
+    result = launch(desc, mode="composed", overrides=overrides, run_dir=tmp_path, timeout=120)
+    assert result.ok, result.message
+    run = load_run(tmp_path / "spiral_dive.mcap")
+    axes = {"heading": axis_setup_from_files(*files), "depth": axis_setup_from_files(*files)}
+    ref = run_mission(sc.apply(MissionSpec(**axes, end_time=END)))
+    assert axes["depth"].cfg.feedforward_speed > 0 and ref.current_ned != (0.0, 0.0, 0.0)
+    assert np.array_equal(run.state[:, [0, 1, 2, 6, 7, 8]], ref.state[:, [0, 1, 2, 6, 7, 8]])
+    assert np.array_equal(run.stern[:-1], ref.stern[:-1])
