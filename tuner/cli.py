@@ -144,6 +144,46 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument("--keep-bags", action="store_true", help="keep the bags of every run")
     tune.add_argument("--end-time", type=_end_time, default=300.0)
     tune.add_argument("--mode", choices=("composed", "process"), default="composed")
+    tune.add_argument(
+        "--engine",
+        choices=("graph", "mission"),
+        default="graph",
+        help="graph: every evaluation a recorded graph (default); mission: the plain loop "
+        "tuner.mission, bit-identical to the graph and about 12x faster",
+    )
+    tune.add_argument(
+        "--scenario",
+        metavar="NAME|FILE",
+        help="robust tuning: score every particle in each scenario of this set (tuner/data/"
+        "scenarios: training, or FILE) and aggregate (default: the nominal run only)",
+    )
+    tune.add_argument(
+        "--held-out",
+        metavar="NAME|FILE",
+        default="held_out",
+        help="re-run the best on these scenarios and nominally in the plain loop and the "
+        "recorded graph (default: held_out)",
+    )
+    tune.add_argument("--no-validate", action="store_true", help="skip the held-out re-runs")
+    tune.add_argument(
+        "--objective",
+        default="eq12",
+        help="objective of each run (auv_score/data/objectives.yaml: eq12 (default, the "
+        "paper's), eq12_constrained, tracking)",
+    )
+    tune.add_argument(
+        "--aggregate",
+        choices=("worst", "mean", "cvar"),
+        default="cvar",
+        help="how the scenarios' scores combine (default cvar: the mean of the worst quarter)",
+    )
+    tune.add_argument("--cvar-fraction", type=_positive, default=0.25, metavar="F")
+    tune.add_argument(
+        "--aids",
+        action="store_true",
+        help="also search the structural aids (integral gains, yaw-rate feed-forward gain; "
+        "cascade only), with the pitch feed-forward from the speed through the water",
+    )
     tune.add_argument("--no-progress", action="store_true")
 
     rep = sub.add_parser(
@@ -201,7 +241,10 @@ def _dispatch(args: argparse.Namespace) -> int:
             workers=args.workers, generations=args.generations, particles=args.particles,
             backend=args.backend, address=args.address, out=args.out, name=args.name,
             resume=args.resume, keep_bags=args.keep_bags, end_time=args.end_time,
-            mode=args.mode, progress=not args.no_progress,
+            mode=args.mode, progress=not args.no_progress, engine=args.engine,
+            scenario=args.scenario, held_out=None if args.no_validate else args.held_out,
+            objective=args.objective, aggregate=args.aggregate,
+            cvar_fraction=args.cvar_fraction, aids=args.aids,
         )  # fmt: skip
     return run_score(args)
 

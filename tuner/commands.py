@@ -26,7 +26,7 @@ from auv_score.bagdata import load_run
 from auv_score.command import strict_json
 from auv_score.errors import MetricsError, SignalError
 from auv_score.summary import format_summary, summarize
-from tuner.scenarios import resolve_one, scenario_run_overrides
+from tuner.scenarios import resolve, resolve_one, scenario_run_overrides
 from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
@@ -247,13 +247,24 @@ def tune(
     end_time: float = 300.0,
     mode: str = "composed",
     progress: bool = True,
+    engine: str = "graph",
+    scenario: str | None = None,
+    held_out: str | None = None,
+    objective: str = "eq12",
+    aggregate: str = "cvar",
+    cvar_fraction: float = 0.25,
+    aids: bool = False,
 ) -> int:
-    """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search)."""
+    """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search);
+    with ``scenario`` a robust tuning over that set, with ``held_out`` the best re-run there and
+    in the recorded graph."""
+    from auv_score.objectives import load_objectives
     from tuner.search.evaluate import EvaluationOptions
     from tuner.search.tune import TuneInterrupted
     from tuner.search.tune import tune as run_tune
 
-    stem = name or f"{controller}_{structure}_seed{seed}"
+    robust = f"_{objective}_{scenario}" if scenario or objective != "eq12" else ""
+    stem = name or f"{controller}_{structure}{'_aids' if aids else ''}{robust}_seed{seed}"
     results = Path(out) / f"{stem}.jsonl"
     results.parent.mkdir(parents=True, exist_ok=True)
     log = sys.stderr
@@ -268,18 +279,32 @@ def tune(
         )
         log.flush()
 
+    training = f", scenarios {scenario} ({aggregate})" if scenario else ""
     print(
-        f"HPSO: {controller} ({structure}), seed {seed}, {particles} particles x "
-        f"{generations} generations, {workers} worker(s) [{backend}] -> {results}",
+        f"HPSO: {controller} ({structure}{', aids searched' if aids else ''}), seed {seed}, "
+        f"{particles} particles x {generations} generations, objective {objective}{training}, "
+        f"{engine} engine, {workers} worker(s) [{backend}] -> {results}",
         file=log,
     )
     try:
+        load_objectives().get(objective)  # an unknown objective: one error line, before any run
+        if scenario:
+            resolve(scenario)
+        evaluation = EvaluationOptions(
+            end_time=end_time,
+            mode=mode,
+            engine=engine,
+            scenarios=scenario or "",
+            objective=objective,
+            aggregate=aggregate,
+            cvar_fraction=cvar_fraction,
+        )
         with _interrupt_on_sigterm():
             result = run_tune(
                 controller, structure=structure, seed=seed, workers=workers,
                 generations=generations, particles=particles, backend=backend, address=address,
                 results_path=results, resume=resume, prune_bags=not keep_bags, end_time=end_time,
-                progress=show, evaluation=EvaluationOptions(end_time=end_time, mode=mode),
+                progress=show, evaluation=evaluation, aids=aids, held_out=held_out,
             )  # fmt: skip
     except TuneInterrupted as err:
         print(f"interrupted after {err.evaluations} evaluations; resume with --resume", file=log)

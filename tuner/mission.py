@@ -9,6 +9,12 @@ is measured (yaw and pitch go through the odometry quaternion, as in the nodes),
 the references at t_k, every controller whose period divides t_k computes its fin command, and the
 simulator integrates [t_k, t_k+1] with the latest commands (held between controller ticks).
 
+The loop never swaps a controller type, so it does not step the inactive types' shadow cores
+(the nodes step them, and discard their outputs, to be warm at a swap): each axis runs with
+``swap_init = prime``, which steps the active core alone. The active core's commands are the
+same bit for bit (``tests/graph/test_determinism.py`` compares the graph, which shadows, with
+this loop), at about half the control cost.
+
 Sensors (``MissionSpec.sensors``, :mod:`auv_sim_node.sensors`): the controllers see the measured
 state of each tick (what the simulator node publishes on the odometry topics), the record keeps
 the true state (what it publishes on ``odom/truth``, and what scoring uses); the measured one is
@@ -18,6 +24,7 @@ in :attr:`MissionRecord.measured`. Off (``None`` or all options at 0), the loop 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -134,17 +141,28 @@ def measure(state: tuple[float, ...]) -> Measurement:
     return Measurement(psi=psi, z=float(state[2]), theta=theta, u=float(state[6]))
 
 
+@functools.cache
+def _packaged_vehicle() -> VehicleParams:
+    """The packaged vehicle file, read once (the parameters are frozen)."""
+    return load_vehicle()
+
+
+def _unshadowed(cfg: AxisConfig) -> AxisConfig:
+    """``cfg`` with ``swap_init = prime``: only the active core is stepped (no swap follows)."""
+    return cfg if cfg.swap_init == "prime" else dataclasses.replace(cfg, swap_init="prime")
+
+
 def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionRecord:
     """Run the mission; stops early (``diverged``) on a non-finite state or absurd excursion."""
-    vehicle = spec.vehicle if spec.vehicle is not None else load_vehicle()
+    vehicle = spec.vehicle if spec.vehicle is not None else _packaged_vehicle()
     sim = VehicleSimulator(vehicle, spec.physics)
     sensors = SensorModel(spec.sensors) if spec.sensors is not None else None
     if sensors is not None and not sensors.enabled:
         sensors = None
     guide = SpiralReference(spec.guidance)
-    laws = {
-        "heading": AxisController("heading", spec.heading.cfg, spec.heading.params),
-        "depth": AxisController("depth", spec.depth.cfg, spec.depth.params),
+    laws = {  # no swap in the loop: the inactive types' shadow cores are not stepped
+        "heading": AxisController("heading", _unshadowed(spec.heading.cfg), spec.heading.params),
+        "depth": AxisController("depth", _unshadowed(spec.depth.cfg), spec.depth.params),
     }
     tick_ns = round(spec.tick_period * 1e9)
     period_ns = {axis: round(law.cfg.control_period * 1e9) for axis, law in laws.items()}

@@ -13,6 +13,17 @@ Engines (``EvaluationOptions.engine``):
   overrides) and the simulator's ``sensors.*`` options (the same sources) - for fast tests of the
   search, not for tuning results.
 
+Scenarios and objectives (a robust tuning, beyond the paper): with ``scenarios`` (a
+:mod:`tuner.scenarios` reference, e.g. ``training``) the particle is flown in each scenario of
+the set (graph: one graph per scenario, its simulator overridden, bags of all but the first
+deleted once scored; mission: :meth:`~tuner.scenarios.Scenario.apply`), each run is scored by
+``objective`` (:mod:`auv_score.objectives`; default ``eq12``, the paper's) and the fitness is the
+``aggregate`` of the scores (:mod:`tuner.search.robust`). A scenario that diverges scores the
+``penalty``; the evaluation fails if every scenario does. The record's ``metrics`` are the Eq. 12
+metrics of the first scenario, its ``summary`` that run's figures plus ``scenarios``: every
+scenario's score, feasibility, violated constraints, relay cycles and headline figures. Without
+scenarios and with ``eq12`` an evaluation is exactly the paper's (one nominal run, its Eq. 12).
+
 Failures never stop the search. A run that does not give a fitness gets ``penalty`` (default
 1000): the Eq. 12 fitness of any finished 300 s run is bounded by about 60 (settling times
 <= 300 s, oscillation counts <= the 6000 ticks, ITAE <= max error x T^2/2), so a penalised point
@@ -31,6 +42,7 @@ removed first, so a resumed evaluation never trips over an old bag).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib.resources
 import math
 import shutil
@@ -46,7 +58,9 @@ import numpy as np
 from auv_contract.paramspec import check_ranges, param
 from auv_score import ScoringOptions
 from auv_score.bagdata import RunData
+from tuner.scenarios import NOMINAL, Scenario, resolve, scenario_run_overrides
 from tuner.search.results import EvaluationRecord
+from tuner.search.robust import AGGREGATES, aggregate
 
 if TYPE_CHECKING:
     from tuner.search.space import SearchSpace
@@ -77,6 +91,18 @@ class EvaluationOptions:
     max_depth_error: float = param(
         50.0, "A run with |z_ref - z| above this has diverged", unit="m", lo=0.0, hi=1e6
     )
+    scenarios: str = param(
+        "", "Training scenarios (a tuner.scenarios reference); empty = the nominal run only"
+    )
+    objective: str = param(
+        "eq12", "Objective of each run (auv_score/data/objectives.yaml); eq12 = the paper's"
+    )
+    aggregate: str = param(
+        "cvar", "How the scenarios' scores combine: worst | mean | cvar", choices=AGGREGATES
+    )
+    cvar_fraction: float = param(
+        0.25, "cvar: the mean of the worst ceil(fraction n) scores", lo=0.01, hi=1.0
+    )
     scoring: ScoringOptions = field(default_factory=ScoringOptions)
 
     def __post_init__(self) -> None:
@@ -86,6 +112,22 @@ class EvaluationOptions:
     def wall_limit(self) -> float:
         """The effective wall-clock limit of one run [s]."""
         return self.timeout or 60.0 + self.end_time
+
+    @property
+    def paper(self) -> bool:
+        """The paper's evaluation: the nominal run scored by Eq. 12 alone."""
+        return not self.scenarios and self.objective == "eq12"
+
+
+ROBUST_FIELDS = ("scenarios", "objective", "aggregate", "cvar_fraction")
+"""The fields beyond the paper's evaluation; a results header leaves them out while they are at
+their defaults, so files written before them still resume."""
+
+
+@functools.cache
+def training_scenarios(ref: str) -> tuple[Scenario, ...]:
+    """The scenarios of a reference (``""``: the nominal run), resolved once per process."""
+    return resolve(ref) if ref else (NOMINAL,)
 
 
 @dataclass(frozen=True)
@@ -122,7 +164,9 @@ def _check_run(run: RunData, options: EvaluationOptions) -> tuple[str, str]:
     return "ok", ""
 
 
-def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData | None, str | None]:
+def _run_graph(
+    task: EvaluationTask, run_dir: Path, scenario: Scenario = NOMINAL
+) -> tuple[str, str, RunData | None, str | None]:
     from auv_launch import GraphStatus, launch
     from auv_launch.groups import TUNER_GROUPING, TUNER_OVERRIDES
     from auv_score.bagdata import load_run
@@ -131,10 +175,11 @@ def _run_graph(task: EvaluationTask, run_dir: Path) -> tuple[str, str, RunData |
     if run_dir.exists():  # a run of this attempt cut short earlier (killed, then resumed)
         shutil.rmtree(run_dir)
     grouped = opts.mode == "process" and not opts.graph  # the default graph: two processes
+    flown = {} if scenario.nominal else scenario_run_overrides(scenario, run_dir / "vehicle")
     result = launch(
         _graph_path(opts),
         mode=opts.mode,
-        overrides={**(TUNER_OVERRIDES if grouped else {}), **task.overrides},
+        overrides={**(TUNER_OVERRIDES if grouped else {}), **task.overrides, **flown},
         run_dir=run_dir,
         timeout=opts.wall_limit,
         groups=TUNER_GROUPING if grouped else None,
@@ -158,17 +203,34 @@ def _graph_path(options: EvaluationOptions) -> str:
     )
 
 
-def _run_mission(task: EvaluationTask) -> tuple[str, str, RunData | None, str | None]:
-    """The graph's mission in the plain loop (controller files, inline parameters, overrides)."""
+def _run_mission(
+    task: EvaluationTask, scenario: Scenario = NOMINAL
+) -> tuple[str, str, RunData | None, str | None]:
+    """The graph's mission in the plain loop (controller files, inline parameters, overrides),
+    flown in ``scenario``."""
+    from tuner.mission import run_mission
+
+    spec = _mission_spec(task)
+    rec = run_mission(scenario.apply(spec), divergence_depth=task.options.max_depth_error + 100.0)
+    state = rec.state.copy()
+    state[:, 5] = np.unwrap(state[:, 5]) if np.all(np.isfinite(state[:, 5])) else state[:, 5]
+    run = RunData(Path(), rec.t, state, rec.depth_ref, rec.yaw_ref, rec.rudder, rec.stern,
+                  False, "mission")  # fmt: skip
+    return "ok", "", run, None
+
+
+_SPECS: dict[int, Any] = {}
+"""The mission spec of the task being evaluated (one entry: its scenarios share it)."""
+
+
+def _mission_spec(task: EvaluationTask) -> Any:
+    """The :class:`tuner.mission.MissionSpec` the graph description and overrides give."""
+    cached = _SPECS.get(id(task))
+    if cached is not None and cached[0] is task:
+        return cached[1]
     from auv_launch import load_description
     from auv_sim_node.sensors import sensor_config_from_files
-    from tuner.mission import (
-        AXIS_RUN_KEYS,
-        AxisSetup,
-        MissionSpec,
-        axis_setup_from_files,
-        run_mission,
-    )
+    from tuner.mission import AXIS_RUN_KEYS, AxisSetup, MissionSpec, axis_setup_from_files
 
     desc = load_description(_graph_path(task.options))
     setups = {}
@@ -192,36 +254,119 @@ def _run_mission(task: EvaluationTask) -> tuple[str, str, RunData | None, str | 
     spec = MissionSpec(heading=setups["heading_controller"], depth=setups["depth_controller"],
                        end_time=task.options.end_time,
                        sensors=sensor_config_from_files(sim.param_files, sim_given))  # fmt: skip
-    rec = run_mission(spec, divergence_depth=task.options.max_depth_error + 100.0)
-    state = rec.state.copy()
-    state[:, 5] = np.unwrap(state[:, 5]) if np.all(np.isfinite(state[:, 5])) else state[:, 5]
-    run = RunData(Path(), rec.t, state, rec.depth_ref, rec.yaw_ref, rec.rudder, rec.stern,
-                  False, "mission")  # fmt: skip
-    return "ok", "", run, None
+    _SPECS.clear()
+    _SPECS[id(task)] = (task, spec)
+    return spec
+
+
+@dataclass
+class _Flown:
+    """One scenario's run of an attempt."""
+
+    status: str
+    message: str
+    bag: str | None
+    metrics: dict[str, float] | None = None
+    summary: dict[str, Any] = field(default_factory=dict)
+    score: dict[str, Any] = field(default_factory=dict)
+    value: float = math.nan
+
+
+def _fly(task: EvaluationTask, attempt: int, scenario: Scenario, folder: Path) -> _Flown:
+    """Run and score one scenario of an attempt (raises on an unexpected failure)."""
+    from auv_score.objectives import score_run
+    from auv_score.summary import summarize
+
+    opts = task.options
+    if opts.engine == "graph":
+        status, message, run, bag = _run_graph(task, folder, scenario)
+    else:
+        status, message, run, bag = _run_mission(task, scenario)
+    if run is not None:
+        status, message = _check_run(run, opts)
+    flown = _Flown(status, message, bag)
+    if status != "ok" or run is None:
+        return flown
+    fin_limit = scenario.physics_config().fin_limit
+    s = summarize(run, options=opts.scoring, fin_limit=fin_limit)
+    flown.metrics = dict(s.metrics)
+    flown.summary = {k: v for k, v in s.as_dict().items() if k not in ("metrics", "fitness")}
+    if opts.paper:
+        flown.value = float(s.fitness)
+    else:
+        res = score_run(run, opts.objective, options=opts.scoring, summary=s, fin_limit=fin_limit)
+        flown.value = res.value
+        flown.score = {"value": res.value, "raw": res.raw, "feasible": res.feasible,
+                       "violations": list(res.violations), "relay": list(res.relay),
+                       "eq12": res.eq12, "terms": res.terms,
+                       "constraints": res.constraints}  # fmt: skip
+    if not math.isfinite(flown.value):
+        flown.status, flown.message = "failed", f"non-finite fitness {flown.value}"
+    return flown
+
+
+SCENARIO_FIGURES = (
+    "rms_depth_error_last200_m",
+    "rms_yaw_error_last200_deg",
+    "stern_saturated_pct",
+    "rudder_saturated_pct",
+    "peak_abs_pitch_deg",
+)
+"""The summary figures kept for each scenario of a robust evaluation."""
+
+
+def _robust_summary(flown: dict[str, _Flown], opts: EvaluationOptions) -> dict[str, Any]:
+    out = {}
+    for name, f in flown.items():
+        entry: dict[str, Any] = {"status": f.status, "score": f.value if f.status == "ok"
+                                 else opts.penalty}  # fmt: skip
+        entry.update({k: v for k, v in f.score.items() if k != "value"})
+        entry.update({k: f.summary[k] for k in SCENARIO_FIGURES if k in f.summary})
+        out[name] = entry
+    return out
 
 
 def _attempt(task: EvaluationTask, attempt: int) -> EvaluationRecord:
-    from auv_score.summary import summarize
-
     opts, t0 = task.options, time.monotonic()
     status, message, bag, metrics, summary = "failed", "", None, None, {}
     fit = opts.penalty
+    scenarios = training_scenarios(opts.scenarios)
+    base = Path(task.run_dir) / f"a{attempt}"
+    flown: dict[str, _Flown] = {}
     try:
-        if opts.engine == "graph":
-            status, message, run, bag = _run_graph(task, Path(task.run_dir) / f"a{attempt}")
+        for sc in scenarios:
+            folder = base if len(scenarios) == 1 else base / sc.name
+            f = flown[sc.name] = _fly(task, attempt, sc, folder)
+            if f.status in ("interrupted", *RETRIED):
+                where = f"{sc.name}: " if len(scenarios) > 1 else ""
+                status, message, bag = f.status, where + f.message, f.bag
+                break
         else:
-            status, message, run, bag = _run_mission(task)
-        if run is not None:
-            status, message = _check_run(run, opts)
-        if status == "ok" and run is not None:
-            s = summarize(run, options=opts.scoring)
-            metrics, fit = dict(s.metrics), float(s.fitness)
-            summary = {k: v for k, v in s.as_dict().items() if k not in ("metrics", "fitness")}
-            if not math.isfinite(fit):
-                status, message, fit = "failed", f"non-finite fitness {fit}", opts.penalty
+            ok = [f for f in flown.values() if f.status == "ok"]
+            first = next(iter(flown.values()))
+            if not ok:
+                status, message, bag = first.status, first.message, first.bag
+            else:
+                status, bag, lead = "ok", first.bag, ok[0]
+                metrics = lead.metrics
+                scores = [f.value if f.status == "ok" else opts.penalty for f in flown.values()]
+                fit = scores[0] if opts.paper else aggregate(scores, opts.aggregate,
+                                                             opts.cvar_fraction)  # fmt: skip
+                summary = dict(lead.summary)
+                if not opts.paper:
+                    summary["objective"] = opts.objective
+                    summary["aggregate"] = opts.aggregate
+                    summary["scenarios"] = _robust_summary(flown, opts)
+                bad = [f"{n}: {f.status}" for n, f in flown.items() if f.status != "ok"]
+                message = "; ".join(bad)
+        for f in list(flown.values())[1:]:  # a robust graph evaluation keeps one bag
+            if f.bag:
+                Path(f.bag).unlink(missing_ok=True)
     except Exception as err:  # any failure is a penalised point, never a crash
         trace = traceback.format_exc(limit=4)
         status, message = "failed", f"{type(err).__name__}: {err}\n{trace}"
+        fit, metrics = opts.penalty, None
+    if status != "ok":
         fit, metrics = opts.penalty, None
     return EvaluationRecord(
         generation=task.generation,

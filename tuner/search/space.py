@@ -12,8 +12,14 @@ files, never from code literals:
   ``tuner/data/cascade_ranges.yaml`` (this project's ranges, reasons in the file);
 * a controller type the paper does not have: every stage from ``tuner/data/project_ranges.yaml``
   (the project's own ranges), so a new type never writes into a transcription of the paper.
+* the structural aids (``aids=True``, cascade only; ``tuner/data/aids_ranges.yaml``): the
+  integral paths' ``ki`` of the heading stage and the cascade's depth stage
+  (``<node>.<stage>.integral.ki``) and the heading node's ``yaw_rate_ff_gain``
+  (``<node>.<field>``: a run setting, no stage), with the feed-forward on for both nodes from the
+  speed through the water of ``auv_control_node/params/aids_water.yaml`` (fixed overrides).
 
-Dimension order: heading first, then the depth stages (outer before inner), fields in file order.
+Dimension order: heading first, then the depth stages (outer before inner), fields in file order;
+the aids last (heading integral, depth integral, run settings).
 Every range is checked against the controller config's own limits (paramspec ``lo``/``hi``), so
 every point of the box builds a valid controller.
 """
@@ -30,12 +36,18 @@ import numpy as np
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import fields_of
 from auv_contract.yamlfile import YamlFileError, parse_yaml
+from auv_control_node.aids import IntegralConfig
+from auv_control_node.axis import INTEGRAL, AxisConfig
+from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
 from tuner.errors import TunerError
 
 TABLE_A1_FILE = "table_a1_ranges.yaml"
 CASCADE_FILE = "cascade_ranges.yaml"
 PROJECT_FILE = "project_ranges.yaml"
+AIDS_FILE = "aids_ranges.yaml"
+AIDS_SETTINGS = ("feedforward", "feedforward_speed")
+"""Run settings of ``auv_control_node/params/aids_water.yaml`` an aids search fixes (both nodes)."""
 PAPER_FILES = {
     "heading": TABLE_A1_FILE,
     "depth": TABLE_A1_FILE,
@@ -62,8 +74,10 @@ class Dimension:
     hi: float
     node: str
     stage: str
-    """``heading`` | ``depth`` | ``cascade_depth`` | ``cascade_pitch``."""
+    """``heading`` | ``depth`` | ``cascade_depth`` | ``cascade_pitch``; empty for a run setting
+    of the node (an aid such as ``yaw_rate_ff_gain``)."""
     type_name: str
+    """The controller type, ``integral`` (an integral path) or empty (a run setting)."""
     field: str
     unit: str
     source: str
@@ -124,7 +138,14 @@ class SearchSpace:
         """
         params: dict[str, Any] = {"controller_type": self.controller_type}
         params["structure"] = self.structure
+        for key, value in self.fixed:  # the aids' run settings (the same on both nodes)
+            name = key.partition(".")[2]
+            if name in AIDS_SETTINGS:
+                params[name] = value
         for d, x in zip(self.dimensions, position, strict=True):
+            if not d.stage:
+                params[d.field] = float(x)
+                continue
             params.setdefault(d.stage, {}).setdefault(d.type_name, {})[d.field] = float(x)
         return params
 
@@ -177,9 +198,17 @@ def range_file(type_name: str, stage: str) -> str:
 
 
 def dimensions_from(
-    ranges: Mapping[str, Any], file_name: str, type_name: str, stage: str, node: str
+    ranges: Mapping[str, Any],
+    file_name: str,
+    type_name: str,
+    stage: str,
+    node: str,
+    *,
+    config: type | None = None,
 ) -> list[Dimension]:
     """The dimensions of one stage from a range mapping ``{type: {stage: {field: [lo, hi]}}}``.
+
+    ``config``: the config class the fields belong to (default: the type's).
 
     Raises:
         SearchSpaceError: the section is missing, a field is not a float field of the type's
@@ -189,7 +218,7 @@ def dimensions_from(
     section = ranges.get(type_name, {}).get(stage) if isinstance(ranges, Mapping) else None
     if not isinstance(section, Mapping) or not section:
         raise SearchSpaceError(f"{where}: missing (expected {{field: [lo, hi]}})")
-    infos = {info.name: info for info in fields_of(config_class(type_name))}
+    infos = {info.name: info for info in fields_of(config or config_class(type_name))}
     out = []
     for name, bounds in section.items():
         info = infos.get(name)
@@ -210,7 +239,7 @@ def dimensions_from(
             )
         out.append(
             Dimension(
-                name=f"{node}.{stage}.{type_name}.{name}",
+                name=".".join(p for p in (node, stage, type_name, name) if p),
                 lo=lo,
                 hi=hi,
                 node=node,
@@ -230,6 +259,7 @@ def build_space(
     structure: str = "direct",
     heading_node: str = HEADING_NODE,
     depth_node: str = DEPTH_NODE,
+    aids: bool = False,
 ) -> SearchSpace:
     """The search space of ``controller_type`` (``sifoflc`` | ``fopid`` | ``ts_flc``).
 
@@ -238,9 +268,11 @@ def build_space(
         structure: ``direct`` (the paper's depth loop) or ``cascade``.
         heading_node: Name of the heading controller node in the graph.
         depth_node: Name of the depth controller node in the graph.
+        aids: Also search the structural aids (cascade only; module docstring).
 
     Raises:
-        SearchSpaceError: unknown type or structure, or a bad range file.
+        SearchSpaceError: unknown type or structure, aids with the direct structure, or a bad
+            range file.
     """
     if controller_type not in CONTROLLER_TYPES:
         raise SearchSpaceError(
@@ -258,4 +290,33 @@ def build_space(
         (f"{depth_node}.controller_type", controller_type),
         (f"{depth_node}.structure", structure),
     )
+    if aids:
+        if structure != "cascade":
+            raise SearchSpaceError("the aids are searched in the cascade structure only")
+        dims += aid_dimensions(heading_node, depth_node)
+        fixed += aid_settings(heading_node, depth_node)
     return SearchSpace(controller_type, structure, tuple(dims), fixed)
+
+
+def aid_dimensions(heading_node: str, depth_node: str) -> list[Dimension]:
+    """The aids' dimensions (``tuner/data/aids_ranges.yaml``): the integral paths, then the
+    heading node's run settings."""
+    ranges = load_ranges(AIDS_FILE)
+    dims = []
+    for stage, node in (("heading", heading_node), ("cascade_depth", depth_node)):
+        section = {INTEGRAL: {stage: ranges.get(stage, {}).get(INTEGRAL)}}
+        dims += dimensions_from(section, AIDS_FILE, INTEGRAL, stage, node, config=IntegralConfig)
+    run = {"": {"": ranges.get("run")}}
+    return dims + dimensions_from(run, AIDS_FILE, "", "", heading_node, config=AxisConfig)
+
+
+def aid_settings(heading_node: str, depth_node: str) -> tuple[tuple[str, Any], ...]:
+    """The fixed overrides of an aids search: :data:`AIDS_SETTINGS` of ``aids_water.yaml`` on
+    both nodes."""
+    water = load_param_file(importlib.resources.files("auv_control_node") / "params"
+                            / "aids_water.yaml")  # fmt: skip
+    return tuple(
+        (f"{node}.{name}", water[name])
+        for node in (heading_node, depth_node)
+        for name in AIDS_SETTINGS
+    )

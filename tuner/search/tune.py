@@ -17,7 +17,10 @@ Outputs next to ``results_path`` (``<stem>`` = its name without suffix): ``<stem
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import logging
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -30,7 +33,14 @@ import yaml
 from auv_score import Metrics, MetricSet, fitness_terms
 from tuner.errors import TunerError
 from tuner.search.backends import Backend, make_backend
-from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate, make_task
+from tuner.search.evaluate import (
+    ROBUST_FIELDS,
+    EvaluationOptions,
+    EvaluationTask,
+    evaluate,
+    make_task,
+    training_scenarios,
+)
 from tuner.search.hpso import GenerationRecord, Hpso, HpsoOptions
 from tuner.search.results import (
     EvaluationRecord,
@@ -40,6 +50,7 @@ from tuner.search.results import (
     tuner_version,
 )
 from tuner.search.space import SearchSpace, build_space
+from tuner.search.validate import Validation, format_scenarios, format_validation, validate
 
 _logger = logging.getLogger("tuner.search")
 
@@ -96,6 +107,10 @@ class TuneResult:
     summary_path: Path
     replayed: int
     """Evaluations taken from the results file instead of being run."""
+    validation: Validation | None = None
+    """The best on the held-out scenarios and in the recorded graph (``held_out`` given)."""
+    validation_path: Path | None = None
+    """``<stem>_validation.txt`` (its table; ``.json`` beside it holds every record)."""
 
 
 def run_config(
@@ -104,6 +119,12 @@ def run_config(
     """The config stored in (and checked against) the results header; ``timeout`` is left out."""
     ev = dataclasses.asdict(evaluation)
     ev.pop("timeout")
+    defaults = EvaluationOptions()
+    for name in ROBUST_FIELDS:  # beyond the paper: stored only when used (old files resume)
+        if ev[name] == getattr(defaults, name):
+            ev.pop(name)
+    if evaluation.scenarios:  # the file's content, not only its name
+        ev["scenarios_digest"] = _scenario_digest(evaluation.scenarios)
     return {
         "version": tuner_version(),
         "seed": seed,
@@ -111,6 +132,12 @@ def run_config(
         "hpso": dataclasses.asdict(options),
         "evaluation": ev,
     }
+
+
+def _scenario_digest(ref: str) -> str:
+    """Digest of the scenarios a reference names (a changed file is another run)."""
+    text = json.dumps([s.to_dict() for s in training_scenarios(ref)], sort_keys=True, default=float)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def tune(
@@ -130,6 +157,9 @@ def tune(
     progress: Callable[[Progress], None] | None = None,
     options: HpsoOptions | None = None,
     evaluation: EvaluationOptions | None = None,
+    aids: bool = False,
+    held_out: str | None = None,
+    validate_graph: bool = True,
 ) -> TuneResult:
     """Tune ``controller_type`` with the HPSO (defaults: the paper's 10 particles, 20 generations).
 
@@ -148,7 +178,13 @@ def tune(
         end_time: Mission length [s] (replaces ``evaluation.end_time``).
         progress: Called after each completed evaluation with a :class:`Progress`.
         options: HPSO coefficients (default: the paper's, with ``particles``/``generations``).
-        evaluation: Evaluation settings (engine, mode, penalty, timeouts, scoring).
+        evaluation: Evaluation settings (engine, mode, penalty, timeouts, scoring; training
+            scenarios, objective and aggregate of a robust tuning).
+        aids: Also search the structural aids (:func:`~tuner.search.space.build_space`).
+        held_out: Re-run the best on these scenarios (a :mod:`tuner.scenarios` reference) and
+            nominally in the plain loop and the recorded graph (:mod:`tuner.search.validate`);
+            ``None``: no re-run.
+        validate_graph: With ``held_out``: include the recorded-graph run.
 
     Raises:
         ResultsError: the results file exists (without ``resume``), was scored with another
@@ -161,7 +197,7 @@ def tune(
     The ``local`` backend starts its workers with ``spawn``: a script calling :func:`tune` needs
     the usual ``if __name__ == "__main__":`` guard.
     """
-    space = build_space(controller_type, structure=structure)
+    space = build_space(controller_type, structure=structure, aids=aids)
     opts = options or HpsoOptions(particles=particles, generations=generations)
     ev = dataclasses.replace(evaluation or EvaluationOptions(), end_time=end_time)
     path = Path(results_path)
@@ -205,6 +241,17 @@ def tune(
     title = f"{controller_type} ({structure}), seed {seed}"
     plot_convergence(result.plot_path, result, title=title)
     text = format_summary(result, seed=seed, metric_set=metric_set)
+    if held_out is not None and math.isfinite(result.best_fitness):
+        check = validate(space, result.best_position, ev, Path(f"{stem}_validation_runs"),
+                         held_out=held_out, graph=validate_graph)  # fmt: skip
+        table = format_validation(check)
+        vpath = Path(f"{stem}_validation.txt")
+        vpath.write_text(table + "\n", encoding="utf-8")
+        vpath.with_suffix(".json").write_text(
+            json.dumps(check.as_dict(), indent=1, default=float) + "\n", encoding="utf-8"
+        )
+        result = dataclasses.replace(result, validation=check, validation_path=vpath)
+        text += "\n\n" + table
     result.summary_path.write_text(text + "\n", encoding="utf-8")
     return result
 
@@ -400,6 +447,11 @@ def format_summary(result: TuneResult, *, seed: int, metric_set: MetricSet | Non
     ]
     for d, v in zip(sp.dimensions, r.best_position, strict=True):
         lines.append(f"{d.name:48s} {v:12.6g}  [{d.lo:g}, {d.hi:g}] {d.unit}".rstrip())
+    if r.best_record is not None and r.best_record.summary.get("scenarios"):
+        summ = r.best_record.summary
+        title = (f"the best on its training scenarios: objective {summ.get('objective')}, "
+                 f"fitness = the {summ.get('aggregate')} of the scores")  # fmt: skip
+        lines += ["", *format_scenarios(summ, title)]
     if r.best_record is not None and r.best_record.metrics:
         m = Metrics(r.best_record.metrics, metric_set)
         x0 = m.metric_set.targets()

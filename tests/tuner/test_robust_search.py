@@ -1,0 +1,108 @@
+"""Robust HPSO (tuner.search): aggregates, the aids as dimensions, an evaluation over scenarios,
+the results header, and a whole tuning re-run on held-out scenarios and in the graph."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+
+from auv_control_node.paramfile import load_param_file
+from tuner.search.evaluate import EvaluationOptions, evaluate, make_task
+from tuner.search.hpso import HpsoOptions
+from tuner.search.robust import AggregateError, aggregate
+from tuner.search.space import build_space
+from tuner.search.tune import run_config, tune
+
+TWO = """source: a test
+scenarios:
+  still: {}
+  heavy:
+    physics: {ballast: thesis}
+"""
+ONE = "source: a test\nscenarios:\n  drift:\n    current: {speed: 0.3, from_deg: 10.0}\n"
+
+
+def test_aggregates_worst_mean_and_cvar():
+    scores = [1.0, 4.0, 2.0, 8.0]
+    assert aggregate(scores, "worst") == 8.0
+    assert aggregate(scores, "mean") == 3.75
+    assert aggregate(scores, "cvar", 0.25) == 8.0  # the worst quarter: one of four
+    assert aggregate(scores, "cvar", 0.5) == 6.0  # the worst two
+    assert aggregate(scores, "cvar", 1.0) == aggregate(scores, "mean")
+    for bad in (("best", 0.25), ("cvar", 0.0)):
+        with pytest.raises(AggregateError):
+            aggregate(scores, *bad)
+
+
+def test_the_aids_are_dimensions_and_their_file_is_complete(tmp_path: Path):
+    plain, aided = (build_space("fopid", structure="cascade", aids=a) for a in (False, True))
+    extra = aided.names[len(plain.names) :]
+    assert extra == ("heading_controller.heading.integral.ki",
+                     "depth_controller.cascade_depth.integral.ki",
+                     "heading_controller.yaw_rate_ff_gain")  # fmt: skip
+    fixed = dict(aided.fixed)
+    assert fixed["depth_controller.feedforward"] is True
+    assert fixed["depth_controller.feedforward_speed"] == 1.5436  # aids_water.yaml
+    mid = tuple((aided.lower + aided.upper) / 2)
+    params = aided.ros_parameters(mid)
+    assert params["feedforward"] is True and params["yaw_rate_ff_gain"] == pytest.approx(0.6)
+    assert params["cascade_depth"]["integral"]["ki"] == pytest.approx(-0.25)
+    f = tmp_path / "p.yaml"
+    f.write_text(json.dumps({"/**": {"ros__parameters": params}}))
+    assert load_param_file(f)["heading"]["integral"]["ki"] == pytest.approx(0.25)
+    with pytest.raises(Exception, match="cascade structure only"):
+        build_space("sifoflc", structure="direct", aids=True)
+
+
+def test_a_robust_evaluation_scores_each_scenario_and_aggregates(tmp_path: Path):
+    (tmp_path / "two.yaml").write_text(TWO)
+    space = build_space("sifoflc", structure="cascade")
+    opts = EvaluationOptions(engine="mission", end_time=20.0, scenarios=str(tmp_path / "two.yaml"),
+                             objective="tracking", aggregate="worst")  # fmt: skip
+    x = (space.lower + space.upper) / 2
+    rec = evaluate(make_task(0, 0, x, space, opts, tmp_path))[-1]
+    per = rec.summary["scenarios"]
+    assert rec.ok and list(per) == ["still", "heavy"]
+    assert rec.fitness == max(e["score"] for e in per.values())
+    assert per["still"]["score"] != per["heavy"]["score"]
+    paper = evaluate(make_task(0, 0, x, space, dataclasses.replace(
+        opts, scenarios="", objective="eq12"), tmp_path))[-1]  # fmt: skip
+    assert "scenarios" not in paper.summary and paper.fitness == per["still"]["eq12"]
+
+
+def test_the_header_keeps_the_papers_config_and_names_a_robust_one(tmp_path: Path):
+    space, hpso = build_space("ts_flc"), HpsoOptions()
+    paper = run_config(space, hpso, 1, EvaluationOptions())["evaluation"]
+    assert not {"scenarios", "objective", "aggregate", "cvar_fraction"} & set(paper)
+    (tmp_path / "two.yaml").write_text(TWO)
+    robust = run_config(space, hpso, 1, EvaluationOptions(scenarios=str(tmp_path / "two.yaml")))
+    first = robust["evaluation"]["scenarios_digest"]
+    (tmp_path / "two.yaml").write_text(TWO.replace("thesis", "neutral"))
+    from tuner.search.evaluate import training_scenarios
+
+    training_scenarios.cache_clear()
+    again = run_config(space, hpso, 1, EvaluationOptions(scenarios=str(tmp_path / "two.yaml")))
+    assert again["evaluation"]["scenarios_digest"] != first  # the content, not only the name
+
+
+@pytest.mark.graph
+def test_a_robust_tuning_reruns_its_best_held_out_and_in_the_graph(tmp_path: Path):
+    (tmp_path / "two.yaml").write_text(TWO)
+    (tmp_path / "one.yaml").write_text(ONE)
+    opts = EvaluationOptions(engine="mission", scenarios=str(tmp_path / "two.yaml"),
+                             objective="tracking", aggregate="mean")  # fmt: skip
+    result = tune("sifoflc", structure="cascade", seed=3, particles=2, generations=1,
+                  backend="inline", results_path=tmp_path / "r.jsonl", end_time=20.0,
+                  evaluation=opts, aids=True, held_out=str(tmp_path / "one.yaml"))  # fmt: skip
+    check = result.validation
+    assert check is not None and check.graph is not None and check.graph.ok
+    assert abs(check.graph.fitness - check.nominal.fitness) < 1e-9  # the graph is the loop
+    assert list(check.held_out.summary["scenarios"]) == ["drift"]
+    text = result.summary_path.read_text()
+    assert "the best on its training scenarios" in text and "nominal (recorded graph)" in text
+    assert result.validation_path is not None and result.validation_path.is_file()
+    best = load_param_file(result.params_path)
+    assert best["feedforward_speed"] == 1.5436 and "integral" in best["cascade_depth"]
