@@ -184,6 +184,11 @@ def _parser() -> argparse.ArgumentParser:
         help="also search the structural aids (integral gains, yaw-rate feed-forward gain; "
         "cascade only), with the pitch feed-forward from the speed through the water",
     )
+    tune.add_argument(
+        "--robust-ranges",
+        action="store_true",
+        help="widen the box as tuner/data/robust_ranges.yaml says (SIFOFLC heading r from 0.3)",
+    )
     tune.add_argument("--no-progress", action="store_true")
 
     rep = sub.add_parser(
@@ -244,7 +249,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             mode=args.mode, progress=not args.no_progress, engine=args.engine,
             scenario=args.scenario, held_out=None if args.no_validate else args.held_out,
             objective=args.objective, aggregate=args.aggregate,
-            cvar_fraction=args.cvar_fraction, aids=args.aids,
+            cvar_fraction=args.cvar_fraction, aids=args.aids, robust_ranges=args.robust_ranges,
         )  # fmt: skip
     return run_score(args)
 

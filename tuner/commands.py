@@ -254,6 +254,7 @@ def tune(
     aggregate: str = "cvar",
     cvar_fraction: float = 0.25,
     aids: bool = False,
+    robust_ranges: bool = False,
 ) -> int:
     """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search);
     with ``scenario`` a robust tuning over that set, with ``held_out`` the best re-run there and
@@ -305,6 +306,7 @@ def tune(
                 generations=generations, particles=particles, backend=backend, address=address,
                 results_path=results, resume=resume, prune_bags=not keep_bags, end_time=end_time,
                 progress=show, evaluation=evaluation, aids=aids, held_out=held_out,
+                robust_ranges=robust_ranges,
             )  # fmt: skip
     except TuneInterrupted as err:
         print(f"interrupted after {err.evaluations} evaluations; resume with --resume", file=log)

@@ -9,11 +9,11 @@ is measured (yaw and pitch go through the odometry quaternion, as in the nodes),
 the references at t_k, every controller whose period divides t_k computes its fin command, and the
 simulator integrates [t_k, t_k+1] with the latest commands (held between controller ticks).
 
-The loop never swaps a controller type, so it does not step the inactive types' shadow cores
-(the nodes step them, and discard their outputs, to be warm at a swap): each axis runs with
-``swap_init = prime``, which steps the active core alone. The active core's commands are the
-same bit for bit (``tests/graph/test_determinism.py`` compares the graph, which shadows, with
-this loop), at about half the control cost.
+The nodes step the inactive types' shadow cores every tick (and discard their outputs) to be warm
+at a swap. A run without swaps does not need them: ``run_mission(spec, shadow=False)`` (the
+tuner's mission engine) runs each axis with ``swap_init = prime``, which steps the active core
+alone; its commands are the same bit for bit (``tests/tuner/test_mission_speed.py``), at about
+a quarter less wall time.
 
 Sensors (``MissionSpec.sensors``, :mod:`auv_sim_node.sensors`): the controllers see the measured
 state of each tick (what the simulator node publishes on the odometry topics), the record keeps
@@ -152,17 +152,26 @@ def _unshadowed(cfg: AxisConfig) -> AxisConfig:
     return cfg if cfg.swap_init == "prime" else dataclasses.replace(cfg, swap_init="prime")
 
 
-def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionRecord:
-    """Run the mission; stops early (``diverged``) on a non-finite state or absurd excursion."""
+def run_mission(
+    spec: MissionSpec, *, divergence_depth: float = 1e3, shadow: bool = True
+) -> MissionRecord:
+    """Run the mission; stops early (``diverged``) on a non-finite state or absurd excursion.
+
+    ``shadow=False``: do not step the inactive types' cores (module docstring; only for a run in
+    which no axis swaps its type).
+    """
     vehicle = spec.vehicle if spec.vehicle is not None else _packaged_vehicle()
     sim = VehicleSimulator(vehicle, spec.physics)
     sensors = SensorModel(spec.sensors) if spec.sensors is not None else None
     if sensors is not None and not sensors.enabled:
         sensors = None
     guide = SpiralReference(spec.guidance)
-    laws = {  # no swap in the loop: the inactive types' shadow cores are not stepped
-        "heading": AxisController("heading", _unshadowed(spec.heading.cfg), spec.heading.params),
-        "depth": AxisController("depth", _unshadowed(spec.depth.cfg), spec.depth.params),
+    cfgs = {"heading": spec.heading.cfg, "depth": spec.depth.cfg}
+    if not shadow:  # no swap in this run: the inactive types' shadow cores are not stepped
+        cfgs = {axis: _unshadowed(cfg) for axis, cfg in cfgs.items()}
+    laws = {
+        "heading": AxisController("heading", cfgs["heading"], spec.heading.params),
+        "depth": AxisController("depth", cfgs["depth"], spec.depth.params),
     }
     tick_ns = round(spec.tick_period * 1e9)
     period_ns = {axis: round(law.cfg.control_period * 1e9) for axis, law in laws.items()}

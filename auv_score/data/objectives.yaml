@@ -15,7 +15,7 @@ relay:
   # window while it still reverses (the paper's Table 3 depth laws: 98.7-99.9 %, 0.3 reversals/s).
   at_limit: 0.5
   reversals: 0.02 # [1/s]
-  hysteresis: 0.017453292519943295 # [rad] 1 deg
+  hysteresis: 0.06981317007977318 # [rad] 4 deg
 objectives:
   eq12:
     kind: eq12
@@ -53,14 +53,18 @@ constraints:
   stern_reversals:
     measure: reversals
     signal: stern
-    max: 0.2
-    hysteresis: 0.017453292519943295
+    max: 0.1
+    hysteresis: 0.06981317007977318
     unit: 1/s
-    note: reversals of the stern plane's motion by more than 1 deg, per second of the window
+    note: >-
+      reversals of the stern plane's motion by more than 4 deg (a swing, not sensor noise passed
+      through), per second of the window
   rudder_reversals:
     measure: reversals
     signal: rudder
-    max: 0.2
-    hysteresis: 0.017453292519943295
+    max: 0.1
+    hysteresis: 0.06981317007977318
     unit: 1/s
-    note: reversals of the rudder's motion by more than 1 deg, per second of the window
+    note: >-
+      reversals of the rudder's motion by more than 4 deg (a swing, not sensor noise passed
+      through), per second of the window

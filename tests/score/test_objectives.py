@@ -61,7 +61,7 @@ def test_a_relay_cycle_is_infeasible_named_and_counted():
     assert res.constraints["stern_reversals"] == pytest.approx(2 / 3.0, abs=0.01)  # 2 per period
     assert res.terms["z_rms"] == pytest.approx(0.2)
     oset = load_objectives()
-    excess = math.log(1.0 / 0.01) + math.log(res.constraints["stern_reversals"] / 0.2)
+    excess = math.log(1.0 / 0.01) + math.log(res.constraints["stern_reversals"] / 0.1)
     assert res.value == pytest.approx(oset.infeasible_offset + res.raw + excess)
     assert "infeasible: stern_at_limit, stern_reversals" in res.describe()
     paper = score_run(run)  # the paper's objective does not exclude it

@@ -1,4 +1,4 @@
-"""Speed over ground and through the water of a mission record (tuner.mission)."""
+"""A mission record's speed over ground and through the water; the loop without shadow cores."""
 
 from __future__ import annotations
 
@@ -23,3 +23,18 @@ def test_the_state_velocity_is_over_ground_and_water_speed_removes_the_current()
     # a uniform current only carries the vehicle: through the water it flies as in still water
     np.testing.assert_allclose(drift.water_speed, still.speed, rtol=0, atol=1e-7)  # rounding
     assert np.max(np.abs(drift.speed - still.speed)) > 0.05  # over ground it does not
+
+
+def test_without_shadow_cores_the_commands_are_the_same_bit_for_bit():
+    from auv_control_node.paramfile import packaged_param_file
+    from tuner.mission import axis_setup_from_files
+
+    params = packaged_param_file("sifoflc").parent
+    files = [params / f"{t}_cascade.yaml" for t in ("ts_flc", "sifoflc", "fopid")]
+    axes = {"heading": axis_setup_from_files(*files), "depth": axis_setup_from_files(*files)}
+    spec = MissionSpec(**axes, end_time=30.0)
+    assert spec.depth.cfg.swap_init == "shadow" and spec.depth.cfg.controller_type == "fopid"
+    shadowed, alone = run_mission(spec), run_mission(spec, shadow=False)
+    np.testing.assert_array_equal(shadowed.state, alone.state)
+    np.testing.assert_array_equal(shadowed.stern, alone.stern)
+    np.testing.assert_array_equal(shadowed.rudder, alone.rudder)

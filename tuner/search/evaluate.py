@@ -211,7 +211,8 @@ def _run_mission(
     from tuner.mission import run_mission
 
     spec = _mission_spec(task)
-    rec = run_mission(scenario.apply(spec), divergence_depth=task.options.max_depth_error + 100.0)
+    rec = run_mission(scenario.apply(spec), divergence_depth=task.options.max_depth_error + 100.0,
+                      shadow=False)  # fmt: skip
     state = rec.state.copy()
     state[:, 5] = np.unwrap(state[:, 5]) if np.all(np.isfinite(state[:, 5])) else state[:, 5]
     run = RunData(Path(), rec.t, state, rec.depth_ref, rec.yaw_ref, rec.rudder, rec.stern,

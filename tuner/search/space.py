@@ -12,6 +12,9 @@ files, never from code literals:
   ``tuner/data/cascade_ranges.yaml`` (this project's ranges, reasons in the file);
 * a controller type the paper does not have: every stage from ``tuner/data/project_ranges.yaml``
   (the project's own ranges), so a new type never writes into a transcription of the paper.
+* a robust tuning's wider box (``robust_ranges=True``): the ranges of
+  ``tuner/data/robust_ranges.yaml`` replace those of the same fields (the SIFOFLC heading r down
+  to 0.3 rad, reasons in the file);
 * the structural aids (``aids=True``, cascade only; ``tuner/data/aids_ranges.yaml``): the
   integral paths' ``ki`` of the heading stage and the cascade's depth stage
   (``<node>.<stage>.integral.ki``) and the heading node's ``yaw_rate_ff_gain``
@@ -46,6 +49,7 @@ TABLE_A1_FILE = "table_a1_ranges.yaml"
 CASCADE_FILE = "cascade_ranges.yaml"
 PROJECT_FILE = "project_ranges.yaml"
 AIDS_FILE = "aids_ranges.yaml"
+ROBUST_FILE = "robust_ranges.yaml"
 AIDS_SETTINGS = ("feedforward", "feedforward_speed")
 """Run settings of ``auv_control_node/params/aids_water.yaml`` an aids search fixes (both nodes)."""
 PAPER_FILES = {
@@ -260,6 +264,7 @@ def build_space(
     heading_node: str = HEADING_NODE,
     depth_node: str = DEPTH_NODE,
     aids: bool = False,
+    robust_ranges: bool = False,
 ) -> SearchSpace:
     """The search space of ``controller_type`` (``sifoflc`` | ``fopid`` | ``ts_flc``).
 
@@ -269,6 +274,8 @@ def build_space(
         heading_node: Name of the heading controller node in the graph.
         depth_node: Name of the depth controller node in the graph.
         aids: Also search the structural aids (cascade only; module docstring).
+        robust_ranges: Replace the ranges ``tuner/data/robust_ranges.yaml`` names (a robust
+            tuning's wider box; module docstring).
 
     Raises:
         SearchSpaceError: unknown type or structure, aids with the direct structure, or a bad
@@ -290,12 +297,28 @@ def build_space(
         (f"{depth_node}.controller_type", controller_type),
         (f"{depth_node}.structure", structure),
     )
+    if robust_ranges:
+        dims = widened(dims, controller_type)
     if aids:
         if structure != "cascade":
             raise SearchSpaceError("the aids are searched in the cascade structure only")
         dims += aid_dimensions(heading_node, depth_node)
         fixed += aid_settings(heading_node, depth_node)
     return SearchSpace(controller_type, structure, tuple(dims), fixed)
+
+
+def widened(dims: list[Dimension], controller_type: str) -> list[Dimension]:
+    """``dims`` with the ranges of ``tuner/data/robust_ranges.yaml`` for ``controller_type``
+    (checked like any range file); the other dimensions as they are."""
+    ranges = load_ranges(ROBUST_FILE)
+    out = []
+    for d in dims:
+        section = ranges.get(controller_type, {}).get(d.stage, {})
+        if d.field in section:
+            wide = {controller_type: {d.stage: {d.field: section[d.field]}}}
+            (d,) = dimensions_from(wide, ROBUST_FILE, controller_type, d.stage, d.node)
+        out.append(d)
+    return out
 
 
 def aid_dimensions(heading_node: str, depth_node: str) -> list[Dimension]:

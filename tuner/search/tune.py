@@ -158,6 +158,7 @@ def tune(
     options: HpsoOptions | None = None,
     evaluation: EvaluationOptions | None = None,
     aids: bool = False,
+    robust_ranges: bool = False,
     held_out: str | None = None,
     validate_graph: bool = True,
 ) -> TuneResult:
@@ -181,6 +182,7 @@ def tune(
         evaluation: Evaluation settings (engine, mode, penalty, timeouts, scoring; training
             scenarios, objective and aggregate of a robust tuning).
         aids: Also search the structural aids (:func:`~tuner.search.space.build_space`).
+        robust_ranges: Widen the box as ``tuner/data/robust_ranges.yaml`` says.
         held_out: Re-run the best on these scenarios (a :mod:`tuner.scenarios` reference) and
             nominally in the plain loop and the recorded graph (:mod:`tuner.search.validate`);
             ``None``: no re-run.
@@ -197,7 +199,8 @@ def tune(
     The ``local`` backend starts its workers with ``spawn``: a script calling :func:`tune` needs
     the usual ``if __name__ == "__main__":`` guard.
     """
-    space = build_space(controller_type, structure=structure, aids=aids)
+    space = build_space(controller_type, structure=structure, aids=aids,
+                        robust_ranges=robust_ranges)  # fmt: skip
     opts = options or HpsoOptions(particles=particles, generations=generations)
     ev = dataclasses.replace(evaluation or EvaluationOptions(), end_time=end_time)
     path = Path(results_path)
