@@ -103,6 +103,12 @@ class IntegralPath:
         self._value = self._ki * self._filter.step(e, hold=hold)
         return self._value
 
+    def continue_from(self, value: float) -> None:
+        """Make this step's term ``value`` [rad] (a bumpless retune: the old path's term), by
+        moving the filter's slowest mode; the path integrates with its own gain from there."""
+        self._filter.shift((value - self._value) / self._ki)
+        self._value = value
+
 
 def pitch_feedforward(depth_rate: float, speed: float, limit: float) -> float:
     """The pitch [rad] that a depth rate needs at a forward speed, ``-asin(z_dot / u)``.

@@ -20,6 +20,14 @@ stage sends the outgoing command, an integrating FOPID takes it over through its
 (back-calculation), any other law through an offset that decays with ``swap_blend_time``. A
 retuned core is rebuilt and primed at the current error and rate, so a retune never starts a
 filter from zero.
+
+A retune of the law that flies is bumpless the same way (``swap_blend_time`` > 0): at the first
+step with the new parameters the old core is stepped too and the stage goes from its command to
+the new core's through the swap's transfer (an integrating FOPID takes the old command over
+through its integral state, so its integral share is kept; any other law through the decaying
+offset), and a retuned integral path continues from the old path's value (its gain acts on the
+error from there on; a path switched off hands its value to the decaying offset). Which retunes
+may apply at all is :mod:`auv_control_node.safety`'s question (the node asks it).
 """
 
 from __future__ import annotations
@@ -111,6 +119,12 @@ class AxisConfig:
         lo=-100.0,
         hi=100.0,
     )
+    unsafe_gains: bool = param(
+        False,
+        "Expert override: apply a retune or swap that the gain check (auv_control_node.safety: "
+        "near-zero gains, an unstable loop, a modulus margin below 0.1) refuses; each one is "
+        "logged as a warning with the reason",
+    )
     swap_blend_time: float = param(
         BLEND_TIME_DEFAULT,
         "Bumpless swap: time constant of the decay from the outgoing to the incoming command "
@@ -173,8 +187,13 @@ class AxisController:
             stage: StageTransfer(cfg.control_period, cfg.swap_blend_time) for stage in self.stages
         }
         self._outgoing: str | None = None  # the type swapped away from, until the next step
+        self._retuned: dict[str, Controller] = {}  # stage -> the active core a retune replaced
+        self._retuned_paths: dict[str, IntegralPath] = {}  # stage -> the replaced integral path
         self.output = self.pitch_command = 0.0
         self.held = 0
+        self.speed = math.nan
+        """Forward speed of the last finite measurement [m/s] (NaN before): the operating point
+        of the gain check."""
 
     def _build(self, stage: str, type_name: str, params: Any) -> Controller:
         cfg = make_config(type_name, params, source=f"{stage}.{type_name}")
@@ -190,6 +209,11 @@ class AxisController:
     def config_of(self, stage: str, type_name: str) -> Any:
         """The config of one core."""
         return self._cores[stage][type_name].config
+
+    def integral_config(self, stage: str) -> IntegralConfig | None:
+        """The config of the stage's integral path (``None``: off)."""
+        path = self._integral.get(stage)
+        return path.config if path is not None else None
 
     def set_run_config(self, cfg: AxisConfig) -> None:
         """Apply a new run config at a tick boundary (type swap, limits, swap mode)."""
@@ -223,14 +247,23 @@ class AxisController:
                 if isinstance(params, IntegralConfig)
                 else config_from_mapping(IntegralConfig, params, source=f"{stage}.{INTEGRAL}")
             )
-            self._integral.pop(stage, None)
+            old = self._integral.pop(stage, None)
             if cfg.enabled:
                 self._integral[stage] = IntegralPath(cfg, self.cfg.control_period)
+            if old is not None and self._bumpless(stage):
+                self._retuned_paths.setdefault(stage, old)
             return
         core = self._build(stage, type_name, params)
         e, e_dot = self._errors.get(stage, (0.0, 0.0))
         core.prime(e, e_dot)
+        if type_name == self.active_type and self._bumpless(stage):
+            self._retuned.setdefault(stage, self._cores[stage][type_name])
         self._cores[stage][type_name] = core
+
+    def _bumpless(self, stage: str) -> bool:
+        """Whether a retune of the law that flies goes through the transfer: the stage has run
+        and the blend is on."""
+        return stage in self._errors and self.cfg.swap_blend_time > 0.0
 
     def limit(self, stage: str, type_name: str) -> float:
         """Output limit [rad] of one core (the pitch limit for ``cascade_depth``)."""
@@ -245,16 +278,28 @@ class AxisController:
             if type_name in (active, outgoing) or self.cfg.swap_init == "shadow":
                 u[type_name] = core.step(e)
         transfer, limit = self._transfer[stage], self.limit(stage, active)
-        if outgoing is None:
-            out = transfer.apply(u[active], limit)
-        else:
+        retuned = self._retuned.pop(stage, None)
+        path, old_path = self._integral.get(stage), self._retuned_paths.pop(stage, None)
+        pushing = self._pushing.get(stage, 0)
+        if old_path is not None and path is None:  # switched off: its value decays in the blend
+            transfer.offset += old_path.term(e, pushing)
+        core = self._cores[stage][active]
+        if outgoing is not None:
             out_limit = self.limit(stage, outgoing)
-            core = self._cores[stage][active]
             out = transfer.start(u[outgoing], out_limit, u[active], core, limit)
-        path = self._integral.get(stage)
+        elif retuned is not None:  # a retune of the law that flies: from its old command
+            out_limit = retuned.config.fin_limit
+            out = transfer.start(retuned.step(e), out_limit, u[active], core, limit)
+        else:
+            out = transfer.apply(u[active], limit)
         if path is None:
             return out
-        total = out + path.term(e, self._pushing.get(stage, 0))
+        if old_path is not None:  # retuned: continue from the old path's value
+            path.term(e, pushing)
+            path.continue_from(old_path.term(e, pushing))
+            total = out + path.value
+        else:
+            total = out + path.term(e, pushing)
         self._pushing[stage] = 1 if total > limit else (-1 if total < -limit else 0)
         return min(max(total, -limit), limit)
 
@@ -276,6 +321,8 @@ class AxisController:
         if not (meas.finite() and math.isfinite(depth_ref) and math.isfinite(yaw_ref)):
             self.held += 1
             return self.output
+        if math.isfinite(meas.u):
+            self.speed = meas.u
         self._step(meas, depth_ref, yaw_ref, depth_rate, yaw_rate)
         self._outgoing = None  # a swap's transfer has started
         return self.output

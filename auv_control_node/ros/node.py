@@ -8,7 +8,9 @@ Parameters: the run settings of :class:`~auv_control_node.axis.AxisConfig` (``co
 ``<stage>.<type>.<field>`` (e.g. ``heading.sifoflc.alpha``, ``depth.fopid.kp``,
 ``cascade_pitch.ts_flc.r``), so one parameter file can hold every type and a runtime swap of
 ``controller_type`` finds its parameters already declared. Changes are validated when set (a bad
-value is refused with a reason, the old one kept) and applied at the next control tick.
+value is refused with a reason, the old one kept; so is a change that would leave the axis
+uncontrolled or unstable, :mod:`auv_control_node.safety`, unless ``unsafe_gains``) and applied at
+the next control tick, bumplessly.
 
 Swaps: ``controller_type`` may only name a type whose parameters were loaded for every stage of
 the axis (from a ``--params-file``, an override or an earlier runtime set); the code defaults
@@ -65,6 +67,7 @@ from auv_control_node.axis import (
     Measurement,
 )
 from auv_control_node.registry import CONTROLLER_TYPES, config_class
+from auv_control_node.safety import OVERRIDE, review
 from auv_control_node.swap import missing_stages, refusal
 
 
@@ -210,7 +213,8 @@ class ControllerNode(Node):
             )
 
     def _check_swap(self, params: list[Parameter]) -> SetParametersResult:
-        """Refuse ``controller_type`` naming a type whose parameters were never loaded."""
+        """Refuse ``controller_type`` naming a type whose parameters were never loaded, and any
+        change that leaves the axis uncontrolled or unstable (:mod:`auv_control_node.safety`)."""
         for p in params:
             if p.name == "controller_type" and p.value in CONTROLLER_TYPES:
                 given = self._loaded | {q.name for q in params}
@@ -218,7 +222,14 @@ class ControllerNode(Node):
                 if missing and p.value != self.get_parameter("controller_type").value:
                     reason = refusal(p.value, missing, structure=self._structure)
                     return SetParametersResult(successful=False, reason=reason)
-        return SetParametersResult(successful=True)
+        return self._check_safety(params)
+
+    def _check_safety(self, params: list[Parameter]) -> SetParametersResult:
+        values = {n: p.value for n, p in self.get_parameters_by_prefix("").items()}
+        verdict = review(self.law, {p.name: p.value for p in params}, values)
+        if verdict.overridden:
+            self.get_logger().warning(f"{OVERRIDE} override, applied anyway: {verdict.reason}")
+        return SetParametersResult(successful=verdict.accepted, reason=verdict.reason)
 
     def _note_loaded(self, params: list[Parameter]) -> None:
         self._loaded.update(p.name for p in params if "." in p.name)

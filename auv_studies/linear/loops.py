@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_control_node import closed_loop
 from auv_control_node.linear import StateSpace
 from auv_control_node.tracking import (
     PITCH_CMD_SIGN,
@@ -67,38 +68,20 @@ def _plant(a: np.ndarray, b: np.ndarray, outputs: dict[str, np.ndarray], h: floa
 
 
 def single_loop(plant: Plant, out: str, ctrl: StateSpace, fin_sign: float) -> np.ndarray:
-    """Closed-loop matrix of e = -y_out (regulation), fin = fin_sign * u."""
-    c = plant.outputs[out]
-    a, b = plant.a, plant.b
-    top = np.hstack([a - fin_sign * ctrl.d * b @ c, fin_sign * b @ ctrl.c])
-    bottom = np.hstack([-ctrl.b @ c, ctrl.a])
-    return np.vstack([top, bottom])
+    """Closed-loop matrix of e = -y_out (regulation), fin = fin_sign * u
+    (:func:`auv_control_node.closed_loop.single_loop`)."""
+    return closed_loop.single_loop(plant.a, plant.b, plant.outputs[out], ctrl, fin_sign)
 
 
 def cascade_loop(plant: Plant, outer: StateSpace, inner: StateSpace) -> np.ndarray:
     """Closed-loop matrix of the cascade: e_z = -z, theta_cmd = +u_o, e_th = theta_cmd - theta,
-    delta_s = +u_i (signs of :mod:`auv_control_node.tracking`)."""
-    cz, ct = plant.outputs["z"], plant.outputs["theta"]
-    so, si = PITCH_CMD_SIGN, STERN_SIGN_CASCADE
-    no, ni = outer.a.shape[0], inner.a.shape[0]
-    # theta_cmd = so (Co xo - Do cz x); e_th = theta_cmd - ct x = Ex x + Eo xo
-    ex = -so * outer.d * cz - ct
-    eo = so * outer.c
-    # delta_s = si (Ci xi + Di e_th)
-    kx, ko, ki = si * inner.d * ex, si * inner.d * eo, si * inner.c
-    b = plant.b
-    rows = [
-        np.hstack([plant.a + b @ kx, b @ ko, b @ ki]),
-        np.hstack([-outer.b @ cz, outer.a, np.zeros((no, ni))]),
-        np.hstack([inner.b @ ex, inner.b @ eo, inner.a]),
-    ]
-    return np.vstack(rows)
+    delta_s = +u_i (:func:`auv_control_node.closed_loop.cascade_loop`)."""
+    out = plant.outputs
+    return closed_loop.cascade_loop(plant.a, plant.b, out["z"], out["theta"], outer, inner)
 
 
-def stability_measure(acl: np.ndarray, h: float | None) -> float:
-    """Spectral radius (discrete, stable < 1) or largest real part [1/s] (continuous, < 0)."""
-    eig = np.linalg.eigvals(acl)
-    return float(np.max(np.abs(eig))) if h else float(np.max(eig.real))
+stability_measure = closed_loop.stability_measure
+"""Spectral radius (discrete, stable < 1) or largest real part [1/s] (continuous, < 0)."""
 
 
 def direct_depth_measure(
@@ -161,7 +144,7 @@ def fin_loop_response(
 def modulus_margin(loop: np.ndarray, w: np.ndarray) -> float:
     """min |1 + L| over the frequency grid ``w`` [rad/s], its ends included: the radius of the
     largest disk around -1 that the Nyquist curve avoids [-] (meaningful only when the closed
-    loop is stable).
+    loop is stable; :func:`auv_control_node.closed_loop.modulus_margin`).
 
     Hand-written, not ``control.stability_margins``: python-control refines the interior minima
     between grid points (from the loop's polynomials, or from a spline of the sampled response)
@@ -172,16 +155,11 @@ def modulus_margin(loop: np.ndarray, w: np.ndarray) -> float:
     """
     if len(loop) != len(w):
         raise ValueError("one loop value per frequency")
-    return float(np.min(np.abs(1.0 + loop)))
+    return closed_loop.modulus_margin(loop)
 
 
-def frequency_grid(h: float | None, num: int = 3000) -> np.ndarray:
-    """Log-spaced frequencies from 1e-3 rad/s to Nyquist (discrete) or 1e3 rad/s [rad/s]."""
-    top = math.pi / h if h else 1e3
-    w = np.logspace(-3, math.log10(top), num)
-    if h:
-        w[-1] = math.pi / h * (1.0 - 1e-9)
-    return w
+frequency_grid = closed_loop.frequency_grid
+"""Log-spaced frequencies from 1e-3 rad/s to Nyquist (discrete) or 1e3 rad/s [rad/s]."""
 
 
 def fin_gain_margins(

@@ -148,6 +148,7 @@ def test_hard_swap_mid_run_uses_the_shadow_history(ros_context):
         "depth.fopid.kp": -0.02,
         "depth.fopid.kd": -0.02,
         "swap_blend_time": 0.0,
+        "unsafe_gains": True,  # the direct structure is unstable: the gain check would refuse it
     }
     sim, (_, _, _, depth, log), ex = _graph(
         ros_context, 4.0, ctrl_type="sifoflc", controller_type="fopid", **gentle

@@ -141,10 +141,12 @@ def test_swap_to_a_type_never_loaded_is_refused_with_how_to_load_it(ros_context)
     atomic = depth.set_parameters_atomically(
         [
             Parameter("cascade_pitch.fopid.kp", value=-0.6),
+            Parameter("cascade_pitch.fopid.kd", value=-1.4),  # without it: unstable (safety)
+            Parameter("cascade_pitch.fopid.mu", value=1.4),
             Parameter("controller_type", value="fopid"),
         ]
     )
-    assert atomic.successful  # the set that loads the last stage may carry the swap
+    assert atomic.successful, atomic.reason  # the set that loads the last stage may carry it
     assert depth.get_parameter("controller_type").value == "fopid"
     back = depth.set_parameters([Parameter("controller_type", value="sifoflc")])[0]
     assert back.successful  # loaded from the file
