@@ -174,8 +174,9 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument(
         "--aggregate",
         choices=("worst", "mean", "cvar"),
-        default="cvar",
-        help="how the scenarios' scores combine (default cvar: the mean of the worst quarter)",
+        default="mean",
+        help="how the scenarios' scores combine (default mean; cvar: the mean of the worst "
+        "--cvar-fraction; worst)",
     )
     tune.add_argument("--cvar-fraction", type=_positive, default=0.25, metavar="F")
     tune.add_argument(

@@ -251,7 +251,7 @@ def tune(
     scenario: str | None = None,
     held_out: str | None = None,
     objective: str = "eq12",
-    aggregate: str = "cvar",
+    aggregate: str = "mean",
     cvar_fraction: float = 0.25,
     aids: bool = False,
     robust_ranges: bool = False,

@@ -98,7 +98,7 @@ class EvaluationOptions:
         "eq12", "Objective of each run (auv_score/data/objectives.yaml); eq12 = the paper's"
     )
     aggregate: str = param(
-        "cvar", "How the scenarios' scores combine: worst | mean | cvar", choices=AGGREGATES
+        "mean", "How the scenarios' scores combine: worst | mean | cvar", choices=AGGREGATES
     )
     cvar_fraction: float = param(
         0.25, "cvar: the mean of the worst ceil(fraction n) scores", lo=0.01, hi=1.0

@@ -6,9 +6,13 @@ the particle's fitness is the aggregate, chosen in the search configuration
 (``EvaluationOptions.aggregate``, stored in the results header):
 
 * ``worst``: the largest score (a guarantee over the set, dominated by its hardest scenario);
-* ``mean``: the mean score (good on average; one bad scenario is diluted by the others);
+* ``mean`` (the default): the mean score (good on average; with the constraints' offset of 100
+  each infeasible scenario adds 100 / n, so the count of feasible scenarios leads the score);
 * ``cvar``: the conditional value at risk, the mean of the worst ``ceil(fraction n)`` scores
-  (``cvar_fraction``; 0.25 of 8 scenarios: the worst two). Between the two: a tail measure.
+  (``cvar_fraction``; 0.25 of 8 scenarios: the worst two). Between the two: a tail measure. A
+  scenario no particle can meet (the noise scenario with these unfiltered laws) then decides the
+  score alone and the search sees nothing of the others: the worst case and a small CVaR are
+  blind until the hardest scenario is met.
 """
 
 from __future__ import annotations

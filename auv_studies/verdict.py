@@ -1,0 +1,517 @@
+"""The verdict when the vehicle is not the model: paper-objective and robust tuning of every
+type, judged on held-out scenarios; the robustness of the shipped sets; the robust sets.
+
+    nice -n 10 python -m auv_studies.verdict                       # seeds 1-5, 10 x 20 (full)
+    nice -n 10 python -m auv_studies.verdict --seeds 1 2 3 --generations 10   # a reduced run
+    python -m auv_studies.verdict --ship                           # also write the robust sets
+
+Run it from the repository root (the report and the shipped files are relative paths).
+
+* **Tunings.** For every controller type and seed, two tuning methods in one search space (the
+  cascade, the aids searched with the feed-forward from the speed through the water, the robust
+  ranges: :func:`tuner.search.space.build_space` with ``aids`` and ``robust_ranges``), each
+  :func:`tuner.search.tune.tune` on the plain loop (``engine="mission"``, bit-identical to the
+  graph) with two workers: ``paper`` scores each particle by the paper's Eq. 12 on the nominal
+  run alone; ``robust`` by the ``tracking`` objective with the fin constraints
+  (``auv_score/data/objectives.yaml``) in each of the 8 ``training`` scenarios, aggregated as
+  the mean (:data:`AGGREGATE`). So the two differ in what a particle is scored on, nothing
+  else. Each tuning has its results file under ``<out>/tuning/`` and resumes.
+* **Judged on the held-out set.** Each seed's best is flown in every ``held_out`` scenario
+  (:mod:`tuner.search.validate`; other coefficient draws, current directions, noise seeds,
+  slower fins, latency) and scored by ``tracking`` with the constraints, the same yardstick for
+  both methods; per method and type: median and best of the held-out CVaR, and the counts of
+  relay cycles and of runs that violate a constraint (the score is their mean: an infeasible run
+  adds 100 / 8); rank tests: Kruskal-Wallis across the
+  types per method, two-sided Mann-Whitney U of paper against robust per type
+  (:mod:`auv_studies.equal_terms.stats`).
+* **The best of each type and method in the recorded graph**, nominally: its score must be the
+  plain loop's (printed with the difference).
+* **The robustness of the shipped sets** in one table: the working cascade sets, the aided sets
+  (``aids_water.yaml``), the equal-terms tuned bests (``docs/stability_output/
+  study_tuning_params``) and the robust bests of this study, on the nominal run and on every
+  held-out scenario: depth RMS nominally, in the ballast, current, coefficient (the worse draw)
+  and noise cases, and how many of the 8 held-out runs are feasible or in a relay cycle.
+* **The robust sets** (``--ship``): the robust best of each type (chosen by its training score,
+  never by the held-out one) written to ``auv_control_node/params/<type>_robust.yaml``, complete
+  when loaded after the graph's own controller files; checked: its file alone (loaded after the
+  graph's files, no override) reproduces the tuning's training fitness to 1e-9, the graph
+  reproduces the plain loop, and on every held-out scenario no fin is at its limit more than 1 %
+  of the steady window, no relay cycle, and the +7 N ballast case is within 2x of the nominal
+  depth RMS (or 1 mm).
+
+A run with fewer seeds or a smaller budget than seeds 1-5 and 10 x 20 says so in its first lines
+(``reduced``): it is never the full study.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import shutil
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from auv_control_node.registry import CONTROLLER_TYPES, display_name
+from auv_score.objectives import score_run
+from auv_studies.equal_terms.render import load_average
+from auv_studies.equal_terms.stats import describe, min_mwu_p, rank_tests
+from auv_studies.missions import TUNED_BESTS, param_file
+from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
+from tuner.scenarios import NOMINAL, Scenario, resolve
+from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate
+from tuner.search.results import EvaluationRecord
+from tuner.search.tune import TuneResult, tune, write_param_file
+from tuner.search.validate import validate
+
+METHODS = ("paper", "robust")
+OBJECTIVE = "tracking"
+TRAINING, HELD_OUT = "training", "held_out"
+AGGREGATE = "mean"
+"""How the training scores combine and how the held-out ones are judged (a CVaR of the worst
+quarter would be decided by the noise scenarios alone, which no set meets: it saw nothing of the
+others in a trial run)."""
+FULL = {"seeds": (1, 2, 3, 4, 5), "particles": 10, "generations": 20}
+"""The full study: seeds 1-5 at the paper's budget."""
+CONTROLLER_NODES = ("heading_controller", "depth_controller")
+LIMIT_SHARE = 0.01
+"""The shipped sets' check: no fin at its limit more than 1 % of the steady window."""
+
+
+def evaluation(method: str, end_time: float = 300.0) -> EvaluationOptions:
+    """How ``method`` scores a particle (module docstring)."""
+    if method == "paper":
+        return EvaluationOptions(engine="mission", end_time=end_time)
+    if method == "robust":
+        return EvaluationOptions(engine="mission", end_time=end_time, scenarios=TRAINING,
+                                 objective=OBJECTIVE, aggregate=AGGREGATE)  # fmt: skip
+    raise ValueError(f"method {method!r}; expected one of: {', '.join(METHODS)}")
+
+
+def judging(end_time: float = 300.0) -> EvaluationOptions:
+    """The one yardstick of the held-out runs: tracking with constraints, their mean."""
+    return evaluation("robust", end_time)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What the study tunes, with how many workers, and where its files go."""
+
+    out: Path
+    types: tuple[str, ...] = CONTROLLER_TYPES
+    seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
+    particles: int = 10
+    generations: int = 20
+    workers: int = 2
+    end_time: float = 300.0
+
+    @property
+    def full(self) -> bool:
+        """Seeds 1-5 at the paper's budget, the 300 s dive (else: a reduced run)."""
+        return (tuple(self.seeds) == FULL["seeds"] and self.particles == FULL["particles"]
+                and self.generations == FULL["generations"] and self.end_time == 300.0)  # fmt: skip
+
+    def results_path(self, method: str, type_name: str, seed: int) -> Path:
+        """The results file of one tuning."""
+        return self.out / "tuning" / f"{type_name}_{method}_seed{seed}.jsonl"
+
+    def cases(self) -> list[tuple[str, str, int]]:
+        """Every (method, type, seed), in the order they are tuned."""
+        return [(m, t, s) for m in METHODS for t in self.types for s in self.seeds]
+
+
+def run_tuning(plan: Plan, method: str, type_name: str, seed: int) -> TuneResult:
+    """One tuning (resumed when its results file exists)."""
+    path = plan.results_path(method, type_name, seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return tune(type_name, structure="cascade", seed=seed, workers=plan.workers,
+                backend="local" if plan.workers > 1 else "inline", results_path=path,
+                resume=path.exists(), end_time=plan.end_time, generations=plan.generations,
+                particles=plan.particles, evaluation=evaluation(method, plan.end_time),
+                aids=True, robust_ranges=True)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Judged:
+    """One seed's best and its held-out runs."""
+
+    method: str
+    type_name: str
+    seed: int
+    train: float
+    """The tuning's best fitness (its own objective and scenarios)."""
+    result: TuneResult
+    nominal: EvaluationRecord
+    held: EvaluationRecord
+    """Every held-out scenario (``summary["scenarios"]``), fitness = their CVaR."""
+
+    @property
+    def scenarios(self) -> dict[str, dict[str, Any]]:
+        """The held-out runs by scenario name."""
+        return self.held.summary.get("scenarios", {})
+
+    @property
+    def relays(self) -> int:
+        """Held-out runs with a fin in a relay cycle."""
+        return sum(1 for e in self.scenarios.values() if e.get("relay"))
+
+    @property
+    def infeasible(self) -> int:
+        """Held-out runs that violate a constraint."""
+        return sum(1 for e in self.scenarios.values() if not e.get("feasible"))
+
+
+def judge(plan: Plan, method: str, type_name: str, seed: int, result: TuneResult) -> Judged:
+    """The held-out runs of one tuning's best (plain loop, the judging yardstick)."""
+    folder = plan.out / "held_out" / f"{type_name}_{method}_seed{seed}"
+    check = validate(result.space, result.best_position, judging(plan.end_time), folder,
+                     held_out=HELD_OUT, graph=False)  # fmt: skip
+    return Judged(method, type_name, seed, result.best_fitness, result, check.nominal,
+                  check.held_out)  # fmt: skip
+
+
+# -- sets and their robustness ---------------------------------------------------------------------
+@dataclass(frozen=True)
+class ShippedSet:
+    """A parameter-file stack, flown with ``type_name`` active on both controllers."""
+
+    label: str
+    type_name: str
+    files: tuple[Path, ...]
+
+
+def shipped_sets(robust: dict[str, Path]) -> list[ShippedSet]:
+    """The working, aided, equal-terms tuned and this study's robust sets, per type."""
+    out = []
+    for t in CONTROLLER_TYPES:
+        work = param_file(f"{t}_cascade")
+        out.append(ShippedSet(f"{t} working", t, (work,)))
+        out.append(ShippedSet(f"{t} aided (water speed)", t, (work, param_file("aids_water"))))
+        for aids in ("none", "aids"):
+            tuned = TUNED_BESTS / f"{t}_cascade_{aids}_best.yaml"
+            if tuned.is_file():
+                extra = (param_file("aids"),) if aids == "aids" else ()
+                label = f"{t} tuned{' + aids' if aids == 'aids' else ''} (Eq. 12)"
+                out.append(ShippedSet(label, t, (work, *extra, tuned)))
+        if t in robust:
+            graph_files = tuple(param_file(f"{x}_cascade") for x in _graph_order())
+            out.append(ShippedSet(f"{t} robust (this study)", t, (*graph_files, robust[t])))
+    return out
+
+
+def _graph_order() -> tuple[str, ...]:
+    """The types whose cascade files the default graph loads, in its order."""
+    default = resources.files("auv_launch") / "graphs" / "spiral_dive.yaml"
+    doc = yaml.safe_load(default.read_text(encoding="utf-8"))
+    files = doc["nodes"]["heading_controller"]["param_files"]
+    return tuple(Path(f).stem.removesuffix("_cascade") for f in files)
+
+
+@dataclass(frozen=True)
+class SetRun:
+    """One set in one scenario: the judging objective's result and the summary figures."""
+
+    scenario: str
+    score: float
+    feasible: bool
+    relay: tuple[str, ...]
+    violations: tuple[str, ...]
+    eq12: float
+    depth_rms: float
+    yaw_rms: float
+    at_limit: dict[str, float]
+
+
+def fly(s: ShippedSet, scenario: Scenario, end_time: float = 300.0) -> SetRun:
+    """Fly a set in a scenario (plain loop) and score it by the judging objective."""
+    from auv_score.summary import summarize
+
+    heading = axis_setup_from_files(*s.files, controller_type=s.type_name)
+    depth = axis_setup_from_files(*s.files, controller_type=s.type_name)
+    spec = scenario.apply(MissionSpec(heading=heading, depth=depth, end_time=end_time))
+    rec = run_mission(spec, shadow=False)
+    fin_limit = scenario.physics_config().fin_limit
+    if rec.diverged:
+        return SetRun(scenario.name, math.inf, False, (), ("diverged",), math.nan, math.nan,
+                      math.nan, {})  # fmt: skip
+    run = rec.to_run(s.label)
+    summary = summarize(run, fin_limit=fin_limit)
+    res = score_run(run, OBJECTIVE, summary=summary, fin_limit=fin_limit)
+    at_limit = {k: v for k, v in res.constraints.items() if k.endswith("_at_limit")}
+    return SetRun(scenario.name, res.value, res.feasible, res.relay, res.violations, res.eq12,
+                  summary.rms_depth_error_last200_m, summary.rms_yaw_error_last200_deg,
+                  at_limit)  # fmt: skip
+
+
+def robustness(sets: Sequence[ShippedSet], end_time: float = 300.0) -> dict[str, list[SetRun]]:
+    """Every set on the nominal run and on each held-out scenario."""
+    scenarios = (NOMINAL, *resolve(HELD_OUT))
+    return {s.label: [fly(s, sc, end_time) for sc in scenarios] for s in sets}
+
+
+# -- the robust sets -------------------------------------------------------------------------------
+def robust_file(type_name: str) -> Path:
+    """``auv_control_node/params/<type>_robust.yaml`` (relative to the repository root)."""
+    return Path("auv_control_node") / "params" / f"{type_name}_robust.yaml"
+
+
+def ship(plan: Plan, best: Judged, path: Path, nominal_score: float) -> Path:
+    """Write the robust best of one type as a complete parameter file (loaded after the graph's
+    own controller files and nothing else)."""
+    r = best.result
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_param_file(path, r.space, r.best_position, seed=best.seed, fitness=r.best_fitness,
+                     results=r.results_path)  # fmt: skip
+    budget = f"seeds {', '.join(map(str, plan.seeds))}, {plan.particles} x {plan.generations}"
+    note = (
+        f"# Robust {display_name(best.type_name)} set (python -m auv_studies.verdict --ship): the\n"
+        f"# robust tuning's best of {budget}{'' if plan.full else ' (a reduced run)'}, chosen by\n"
+        f"# its training score; objective {OBJECTIVE} with the fin constraints over the 8\n"
+        f"# training scenarios (tuner/data/scenarios/training.yaml), their {AGGREGATE}.\n"
+        f"# Search space: cascade, the aids (integral ki, yaw_rate_ff_gain; feed-forward from the\n"
+        f"# speed through the water) and tuner/data/robust_ranges.yaml.\n"
+        f"# Load after the graph's own controller files (auv_launch/graphs/spiral_dive.yaml:\n"
+        f"# fopid_cascade, ts_flc_cascade, sifoflc_cascade) and nothing else.\n"
+        f"# training fitness ({AGGREGATE} over the scenarios): {r.best_fitness!r}\n"
+        f"# nominal {OBJECTIVE} score: {nominal_score!r}\n"
+    )
+    path.write_text(note + path.read_text(encoding="utf-8"), encoding="utf-8")
+    return path
+
+
+def graph_file(plan: Plan, shipped: Path, type_name: str) -> Path:
+    """The default graph with ``shipped`` loaded after both controllers' own files."""
+    default = resources.files("auv_launch") / "graphs" / "spiral_dive.yaml"
+    doc = yaml.safe_load(default.read_text(encoding="utf-8"))
+    for node in CONTROLLER_NODES:
+        doc["nodes"][node]["param_files"].append(str(shipped.resolve()))
+        doc["nodes"][node].setdefault("parameters", {})["controller_type"] = type_name
+    path = plan.out / f"graph_{type_name}_robust.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def file_alone(plan: Plan, shipped: Path, type_name: str, options: EvaluationOptions,
+               engine: str = "mission") -> EvaluationRecord:  # fmt: skip
+    """Evaluate the shipped file with no override (the graph's files, then the file)."""
+    graph = graph_file(plan, shipped, type_name)
+    opts = dataclasses.replace(options, graph=str(graph), engine=engine, mode="composed")
+    folder = plan.out / "shipped" / f"{type_name}_{engine}_{opts.scenarios or 'nominal'}"
+    if folder.exists():
+        shutil.rmtree(folder)
+    task = EvaluationTask(0, 0, (), {}, {"auv_sim.end_time": plan.end_time}, str(folder), opts)
+    return evaluate(task)[-1]
+
+
+# -- formatting ------------------------------------------------------------------------------------
+def _f(x: float, fmt: str = ".4g") -> str:
+    return format(x, fmt) if isinstance(x, int | float) and math.isfinite(x) else "-"
+
+
+def _md_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
+            *("| " + " | ".join(r) + " |" for r in rows)]  # fmt: skip
+
+
+def render(
+    plan: Plan,
+    judged: Sequence[Judged],
+    graph_checks: dict[tuple[str, str], tuple[float, float]],
+    table: dict[str, list[SetRun]],
+    shipped: dict[str, dict[str, Any]],
+    *,
+    command: str,
+    started: str,
+    load: str,
+    wall: float,
+) -> str:
+    """The report (markdown)."""
+    budget = (f"seeds {', '.join(map(str, plan.seeds))}, {plan.particles} particles x "
+              f"{plan.generations} generations ({plan.particles * (plan.generations + 1)} "
+              "evaluations per tuning)")  # fmt: skip
+    kind = "the full study" if plan.full else (
+        "a REDUCED run (the full study is seeds 1-5 at 10 particles x 20 generations): "
+        "its statistics have fewer seeds and a smaller budget than the full one")  # fmt: skip
+    lines = [
+        f"`{command}`, started {started}, load average {load}, {wall / 60:.0f} min on "
+        f"{plan.workers} worker(s): {kind}; {budget}.",
+        "",
+        "Both methods tune the same space (cascade, the aids with the feed-forward from the speed "
+        "through the water, the robust ranges) on the plain loop; `paper` scores Eq. 12 on the "
+        "nominal dive, `robust` the `tracking` objective with the fin constraints over the 8 "
+        "training scenarios (their mean). Every seed's best is judged on the 8 held-out "
+        "scenarios by `tracking` with the constraints (their mean; an infeasible run scores above "
+        "100, so each adds 100 / 8): lower is better.",
+        "",
+    ]
+    rows = []
+    groups: dict[tuple[str, str], list[Judged]] = {}
+    for j in judged:
+        groups.setdefault((j.method, j.type_name), []).append(j)
+    for (method, t), js in groups.items():
+        held = describe([j.held.fitness for j in js])
+        nominal_eq12 = describe([j.nominal.summary.get("scenarios", {}).get("nominal", {})
+                                 .get("eq12", math.nan) for j in js])  # fmt: skip
+        runs = len(js) * 8
+        rows.append([display_name(t), method, _f(held.median), _f(held.min),
+                     _f(nominal_eq12.median), f"{sum(j.relays for j in js)} of {runs}",
+                     f"{sum(j.infeasible for j in js)} of {runs}",
+                     f"{sum(1 for j in js if j.infeasible == 0)} of {len(js)}"])  # fmt: skip
+    lines += ["Held-out score of each seed's best (median, best), its nominal Eq. 12 (median), "
+              "relay cycles and constraint-violating runs among the held-out runs, and seeds "
+              "whose best is feasible in all 8:", ""]  # fmt: skip
+    lines += _md_table(["type", "method", "held-out median", "held-out best",
+                        "nominal Eq. 12 median", "relay cycles", "infeasible runs",
+                        "feasible seeds"], rows)  # fmt: skip
+    lines += ["", f"Rank tests on the held-out score (two-sided; with n = {len(plan.seeds)} per "
+              f"group the smallest Mann-Whitney p is {min_mwu_p(*[len(plan.seeds)] * 2):.4f}):",
+              ""]  # fmt: skip
+    for method in METHODS:
+        tests = rank_tests({display_name(t): [j.held.fitness for j in groups.get((method, t), [])]
+                            for t in plan.types})  # fmt: skip
+        pairs = "; ".join(f"{p.a} vs {p.b} p {_f(p.p, '.3g')}" for p in tests.pairs)
+        lines.append(f"* {method}: Kruskal-Wallis across the types p {_f(tests.p, '.3g')}; {pairs}")
+    for t in plan.types:
+        pr = rank_tests({m: [j.held.fitness for j in groups.get((m, t), [])] for m in METHODS})
+        if pr.pairs:
+            p = pr.pairs[0]
+            lines.append(f"* {display_name(t)}: paper vs robust, Mann-Whitney U {_f(p.u, '.3g')}, "
+                         f"p {_f(p.p, '.3g')}")  # fmt: skip
+    lines += ["", "Each type's best of each method (by its training score) nominally in the "
+              "recorded graph (composed, bag) against the plain loop, same objective:",
+              ""]  # fmt: skip
+    for (method, t), (graph, loop) in graph_checks.items():
+        lines.append(f"* {display_name(t)} {method}: graph {graph!r}, plain loop {loop!r}, "
+                     f"|difference| {abs(graph - loop):.3g}")  # fmt: skip
+    lines += ["", "The robustness of the shipped sets (plain loop, 300 s; depth RMS over the last "
+              "200 s [m]; mismatch: the worse of the two pure coefficient draws; noise: 5 cm / "
+              "1 deg / 0.3 deg with one tick of latency; feasible and relay: of the 8 held-out "
+              "runs; F: nominal Eq. 12):", ""]  # fmt: skip
+    rows = []
+    for label, runs in table.items():
+        by = {r.scenario: r for r in runs}
+        held = [r for r in runs if r.scenario != "nominal"]
+        mism = max((by[n].depth_rms for n in ("coefficients_c", "coefficients_d") if n in by),
+                   default=math.nan)  # fmt: skip
+        rows.append([label, _f(by["nominal"].eq12, ".2f"), _f(by["nominal"].depth_rms, ".3g"),
+                     _f(by["ballast_thesis"].depth_rms, ".3g"),
+                     _f(by["current_030_from_135"].depth_rms, ".3g"), _f(mism, ".3g"),
+                     _f(by["noise_latency"].depth_rms, ".3g"),
+                     _f(100 * max(by["noise_latency"].at_limit.values(), default=math.nan), ".1f"),
+                     f"{sum(r.feasible for r in held)}/{len(held)}",
+                     f"{sum(bool(r.relay) for r in held)}/{len(held)}",
+                     _f(float(np.mean([r.score for r in held])), ".2f")])  # fmt: skip
+    lines += _md_table(["set", "F", "nominal", "ballast +7 N", "current 0.3", "mismatch",
+                        "noise", "noise: fin at limit [%]", "feasible", "relay",
+                        "held-out mean score"], rows)  # fmt: skip
+    sifo = {k: v for k, v in table.items() if k.startswith("sifoflc")}
+    if sifo:
+        best = min(sifo, key=lambda k: float(np.mean([r.score for r in sifo[k]
+                                                      if r.scenario != "nominal"])))  # fmt: skip
+        lines += ["", f"The SIFOFLC set that holds best on the held-out scenarios (lowest mean "
+                  f"score): {best}."]  # fmt: skip
+    if shipped:
+        lines += ["", "The shipped robust sets (`auv_control_node/params/<type>_robust.yaml`), "
+                  "each checked:", ""]  # fmt: skip
+        for t, c in shipped.items():
+            lines.append(f"* {display_name(t)}: {c['path']}: the file alone reproduces the "
+                         f"training fitness {c['train']!r} as {c['alone']!r} (|difference| "
+                         f"{abs(c['alone'] - c['train']):.3g}); recorded graph {c['graph']!r} vs "
+                         f"plain loop {c['loop']!r} nominally; held-out: fin at its limit at most "
+                         f"{100 * c['max_limit']:.2f} % of the steady window (check <= 1 %: "
+                         f"{'yes' if c['limit_ok'] else 'NO'}), relay cycles {c['relays']} (check "
+                         f"none: {'yes' if c['relays'] == 0 else 'NO'}), ballast depth RMS "
+                         f"{c['ballast']:.3g} m vs nominal {c['nominal']:.3g} m (check <= "
+                         f"max(2x, 1 mm): {'yes' if c['ballast_ok'] else 'NO'})")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m auv_studies.verdict",
+                                description=__doc__.split("\n\n")[0])  # fmt: skip
+    p.add_argument("--out", default="bags/study_verdict", help="work folder (git-ignored)")
+    p.add_argument("--report", default="docs/stability_output/study_verdict.txt")
+    p.add_argument("--types", nargs="+", choices=CONTROLLER_TYPES, default=list(CONTROLLER_TYPES))
+    p.add_argument("--seeds", nargs="+", type=int, default=list(FULL["seeds"]))
+    p.add_argument("--particles", type=int, default=FULL["particles"])
+    p.add_argument("--generations", type=int, default=FULL["generations"])
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--end-time", type=float, default=300.0)
+    p.add_argument(
+        "--ship", action="store_true", help="write auv_control_node/params/*_robust.yaml"
+    )
+    return p
+
+
+def main(argv: Sequence[str] | None = None, log: Callable[[str], None] = print) -> int:
+    args = _parser().parse_args(argv)
+    t0, load = time.monotonic(), load_average()
+    started = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
+    plan = Plan(Path(args.out), tuple(args.types), tuple(args.seeds), args.particles,
+                args.generations, args.workers, args.end_time)  # fmt: skip
+    command = " ".join(["python -m auv_studies.verdict", *(sys.argv[1:] if argv is None else argv)])
+    log(f"{command}: {'full' if plan.full else 'REDUCED'} run, {len(plan.cases())} tunings")
+    judged = []
+    for method, t, seed in plan.cases():
+        log(f"  tuning {t} {method} seed {seed}")
+        result = run_tuning(plan, method, t, seed)
+        judged.append(judge(plan, method, t, seed, result))
+        log(f"  -> training {result.best_fitness:.6g}, held-out {judged[-1].held.fitness:.6g}")
+    bests: dict[tuple[str, str], Judged] = {}
+    for j in judged:
+        key = (j.method, j.type_name)
+        if key not in bests or (j.train, j.seed) < (bests[key].train, bests[key].seed):
+            bests[key] = j
+    graph_checks = {}
+    for key, b in bests.items():
+        log(f"  graph re-run of the best {key}")
+        check = validate(b.result.space, b.result.best_position, judging(plan.end_time),
+                         plan.out / "graph" / f"{key[1]}_{key[0]}", held_out="nominal")  # fmt: skip
+        graph_checks[key] = (check.graph.fitness, check.nominal.fitness)
+    robust_paths, shipped = {}, {}
+    for t in plan.types:
+        b = bests.get(("robust", t))
+        if b is None:
+            continue
+        nominal = b.nominal.fitness
+        path = robust_file(t) if args.ship else plan.out / "params" / f"{t}_robust.yaml"
+        robust_paths[t] = ship(plan, b, path, nominal)
+        train = file_alone(plan, path, t, evaluation("robust", plan.end_time))
+        nom_opts = dataclasses.replace(judging(plan.end_time), scenarios="nominal")
+        loop = file_alone(plan, path, t, nom_opts)
+        graph = file_alone(plan, path, t, nom_opts, engine="graph")
+        held = b.scenarios
+        max_limit = max(v for e in held.values() for k, v in e.get("constraints", {}).items()
+                        if k.endswith("_at_limit"))  # fmt: skip
+        nominal_rms = b.nominal.summary["scenarios"]["nominal"]["rms_depth_error_last200_m"]
+        ballast = held["ballast_thesis"]["rms_depth_error_last200_m"]
+        shipped[t] = {"path": str(path), "train": b.train, "alone": train.fitness,
+                      "graph": graph.fitness, "loop": loop.fitness, "max_limit": max_limit,
+                      "limit_ok": max_limit <= LIMIT_SHARE,
+                      "relays": sum(1 for e in held.values() if e.get("relay")),
+                      "nominal": nominal_rms, "ballast": ballast,
+                      "ballast_ok": ballast <= max(2.0 * nominal_rms, 1e-3)}  # fmt: skip
+    log("  the shipped sets on every held-out scenario")
+    table = robustness(shipped_sets(robust_paths), plan.end_time)
+    text = render(plan, judged, graph_checks, table, shipped if args.ship else {},
+                  command=command, started=started, load=load,
+                  wall=time.monotonic() - t0)  # fmt: skip
+    log(text)
+    if args.report:
+        Path(args.report).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.report).write_text(text, encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

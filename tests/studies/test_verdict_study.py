@@ -1,0 +1,41 @@
+"""The verdict study (auv_studies.verdict) end to end on a tiny budget: tunings of both methods,
+held-out judging, graph re-runs, the robustness table and the shipped set's checks; a reduced
+run says so."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from auv_studies.verdict import FULL, Plan, evaluation, main
+
+pytestmark = pytest.mark.graph
+
+
+def test_the_plan_knows_a_full_study_from_a_reduced_one(tmp_path: Path):
+    assert Plan(tmp_path).full
+    assert not Plan(tmp_path, seeds=(1, 2, 3)).full
+    assert not Plan(tmp_path, generations=10).full
+    assert FULL["particles"] * (FULL["generations"] + 1) * 8 == 1680  # missions of a robust one
+    paper, robust = evaluation("paper"), evaluation("robust")
+    assert paper.paper and not robust.paper
+    assert (robust.scenarios, robust.objective, robust.aggregate) == (
+        "training",
+        "tracking",
+        "mean",
+    )
+
+
+def test_a_tiny_reduced_run_goes_through_every_step(tmp_path: Path):
+    report = tmp_path / "verdict.txt"
+    args = ["--types", "ts_flc", "--seeds", "1", "--particles", "1", "--generations", "0",
+            "--end-time", "20", "--workers", "1", "--out", str(tmp_path / "w"),
+            "--report", str(report)]  # fmt: skip
+    assert main(args, log=lambda _: None) == 0
+    text = report.read_text(encoding="utf-8")
+    assert "a REDUCED run" in text and "| T-S FLC | robust |" in text
+    assert "T-S FLC robust: graph" in text and "|difference| 0" in text
+    assert "| ts_flc robust (this study) |" in text and "| sifoflc working |" in text
+    assert "The SIFOFLC set that holds best on the held-out scenarios" in text
+    assert (tmp_path / "w" / "params" / "ts_flc_robust.yaml").is_file()  # not shipped: no --ship
