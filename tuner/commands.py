@@ -30,6 +30,7 @@ from auv_score.command import strict_json
 from auv_score.errors import MetricsError, SignalError
 from auv_score.summary import format_summary, summarize
 from tuner.errors import TunerError
+from tuner.scenarios import resolve, resolve_one, scenario_run_overrides
 from tuner.spiral_graph import spiral_dive_graph, with_live_view
 
 PARAMS = importlib.resources.files("auv_control_node") / "params"
@@ -115,9 +116,12 @@ def run(
     as_json: bool = False,
     progress: bool = True,
     live: int | None = None,
+    scenario: str | None = None,
 ) -> int:
     """Run the spiral dive as a ROS graph, record it, summarize it, plot it; with ``live`` (a TCP
-    port) the live view for Foxglove runs in the graph, on 127.0.0.1:<live>."""
+    port) the live view for Foxglove runs in the graph, on 127.0.0.1:<live>; with ``scenario``
+    (:func:`tuner.scenarios.resolve_one`) the simulator flies that off-nominal condition and the
+    bag's ``auv_bag/run`` metadata record says which."""
     if controller not in CONTROLLER_TYPES:
         print(
             f"error: unknown controller {controller!r}; known: {', '.join(CONTROLLER_TYPES)}",
@@ -139,14 +143,19 @@ def run(
                 f"live view: open {websocket_url(host, live)} in Foxglove (Open connection), "
                 f"or {app_url(host, live)}"
             )
+        flown = resolve_one(scenario) if scenario else None
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_dir = output_folder(out, "--out") / (name or f"{controller}_{param_file.stem}_{stamp}")
         output_folder(run_dir, "--name")
+        if flown is not None:
+            overrides = {**overrides, **scenario_run_overrides(flown, run_dir)}
         log = sys.stderr
         if not as_json:
             print(
                 f"spiral dive: {controller}, parameters {param_file}, {mode} mode, "
-                f"{end_time:.0f} s of sim time -> {run_dir}",
+                f"{end_time:.0f} s of sim time"
+                + (f", scenario {flown.name} ({flown.source})" if flown else "")
+                + f" -> {run_dir}",
                 file=log,
             )
         if live_note:
@@ -202,6 +211,7 @@ def run(
         "graph_message": result.summary,
         "wall_time_s": result.wall_time,
         "bag": str(bag),
+        "scenario": flown.to_dict() if flown is not None else None,
         "plots": [str(p) for p in pngs],
         "summary": summary.as_dict(),
         "gaps": [g.as_dict() for g in data.gaps],
@@ -284,13 +294,25 @@ def tune(
     end_time: float = 300.0,
     mode: str = "composed",
     progress: bool = True,
+    engine: str = "graph",
+    scenario: str | None = None,
+    held_out: str | None = None,
+    objective: str = "eq12",
+    aggregate: str = "mean",
+    cvar_fraction: float = 0.25,
+    aids: bool = False,
+    robust_ranges: bool = False,
 ) -> int:
-    """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search)."""
+    """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search);
+    with ``scenario`` a robust tuning over that set, with ``held_out`` the best re-run there and
+    in the recorded graph."""
+    from auv_score.objectives import load_objectives
     from tuner.search.evaluate import EvaluationOptions
     from tuner.search.tune import TuneInterrupted
     from tuner.search.tune import tune as run_tune
 
-    stem = name or f"{controller}_{structure}_seed{seed}"
+    robust = f"_{objective}_{scenario}" if scenario or objective != "eq12" else ""
+    stem = name or f"{controller}_{structure}{'_aids' if aids else ''}{robust}_seed{seed}"
     try:
         results = output_folder(out, "--out") / f"{stem}.jsonl"
     except TunerError as err:
@@ -308,18 +330,33 @@ def tune(
         )
         log.flush()
 
+    training = f", scenarios {scenario} ({aggregate})" if scenario else ""
     print(
-        f"HPSO: {controller} ({structure}), seed {seed}, {particles} particles x "
-        f"{generations} generations, {workers} worker(s) [{backend}] -> {results}",
+        f"HPSO: {controller} ({structure}{', aids searched' if aids else ''}), seed {seed}, "
+        f"{particles} particles x {generations} generations, objective {objective}{training}, "
+        f"{engine} engine, {workers} worker(s) [{backend}] -> {results}",
         file=log,
     )
     try:
+        load_objectives().get(objective)  # an unknown objective: one error line, before any run
+        if scenario:
+            resolve(scenario)
+        evaluation = EvaluationOptions(
+            end_time=end_time,
+            mode=mode,
+            engine=engine,
+            scenarios=scenario or "",
+            objective=objective,
+            aggregate=aggregate,
+            cvar_fraction=cvar_fraction,
+        )
         with _interrupt_on_sigterm():
             result = run_tune(
                 controller, structure=structure, seed=seed, workers=workers,
                 generations=generations, particles=particles, backend=backend, address=address,
                 results_path=results, resume=resume, prune_bags=not keep_bags, end_time=end_time,
-                progress=show, evaluation=EvaluationOptions(end_time=end_time, mode=mode),
+                progress=show, evaluation=evaluation, aids=aids, held_out=held_out,
+                robust_ranges=robust_ranges,
             )  # fmt: skip
     except TuneInterrupted as err:
         print(f"interrupted after {err.evaluations} evaluations; resume with --resume", file=log)

@@ -9,6 +9,12 @@ is measured (yaw and pitch go through the odometry quaternion, as in the nodes),
 the references at t_k, every controller whose period divides t_k computes its fin command, and the
 simulator integrates [t_k, t_k+1] with the latest commands (held between controller ticks).
 
+The nodes step the inactive types' shadow cores every tick (and discard their outputs) to be warm
+at a swap. A run without swaps does not need them: ``run_mission(spec, shadow=False)`` (the
+tuner's mission engine) runs each axis with ``swap_init = prime``, which steps the active core
+alone; its commands are the same bit for bit (``tests/tuner/test_mission_speed.py``), at about
+a quarter less wall time.
+
 Sensors (``MissionSpec.sensors``, :mod:`auv_sim_node.sensors`): the controllers see the measured
 state of each tick (what the simulator node publishes on the odometry topics), the record keeps
 the true state (what it publishes on ``odom/truth``, and what scoring uses); the measured one is
@@ -18,6 +24,7 @@ in :attr:`MissionRecord.measured`. Off (``None`` or all options at 0), the loop 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -134,17 +141,37 @@ def measure(state: tuple[float, ...]) -> Measurement:
     return Measurement(psi=psi, z=float(state[2]), theta=theta, u=float(state[6]))
 
 
-def run_mission(spec: MissionSpec, *, divergence_depth: float = 1e3) -> MissionRecord:
-    """Run the mission; stops early (``diverged``) on a non-finite state or absurd excursion."""
-    vehicle = spec.vehicle if spec.vehicle is not None else load_vehicle()
+@functools.cache
+def _packaged_vehicle() -> VehicleParams:
+    """The packaged vehicle file, read once (the parameters are frozen)."""
+    return load_vehicle()
+
+
+def _unshadowed(cfg: AxisConfig) -> AxisConfig:
+    """``cfg`` with ``swap_init = prime``: only the active core is stepped (no swap follows)."""
+    return cfg if cfg.swap_init == "prime" else dataclasses.replace(cfg, swap_init="prime")
+
+
+def run_mission(
+    spec: MissionSpec, *, divergence_depth: float = 1e3, shadow: bool = True
+) -> MissionRecord:
+    """Run the mission; stops early (``diverged``) on a non-finite state or absurd excursion.
+
+    ``shadow=False``: do not step the inactive types' cores (module docstring; only for a run in
+    which no axis swaps its type).
+    """
+    vehicle = spec.vehicle if spec.vehicle is not None else _packaged_vehicle()
     sim = VehicleSimulator(vehicle, spec.physics)
     sensors = SensorModel(spec.sensors) if spec.sensors is not None else None
     if sensors is not None and not sensors.enabled:
         sensors = None
     guide = SpiralReference(spec.guidance)
+    cfgs = {"heading": spec.heading.cfg, "depth": spec.depth.cfg}
+    if not shadow:  # no swap in this run: the inactive types' shadow cores are not stepped
+        cfgs = {axis: _unshadowed(cfg) for axis, cfg in cfgs.items()}
     laws = {
-        "heading": AxisController("heading", spec.heading.cfg, spec.heading.params),
-        "depth": AxisController("depth", spec.depth.cfg, spec.depth.params),
+        "heading": AxisController("heading", cfgs["heading"], spec.heading.params),
+        "depth": AxisController("depth", cfgs["depth"], spec.depth.params),
     }
     tick_ns = round(spec.tick_period * 1e9)
     period_ns = {axis: round(law.cfg.control_period * 1e9) for axis, law in laws.items()}

@@ -57,6 +57,8 @@ Run it with ``python -m auv_bag.ros.recorder_node --ros-args -p output:=run.mcap
   (:meth:`RecorderNode.verdict`, :mod:`auv_contract.verdict`): ``finished`` or ``fault`` (the
   simulator's final status, with its message and time) or ``stopped`` (the bag was finished
   before the simulator reported an end: SIGINT/SIGTERM, a write error, the run still going).
+* **What the run flew**: ``run_metadata`` (a JSON object of strings, e.g. the off-nominal
+  scenario ``auv-tuner run --scenario`` gives it) becomes the ``auv_bag/run`` metadata record.
 * **Crash safety**: the writer flushes every ``flush_period`` of sim time; :meth:`close` (also run
   by ``run_nodes`` after SIGINT/SIGTERM, when the context is already gone) finishes the file with
   what it has. ``auv_bag.repair`` turns a killed recorder's file into a finished one.
@@ -90,9 +92,11 @@ from rclpy.serialization import deserialize_message
 from auv_bag.errors import BagError
 from auv_bag.recorder_config import (
     ALL_TOPICS,
+    RUN_METADATA,
     TOPICS_DOC,
     RecorderConfig,
     contract_kind,
+    parse_run_metadata,
     parse_topics,
     select_topics,
 )
@@ -790,6 +794,8 @@ class RecorderNode(Node):
         try:
             writer.add_metadata(EXPECTED_METADATA, expected)
             writer.add_metadata(VERDICT_METADATA, verdict.as_record())
+            if self._cfg.run_metadata:  # what the run flew (e.g. its scenario)
+                writer.add_metadata(RUN_METADATA, parse_run_metadata(self._cfg.run_metadata))
             writer.close()
         except (BagError, OSError) as err:
             self.exit_code = 1
