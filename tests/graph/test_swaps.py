@@ -134,6 +134,8 @@ def test_swap_to_a_type_never_loaded_is_refused_with_how_to_load_it(ros_context)
         [
             Parameter("cascade_depth.fopid.kp", value=-1.5),
             Parameter("cascade_pitch.fopid.kp", value=-0.6),
+            Parameter("cascade_pitch.fopid.kd", value=-1.4),  # without it: unstable (safety)
+            Parameter("cascade_pitch.fopid.mu", value=1.4),
             Parameter("controller_type", value="fopid"),
         ]
     )
