@@ -139,8 +139,8 @@ def test_swap_to_a_type_never_loaded_is_refused_with_how_to_load_it(ros_context)
             Parameter("controller_type", value="fopid"),
         ]
     )
-    assert one_each[0].successful and one_each[1].successful and not one_each[2].successful
-    assert "cascade_depth.fopid.{ki, kd, lam, mu}" in one_each[2].reason
+    assert all(r.successful for r in one_each[:-1]) and not one_each[-1].successful
+    assert "cascade_depth.fopid.{ki, kd, lam, mu}" in one_each[-1].reason
     gains = {"cascade_depth": (-0.1, 0.0, 1.0, 1.0), "cascade_pitch": (0.0, -1.4, 1.0, 1.4)}
     rest = [
         Parameter(f"{stage}.fopid.{name}", value=value)
