@@ -88,6 +88,13 @@ STUDIES = (
          "docs/stability_output/study_sensors_tuned.txt"),
         "docs/stability_output/study_sensors_tuned.txt", 10.0,
     ),
+    Study(
+        "verdict",
+        "The verdict when the vehicle is not the model: paper-objective and robust tuning, "
+        "judged on held-out scenarios (reduced: seeds 1-3, 10 x 10)",
+        "auv_studies.verdict", ("--seeds", "1", "2", "3", "--generations", "10", "--ship"),
+        "docs/stability_output/study_verdict.txt", 75.0,
+    ),
 )  # fmt: skip
 """The studies of the page, in its order."""
 

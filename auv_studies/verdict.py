@@ -4,6 +4,7 @@ type, judged on held-out scenarios; the robustness of the shipped sets; the robu
     nice -n 10 python -m auv_studies.verdict                       # seeds 1-5, 10 x 20 (full)
     nice -n 10 python -m auv_studies.verdict --seeds 1 2 3 --generations 10   # a reduced run
     python -m auv_studies.verdict --ship                           # also write the robust sets
+    python -m auv_studies.verdict --scenario FILE --held-out FILE  # other scenario sets
 
 Run it from the repository root (the report and the shipped files are relative paths).
 
@@ -31,8 +32,10 @@ Run it from the repository root (the report and the shipped files are relative p
   study_tuning_params``) and the robust bests of this study, on the nominal run and on every
   held-out scenario: depth RMS nominally, in the ballast, current, coefficient (the worse draw)
   and noise cases, and how many of the 8 held-out runs are feasible or in a relay cycle.
-* **The robust sets** (``--ship``): the robust best of each type (chosen by its training score,
-  never by the held-out one) written to ``auv_control_node/params/<type>_robust.yaml``, complete
+* **The robust sets** (``--ship``): the robust best of each type (the lowest training score,
+  never the held-out one, among the seeds' bests that the controller nodes' runtime gain check,
+  :mod:`auv_control_node.safety`, accepts at the cruise: a set a node would refuse to swap to is
+  not shipped) written to ``auv_control_node/params/<type>_robust.yaml``, complete
   when loaded after the graph's own controller files; checked: its file alone (loaded after the
   graph's files, no override) reproduces the tuning's training fitness to 1e-9, the graph
   reproduces the plain loop, and on every held-out scenario no fin is at its limit more than 1 %
@@ -47,6 +50,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
 import shutil
 import sys
@@ -70,7 +74,7 @@ from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 from tuner.scenarios import NOMINAL, Scenario, resolve
 from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate
 from tuner.search.results import EvaluationRecord
-from tuner.search.tune import TuneResult, tune, write_param_file
+from tuner.search.tune import TuneResult, fitness_label, tune, write_param_file
 from tuner.search.validate import validate
 
 METHODS = ("paper", "robust")
@@ -87,12 +91,13 @@ LIMIT_SHARE = 0.01
 """The shipped sets' check: no fin at its limit more than 1 % of the steady window."""
 
 
-def evaluation(method: str, end_time: float = 300.0) -> EvaluationOptions:
-    """How ``method`` scores a particle (module docstring)."""
+def evaluation(method: str, end_time: float = 300.0, training: str = TRAINING) -> EvaluationOptions:
+    """How ``method`` scores a particle (module docstring); ``training``: the robust method's
+    scenarios (a :mod:`tuner.scenarios` reference)."""
     if method == "paper":
         return EvaluationOptions(engine="mission", end_time=end_time)
     if method == "robust":
-        return EvaluationOptions(engine="mission", end_time=end_time, scenarios=TRAINING,
+        return EvaluationOptions(engine="mission", end_time=end_time, scenarios=training,
                                  objective=OBJECTIVE, aggregate=AGGREGATE)  # fmt: skip
     raise ValueError(f"method {method!r}; expected one of: {', '.join(METHODS)}")
 
@@ -113,12 +118,17 @@ class Plan:
     generations: int = 20
     workers: int = 2
     end_time: float = 300.0
+    training: str = TRAINING
+    """The robust method's training scenarios (a :mod:`tuner.scenarios` reference)."""
+    held_out: str = HELD_OUT
+    """The scenarios every best is judged on."""
 
     @property
     def full(self) -> bool:
         """Seeds 1-5 at the paper's budget, the 300 s dive (else: a reduced run)."""
         return (tuple(self.seeds) == FULL["seeds"] and self.particles == FULL["particles"]
-                and self.generations == FULL["generations"] and self.end_time == 300.0)  # fmt: skip
+                and self.generations == FULL["generations"] and self.end_time == 300.0
+                and (self.training, self.held_out) == (TRAINING, HELD_OUT))  # fmt: skip
 
     def results_path(self, method: str, type_name: str, seed: int) -> Path:
         """The results file of one tuning."""
@@ -136,7 +146,8 @@ def run_tuning(plan: Plan, method: str, type_name: str, seed: int) -> TuneResult
     return tune(type_name, structure="cascade", seed=seed, workers=plan.workers,
                 backend="local" if plan.workers > 1 else "inline", results_path=path,
                 resume=path.exists(), end_time=plan.end_time, generations=plan.generations,
-                particles=plan.particles, evaluation=evaluation(method, plan.end_time),
+                particles=plan.particles,
+                evaluation=evaluation(method, plan.end_time, plan.training),
                 aids=True, robust_ranges=True)  # fmt: skip
 
 
@@ -174,7 +185,7 @@ def judge(plan: Plan, method: str, type_name: str, seed: int, result: TuneResult
     """The held-out runs of one tuning's best (plain loop, the judging yardstick)."""
     folder = plan.out / "held_out" / f"{type_name}_{method}_seed{seed}"
     check = validate(result.space, result.best_position, judging(plan.end_time), folder,
-                     held_out=HELD_OUT, graph=False)  # fmt: skip
+                     held_out=plan.held_out, graph=False)  # fmt: skip
     return Judged(method, type_name, seed, result.best_fitness, result, check.nominal,
                   check.held_out)  # fmt: skip
 
@@ -252,13 +263,38 @@ def fly(s: ShippedSet, scenario: Scenario, end_time: float = 300.0) -> SetRun:
                   at_limit)  # fmt: skip
 
 
-def robustness(sets: Sequence[ShippedSet], end_time: float = 300.0) -> dict[str, list[SetRun]]:
+def robustness(
+    sets: Sequence[ShippedSet], end_time: float = 300.0, held_out: str = HELD_OUT
+) -> dict[str, list[SetRun]]:
     """Every set on the nominal run and on each held-out scenario."""
-    scenarios = (NOMINAL, *resolve(HELD_OUT))
+    scenarios = (NOMINAL, *resolve(held_out))
     return {s.label: [fly(s, sc, end_time) for sc in scenarios] for s in sets}
 
 
 # -- the robust sets -------------------------------------------------------------------------------
+def gain_check(files: Sequence[Path], type_name: str) -> str:
+    """Why the controller nodes' runtime gain check (:mod:`auv_control_node.safety`) would refuse
+    a swap to this stack at the cruise ("" if it would not)."""
+    from auv_control_node.axis import AxisController
+    from auv_control_node.safety import check_axis
+
+    for axis in ("heading", "depth"):
+        setup = axis_setup_from_files(*files, controller_type=type_name)
+        law = AxisController(axis, setup.cfg, setup.params)
+        stages = {s: (type_name, law.config_of(s, type_name), law.integral_config(s))
+                  for s in law.stages}  # fmt: skip
+        structure = setup.cfg.structure if axis == "depth" else "direct"
+        check = check_axis(axis, structure, stages, setup.cfg.control_period)
+        if not check.safe:
+            return check.reason
+    return ""
+
+
+def tuned_files(j: Judged) -> tuple[Path, ...]:
+    """The stack a tuning's best flies: the graph's controller files, then its parameter file."""
+    return (*(param_file(f"{x}_cascade") for x in _graph_order()), j.result.params_path)
+
+
 def robust_file(type_name: str) -> Path:
     """``auv_control_node/params/<type>_robust.yaml`` (relative to the repository root)."""
     return Path("auv_control_node") / "params" / f"{type_name}_robust.yaml"
@@ -269,13 +305,15 @@ def ship(plan: Plan, best: Judged, path: Path, nominal_score: float) -> Path:
     own controller files and nothing else)."""
     r = best.result
     path.parent.mkdir(parents=True, exist_ok=True)
+    label = fitness_label(evaluation("robust", plan.end_time, plan.training))
     write_param_file(path, r.space, r.best_position, seed=best.seed, fitness=r.best_fitness,
-                     results=r.results_path)  # fmt: skip
+                     results=r.results_path, label=label)  # fmt: skip
     budget = f"seeds {', '.join(map(str, plan.seeds))}, {plan.particles} x {plan.generations}"
     note = (
         f"# Robust {display_name(best.type_name)} set (python -m auv_studies.verdict --ship): the\n"
-        f"# robust tuning's best of {budget}{'' if plan.full else ' (a reduced run)'}, chosen by\n"
-        f"# its training score; objective {OBJECTIVE} with the fin constraints over the 8\n"
+        f"# robust tuning's best of {budget}{'' if plan.full else ' (a reduced run)'}: the lowest\n"
+        f"# training score among the seeds' bests the nodes' runtime gain check accepts\n"
+        f"# (auv_control_node.safety); objective {OBJECTIVE} with the fin constraints over the 8\n"
         f"# training scenarios (tuner/data/scenarios/training.yaml), their {AGGREGATE}.\n"
         f"# Search space: cascade, the aids (integral ki, yaw_rate_ff_gain; feed-forward from the\n"
         f"# speed through the water) and tuner/data/robust_ranges.yaml.\n"
@@ -318,6 +356,10 @@ def _f(x: float, fmt: str = ".4g") -> str:
     return format(x, fmt) if isinstance(x, int | float) and math.isfinite(x) else "-"
 
 
+def _rms(by: dict[str, SetRun], name: str) -> float:
+    return by[name].depth_rms if name in by else math.nan
+
+
 def _md_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
     return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
             *("| " + " | ".join(r) + " |" for r in rows)]  # fmt: skip
@@ -334,17 +376,24 @@ def render(
     started: str,
     load: str,
     wall: float,
+    refused: dict[tuple[str, str, int], str] | None = None,
+    history: Sequence[dict[str, str]] = (),
 ) -> str:
     """The report (markdown)."""
+    refused = refused or {}
     budget = (f"seeds {', '.join(map(str, plan.seeds))}, {plan.particles} particles x "
               f"{plan.generations} generations ({plan.particles * (plan.generations + 1)} "
               "evaluations per tuning)")  # fmt: skip
     kind = "the full study" if plan.full else (
         "a REDUCED run (the full study is seeds 1-5 at 10 particles x 20 generations): "
         "its statistics have fewer seeds and a smaller budget than the full one")  # fmt: skip
+    earlier = [h for h in history if h.get("started") != started]
+    resumed = ("; it resumed the tunings of " + ", ".join(
+        f"an invocation started {h['started']} (load average {h['load']})" for h in earlier)
+        + ", whose wall time is not in the figure") if earlier else ""  # fmt: skip
     lines = [
         f"`{command}`, started {started}, load average {load}, {wall / 60:.0f} min on "
-        f"{plan.workers} worker(s): {kind}; {budget}.",
+        f"{plan.workers} worker(s){resumed}: {kind}; {budget}.",
         "",
         "Both methods tune the same space (cascade, the aids with the feed-forward from the speed "
         "through the water, the robust ranges) on the plain loop; `paper` scores Eq. 12 on the "
@@ -363,16 +412,24 @@ def render(
         nominal_eq12 = describe([j.nominal.summary.get("scenarios", {}).get("nominal", {})
                                  .get("eq12", math.nan) for j in js])  # fmt: skip
         runs = len(js) * 8
+        accepted = sum(1 for j in js if not refused.get((method, t, j.seed), ""))
         rows.append([display_name(t), method, _f(held.median), _f(held.min),
                      _f(nominal_eq12.median), f"{sum(j.relays for j in js)} of {runs}",
                      f"{sum(j.infeasible for j in js)} of {runs}",
-                     f"{sum(1 for j in js if j.infeasible == 0)} of {len(js)}"])  # fmt: skip
+                     f"{sum(1 for j in js if j.infeasible == 0)} of {len(js)}",
+                     f"{accepted} of {len(js)}"])  # fmt: skip
     lines += ["Held-out score of each seed's best (median, best), its nominal Eq. 12 (median), "
-              "relay cycles and constraint-violating runs among the held-out runs, and seeds "
-              "whose best is feasible in all 8:", ""]  # fmt: skip
+              "relay cycles and constraint-violating runs among the held-out runs, seeds "
+              "whose best is feasible in all 8, and seeds whose best the controller nodes' "
+              "runtime gain check accepts (auv_control_node.safety, at the cruise):",
+              ""]  # fmt: skip
     lines += _md_table(["type", "method", "held-out median", "held-out best",
                         "nominal Eq. 12 median", "relay cycles", "infeasible runs",
-                        "feasible seeds"], rows)  # fmt: skip
+                        "feasible seeds", "gain check"], rows)  # fmt: skip
+    why = [f"{display_name(t)} {m} seed {seed}: {reason}"
+           for (m, t, seed), reason in refused.items() if reason]  # fmt: skip
+    if why:
+        lines += ["", "Refused by the runtime gain check:", "", *(f"* {w}" for w in why)]
     lines += ["", f"Rank tests on the held-out score (two-sided; with n = {len(plan.seeds)} per "
               f"group the smallest Mann-Whitney p is {min_mwu_p(*[len(plan.seeds)] * 2):.4f}):",
               ""]  # fmt: skip
@@ -403,11 +460,13 @@ def render(
         held = [r for r in runs if r.scenario != "nominal"]
         mism = max((by[n].depth_rms for n in ("coefficients_c", "coefficients_d") if n in by),
                    default=math.nan)  # fmt: skip
+        noise = by.get("noise_latency")
         rows.append([label, _f(by["nominal"].eq12, ".2f"), _f(by["nominal"].depth_rms, ".3g"),
-                     _f(by["ballast_thesis"].depth_rms, ".3g"),
-                     _f(by["current_030_from_135"].depth_rms, ".3g"), _f(mism, ".3g"),
-                     _f(by["noise_latency"].depth_rms, ".3g"),
-                     _f(100 * max(by["noise_latency"].at_limit.values(), default=math.nan), ".1f"),
+                     _f(_rms(by, "ballast_thesis"), ".3g"),
+                     _f(_rms(by, "current_030_from_135"), ".3g"), _f(mism, ".3g"),
+                     _f(_rms(by, "noise_latency"), ".3g"),
+                     _f(100 * max(noise.at_limit.values(), default=math.nan) if noise else
+                        math.nan, ".1f"),
                      f"{sum(r.feasible for r in held)}/{len(held)}",
                      f"{sum(bool(r.relay) for r in held)}/{len(held)}",
                      _f(float(np.mean([r.score for r in held])), ".2f")])  # fmt: skip
@@ -421,8 +480,9 @@ def render(
         lines += ["", f"The SIFOFLC set that holds best on the held-out scenarios (lowest mean "
                   f"score): {best}."]  # fmt: skip
     if shipped:
-        lines += ["", "The shipped robust sets (`auv_control_node/params/<type>_robust.yaml`), "
-                  "each checked:", ""]  # fmt: skip
+        lines += ["", "The shipped robust sets (`auv_control_node/params/<type>_robust.yaml`: "
+                  "of each type the robust best with the lowest training score among those the "
+                  "runtime gain check accepts), each checked:", ""]  # fmt: skip
         for t, c in shipped.items():
             lines.append(f"* {display_name(t)}: {c['path']}: the file alone reproduces the "
                          f"training fitness {c['train']!r} as {c['alone']!r} (|difference| "
@@ -434,6 +494,16 @@ def render(
                          f"{c['ballast']:.3g} m vs nominal {c['nominal']:.3g} m (check <= "
                          f"max(2x, 1 mm): {'yes' if c['ballast_ok'] else 'NO'})")  # fmt: skip
     return "\n".join(lines) + "\n"
+
+
+def _invocations(out: Path, started: str, load: str) -> list[dict[str, str]]:
+    """This invocation appended to ``<out>/invocations.jsonl``; every one so far (a study killed
+    and resumed runs in several)."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "invocations.jsonl"
+    with path.open("a", encoding="utf-8") as f:
+        f.write(json.dumps({"started": started, "load": load}) + "\n")
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line]
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -448,6 +518,18 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--end-time", type=float, default=300.0)
     p.add_argument(
+        "--scenario",
+        default=TRAINING,
+        metavar="NAME|FILE",
+        help="the robust method's training scenarios (default: training)",
+    )
+    p.add_argument(
+        "--held-out",
+        default=HELD_OUT,
+        metavar="NAME|FILE",
+        help="the scenarios every best is judged on (default: held_out)",
+    )
+    p.add_argument(
         "--ship", action="store_true", help="write auv_control_node/params/*_robust.yaml"
     )
     return p
@@ -458,9 +540,11 @@ def main(argv: Sequence[str] | None = None, log: Callable[[str], None] = print) 
     t0, load = time.monotonic(), load_average()
     started = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     plan = Plan(Path(args.out), tuple(args.types), tuple(args.seeds), args.particles,
-                args.generations, args.workers, args.end_time)  # fmt: skip
+                args.generations, args.workers, args.end_time, args.scenario,
+                args.held_out)  # fmt: skip
     command = " ".join(["python -m auv_studies.verdict", *(sys.argv[1:] if argv is None else argv)])
     log(f"{command}: {'full' if plan.full else 'REDUCED'} run, {len(plan.cases())} tunings")
+    history = _invocations(plan.out, started, load)
     judged = []
     for method, t, seed in plan.cases():
         log(f"  tuning {t} {method} seed {seed}")
@@ -472,6 +556,8 @@ def main(argv: Sequence[str] | None = None, log: Callable[[str], None] = print) 
         key = (j.method, j.type_name)
         if key not in bests or (j.train, j.seed) < (bests[key].train, bests[key].seed):
             bests[key] = j
+    refused = {(j.method, j.type_name, j.seed): gain_check(tuned_files(j), j.type_name)
+               for j in judged}  # fmt: skip
     graph_checks = {}
     for key, b in bests.items():
         log(f"  graph re-run of the best {key}")
@@ -479,14 +565,17 @@ def main(argv: Sequence[str] | None = None, log: Callable[[str], None] = print) 
                          plan.out / "graph" / f"{key[1]}_{key[0]}", held_out="nominal")  # fmt: skip
         graph_checks[key] = (check.graph.fitness, check.nominal.fitness)
     robust_paths, shipped = {}, {}
-    for t in plan.types:
-        b = bests.get(("robust", t))
-        if b is None:
+    for t in plan.types:  # by training score among the bests the runtime check accepts
+        ok = sorted((j for j in judged if j.method == "robust" and j.type_name == t
+                     and not refused[("robust", t, j.seed)]),
+                    key=lambda j: (j.train, j.seed))  # fmt: skip
+        if not ok:
             continue
+        b = ok[0]
         nominal = b.nominal.fitness
         path = robust_file(t) if args.ship else plan.out / "params" / f"{t}_robust.yaml"
         robust_paths[t] = ship(plan, b, path, nominal)
-        train = file_alone(plan, path, t, evaluation("robust", plan.end_time))
+        train = file_alone(plan, path, t, evaluation("robust", plan.end_time, plan.training))
         nom_opts = dataclasses.replace(judging(plan.end_time), scenarios="nominal")
         loop = file_alone(plan, path, t, nom_opts)
         graph = file_alone(plan, path, t, nom_opts, engine="graph")
@@ -494,18 +583,18 @@ def main(argv: Sequence[str] | None = None, log: Callable[[str], None] = print) 
         max_limit = max(v for e in held.values() for k, v in e.get("constraints", {}).items()
                         if k.endswith("_at_limit"))  # fmt: skip
         nominal_rms = b.nominal.summary["scenarios"]["nominal"]["rms_depth_error_last200_m"]
-        ballast = held["ballast_thesis"]["rms_depth_error_last200_m"]
+        ballast = held.get("ballast_thesis", {}).get("rms_depth_error_last200_m", math.nan)
         shipped[t] = {"path": str(path), "train": b.train, "alone": train.fitness,
                       "graph": graph.fitness, "loop": loop.fitness, "max_limit": max_limit,
                       "limit_ok": max_limit <= LIMIT_SHARE,
                       "relays": sum(1 for e in held.values() if e.get("relay")),
                       "nominal": nominal_rms, "ballast": ballast,
-                      "ballast_ok": ballast <= max(2.0 * nominal_rms, 1e-3)}  # fmt: skip
+                      "ballast_ok": bool(ballast <= max(2.0 * nominal_rms, 1e-3))}  # fmt: skip
     log("  the shipped sets on every held-out scenario")
-    table = robustness(shipped_sets(robust_paths), plan.end_time)
+    table = robustness(shipped_sets(robust_paths), plan.end_time, plan.held_out)
     text = render(plan, judged, graph_checks, table, shipped if args.ship else {},
-                  command=command, started=started, load=load,
-                  wall=time.monotonic() - t0)  # fmt: skip
+                  command=command, started=started, load=load, wall=time.monotonic() - t0,
+                  refused=refused, history=history)  # fmt: skip
     log(text)
     if args.report:
         Path(args.report).parent.mkdir(parents=True, exist_ok=True)

@@ -36,6 +36,8 @@ def test_a_tiny_reduced_run_goes_through_every_step(tmp_path: Path):
     text = report.read_text(encoding="utf-8")
     assert "a REDUCED run" in text and "| T-S FLC | robust |" in text
     assert "T-S FLC robust: graph" in text and "|difference| 0" in text
-    assert "| ts_flc robust (this study) |" in text and "| sifoflc working |" in text
+    assert "| sifoflc working |" in text and "| gain check |" in text
     assert "The SIFOFLC set that holds best on the held-out scenarios" in text
-    assert (tmp_path / "w" / "params" / "ts_flc_robust.yaml").is_file()  # not shipped: no --ship
+    kept = (tmp_path / "w" / "params" / "ts_flc_robust.yaml").is_file()  # no --ship: not shipped
+    assert kept == ("| ts_flc robust (this study) |" in text)  # only a set the nodes accept
+    assert kept or "Refused by the runtime gain check" in text

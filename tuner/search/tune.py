@@ -240,7 +240,8 @@ def tune(
         replayed=session.replayed,
     )
     write_param_file(result.params_path, space, result.best_position, seed=seed,
-                     fitness=result.best_fitness, results=path)  # fmt: skip
+                     fitness=result.best_fitness, results=path,
+                     label=fitness_label(ev))  # fmt: skip
     title = f"{controller_type} ({structure}), seed {seed}"
     plot_convergence(result.plot_path, result, title=title)
     text = format_summary(result, seed=seed, metric_set=metric_set)
@@ -360,6 +361,14 @@ def _best_record(
     return None
 
 
+def fitness_label(evaluation: EvaluationOptions) -> str:
+    """What a tuning's fitness is: ``Eq. 12 fitness``, or the robust objective and aggregate."""
+    if evaluation.paper:
+        return "Eq. 12 fitness"
+    where = evaluation.scenarios or "the nominal run"
+    return f"fitness ({evaluation.objective}, the {evaluation.aggregate} over {where})"
+
+
 def write_param_file(
     path: Path,
     space: SearchSpace,
@@ -368,13 +377,15 @@ def write_param_file(
     seed: int,
     fitness: float,
     results: Path,
+    label: str = "Eq. 12 fitness",
 ) -> None:
-    """Write the controller parameter file of ``position`` (``/**: ros__parameters:`` layout)."""
+    """Write the controller parameter file of ``position`` (``/**: ros__parameters:`` layout);
+    ``label`` says what ``fitness`` is (:func:`fitness_label`)."""
     cascade = " + tuner/data/cascade_ranges.yaml" if space.structure == "cascade" else ""
     head = (
         f"# HPSO-tuned {space.controller_type} parameters ({space.structure} structure): paper\n"
         f"# Sect. 4.1 HPSO, Table A1 ranges{cascade}.\n"
-        f"# Best Eq. 12 fitness {fitness:.6g}, seed {seed}, results {results.name}.\n"
+        f"# Best {label} {fitness:.6g}, seed {seed}, results {results.name}.\n"
         "# Holds the tuned fields only; the tuning took the others from the graph's controller\n"
         "# files. Load it with --params-file on both controllers, after those files.\n"
     )
