@@ -1,4 +1,4 @@
-"""Small-signal closed loops of a controller on a sampled plant (pure: numpy; scipy for expm).
+"""Small-signal closed loops of a controller on a sampled plant (pure: numpy only).
 
 The matrices of the heading or direct depth loop (:func:`single_loop`) and of the cascade depth
 loop (:func:`cascade_loop`) with the signs of :mod:`auv_control_node.tracking`, the controllers as
@@ -19,11 +19,29 @@ from auv_control_node.linear import StateSpace
 from auv_control_node.tracking import PITCH_CMD_SIGN, STERN_SIGN_CASCADE
 
 
+def expm(m: np.ndarray) -> np.ndarray:
+    """exp(m) of a square matrix: scaling and squaring of the Taylor series (numpy only).
+
+    m is scaled by 2^-s so that ||m / 2^s||_1 <= 1/4, the series is summed to the 13th power
+    (truncation below 0.25^14 / 14! ~ 4e-20 relative) and squared s times
+    (``tests/control/test_safety.py`` compares it with ``scipy.linalg.expm``).
+    """
+    norm = float(np.linalg.norm(m, 1))
+    s = max(0, math.ceil(math.log2(norm / 0.25))) if norm > 0.25 else 0
+    a = m / 2.0**s
+    term = np.eye(m.shape[0])
+    out = term.copy()
+    for k in range(1, 14):
+        term = term @ a / k
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
 def zoh(a: np.ndarray, b: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
     """(A_d, B_d) of x' = A x + B u with u held over each period ``h`` [s]: the matrix
-    exponential of [[A, B], [0, 0]] h."""
-    from scipy.linalg import expm  # scipy only when a plant is sampled
-
+    exponential of [[A, B], [0, 0]] h (:func:`expm`)."""
     n, m = a.shape[0], b.shape[1]
     big = np.zeros((n + m, n + m))
     big[:n, :n], big[:n, n:] = a, b

@@ -45,6 +45,23 @@ def test_the_plant_file_is_the_model_regenerated():
     assert packaged_path().read_text(encoding="utf-8") == text()
 
 
+def test_the_sampled_plant_is_scipys_zero_order_hold():
+    from scipy.linalg import expm
+
+    from auv_control_node.closed_loop import zoh
+    from auv_control_node.safety import load_plant
+
+    for p in load_plant():
+        for a, b in ((p.a_lon, p.b_lon), (p.a_lat, p.b_lat)):
+            for h in (0.01, 0.05, 1.0):
+                big = np.zeros((a.shape[0] + 1, a.shape[0] + 1))
+                big[:-1, :-1], big[:-1, -1:] = a, b
+                ref = expm(big * h)
+                ad, bd = zoh(a, b, h)
+                np.testing.assert_allclose(ad, ref[:-1, :-1], rtol=1e-12, atol=1e-13)
+                np.testing.assert_allclose(bd, ref[:-1, -1:], rtol=1e-12, atol=1e-13)
+
+
 @pytest.mark.parametrize(("name", "files"), _sets(), ids=[n for n, _ in _sets()])
 def test_every_shipped_and_tuned_set_passes_at_the_cruise(name: str, files: tuple[Path, ...]):
     for axis in ("heading", "depth"):
