@@ -28,6 +28,10 @@ through its integral state, so its integral share is kept; any other law through
 offset), and a retuned integral path continues from the old path's value (its gain acts on the
 error from there on; a path switched off hands its value to the decaying offset). Which retunes
 may apply at all is :mod:`auv_control_node.safety`'s question (the node asks it).
+
+Measurements may be low-pass filtered before any stage sees them (``yaw_filter_tau``,
+``depth_filter_tau``, ``pitch_filter_tau``: :mod:`auv_control_node.measurement_filter`; off by
+default, fixed for a run); the feed-forward's speed is never filtered.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ from typing import Any
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import check_ranges, config_from_mapping, param
 from auv_control_node.aids import IntegralConfig, IntegralPath, pitch_feedforward
+from auv_control_node.measurement_filter import LowPass
 from auv_control_node.registry import CONTROLLER_TYPES, Controller, make_config, make_controller
 from auv_control_node.swap import BLEND_TIME_DEFAULT, StageTransfer
 from auv_control_node.tracking import (
@@ -125,6 +130,32 @@ class AxisConfig:
         "near-zero gains, an unstable loop, a modulus margin below 0.1) refuses; each one is "
         "logged as a warning with the reason",
     )
+    depth_filter_tau: float = param(
+        0.0,
+        "Depth axis: time constant of the first-order low-pass on the measured depth "
+        "(auv_control_node.measurement_filter); 0 = off (the paper's raw measurement)",
+        unit="s",
+        lo=0.0,
+        hi=30.0,
+        read_only=True,
+    )
+    pitch_filter_tau: float = param(
+        0.0,
+        "Cascade depth axis: time constant of the low-pass on the measured pitch; 0 = off",
+        unit="s",
+        lo=0.0,
+        hi=30.0,
+        read_only=True,
+    )
+    yaw_filter_tau: float = param(
+        0.0,
+        "Heading axis: time constant of the low-pass on the measured yaw (continuous through "
+        "+-180 deg); 0 = off",
+        unit="s",
+        lo=0.0,
+        hi=30.0,
+        read_only=True,
+    )
     swap_blend_time: float = param(
         BLEND_TIME_DEFAULT,
         "Bumpless swap: time constant of the decay from the outgoing to the incoming command "
@@ -191,6 +222,14 @@ class AxisController:
         self._retuned_paths: dict[str, IntegralPath] = {}  # stage -> the replaced integral path
         self.output = self.pitch_command = 0.0
         self.held = 0
+        h = cfg.control_period
+        self._filters = (
+            LowPass(cfg.yaw_filter_tau, h, angle=True),
+            LowPass(cfg.depth_filter_tau, h),
+            LowPass(cfg.pitch_filter_tau, h),
+        )
+        self.filtering = any(f.enabled for f in self._filters)
+        """Whether any measurement is filtered (the filters' time constants are read-only)."""
         self.speed = math.nan
         """Forward speed of the last finite measurement [m/s] (NaN before): the operating point
         of the gain check."""
@@ -217,8 +256,10 @@ class AxisController:
 
     def set_run_config(self, cfg: AxisConfig) -> None:
         """Apply a new run config at a tick boundary (type swap, limits, swap mode)."""
-        if cfg.structure != self.cfg.structure or cfg.control_period != self.cfg.control_period:
-            raise ConfigError("structure and control_period cannot change during a run")
+        fixed = ("structure", "control_period", "depth_filter_tau", "pitch_filter_tau",
+                 "yaw_filter_tau")  # fmt: skip
+        if any(getattr(cfg, f) != getattr(self.cfg, f) for f in fixed):
+            raise ConfigError(f"{', '.join(fixed)} cannot change during a run")
         swapping = cfg.controller_type != self.cfg.controller_type
         if swapping and self._outgoing is None:
             self._outgoing = self.cfg.controller_type  # A -> B -> C in one boundary: A -> C
@@ -323,6 +364,11 @@ class AxisController:
             return self.output
         if math.isfinite(meas.u):
             self.speed = meas.u
+        if self.filtering:
+            yaw, depth, pitch = self._filters
+            meas = Measurement(
+                yaw.step(meas.psi), depth.step(meas.z), pitch.step(meas.theta), meas.u
+            )
         self._step(meas, depth_ref, yaw_ref, depth_rate, yaw_rate)
         self._outgoing = None  # a swap's transfer has started
         return self.output

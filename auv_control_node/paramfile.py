@@ -102,8 +102,10 @@ def validate_params(params: Mapping[str, Any], *, source: str = "<params>") -> d
         if not isinstance(value, Mapping) and key not in (*RUN_KEYS, "controller_type"):
             raise ConfigError(f"{source}: unknown setting {key!r}; expected {', '.join(RUN_KEYS)}")
     axes = [key for key in params if key in AXES]
-    if not axes:
-        raise ConfigError(f"{source}: no stage section; expected {' and/or '.join(AXES)}")
+    if not axes and not any(key in RUN_KEYS for key in params):  # an overlay of run settings
+        raise ConfigError(
+            f"{source}: no stage section; expected {' and/or '.join(AXES)} or a run setting"
+        )
     for axis in axes:
         _check_section(source, axis, params[axis])
     return copy.deepcopy(dict(params))

@@ -9,8 +9,8 @@ would leave is uncontrolled or unstable in the small-signal sense:
    frequency from 1e-3 rad/s to Nyquist (kp = ki = kd = 0, r = 0 ...): the axis would not be
    controlled;
 2. **unstable**: the closed loop of the axis (heading: yaw error -> rudder; depth: direct or
-   cascade) on the plant at the current operating point has a pole on or outside the unit
-   circle;
+   cascade) on the plant at the current operating point, with the axis's measurement filters
+   (:mod:`auv_control_node.measurement_filter`), has a pole on or outside the unit circle;
 3. **below the stability margin**: the modulus margin min |1 + L|, the loop broken at the fin,
    is below :data:`MIN_MODULUS_MARGIN` = 0.1 (the Nyquist curve passes closer than that to -1:
    a 10 % change of the fins' effectiveness makes it unstable).
@@ -45,7 +45,7 @@ from auv_contract.errors import ConfigError
 from auv_contract.paramspec import as_dict, config_from_mapping
 from auv_contract.yamlfile import parse_yaml
 from auv_control_node.aids import IntegralConfig
-from auv_control_node.axis import INTEGRAL, STAGES, AxisController
+from auv_control_node.axis import INTEGRAL, STAGES, AxisConfig, AxisController
 from auv_control_node.closed_loop import (
     cascade_loop,
     frequency_grid,
@@ -56,6 +56,7 @@ from auv_control_node.closed_loop import (
     zoh,
 )
 from auv_control_node.linear import StateSpace, controller_ss, oustaloup_ss
+from auv_control_node.measurement_filter import augment, filter_gain
 from auv_control_node.registry import CONTROLLER_TYPES, make_config
 from auv_control_node.tracking import (
     PITCH_CMD_SIGN,
@@ -188,12 +189,20 @@ class LoopCheck:
         return not self.reason
 
 
+def filter_taus(cfg: AxisConfig) -> dict[str, float]:
+    """The measurement filters' time constants of an axis config [s], as :func:`check_axis`
+    takes them."""
+    return {"yaw": cfg.yaw_filter_tau, "depth": cfg.depth_filter_tau,
+            "pitch": cfg.pitch_filter_tau}  # fmt: skip
+
+
 def check_axis(
     axis: str,
     structure: str,
     stages: Mapping[str, tuple[str, Any, IntegralConfig | None]],
     h: float,
     speed: float = math.nan,
+    filter_taus: Mapping[str, float] | None = None,
 ) -> LoopCheck:
     """Check one axis: ``stages`` maps each stage of the axis to ``(type, config, integral)``.
 
@@ -203,7 +212,11 @@ def check_axis(
         stages: The laws that would fly.
         h: Control period [s].
         speed: Forward speed of the operating point [m/s] (NaN: the nominal cruise).
+        filter_taus: The measurement filters' time constants [s] (``yaw``, ``depth``,
+            ``pitch``; missing or 0: unfiltered), part of the loop
+            (:func:`auv_control_node.measurement_filter.augment`).
     """
+    taus = filter_taus or {}
     point = operating_point(speed)
     w = frequency_grid(h, GRID_POINTS)
     models = {s: stage_model(t, cfg, integ, h) for s, (t, cfg, integ) in stages.items()}
@@ -214,21 +227,26 @@ def check_axis(
         reason = (f"near-zero gains in {desc}, below {NEAR_ZERO:g} rad per unit of error at "
                   f"every frequency: the {axis} axis would be uncontrolled")  # fmt: skip
         return LoopCheck(point.speed, gains, math.nan, math.nan, reason)
+
+    def gain(name: str) -> float:
+        return filter_gain(float(taus.get(name, 0.0)), h)
+
     if axis == "heading":
-        a, b = _sampled(point.speed, h, "lateral")
+        a, b, (psi,) = augment(*_sampled(point.speed, h, "lateral"), [_PSI], [gain("yaw")])
         ctrl = models["heading"]
-        acl = single_loop(a, b, _PSI, ctrl, RUDDER_SIGN)
-        loop = RUDDER_SIGN * ctrl.response(w) * response(a, b, _PSI, h, w)
+        acl = single_loop(a, b, psi, ctrl, RUDDER_SIGN)
+        loop = RUDDER_SIGN * ctrl.response(w) * response(a, b, psi, h, w)
     elif structure == "direct":
-        a, b = _sampled(point.speed, h, "longitudinal")
+        a, b, (z,) = augment(*_sampled(point.speed, h, "longitudinal"), [_Z], [gain("depth")])
         ctrl = models["depth"]
-        acl = single_loop(a, b, _Z, ctrl, STERN_SIGN_DIRECT)
-        loop = STERN_SIGN_DIRECT * ctrl.response(w) * response(a, b, _Z, h, w)
+        acl = single_loop(a, b, z, ctrl, STERN_SIGN_DIRECT)
+        loop = STERN_SIGN_DIRECT * ctrl.response(w) * response(a, b, z, h, w)
     else:
-        a, b = _sampled(point.speed, h, "longitudinal")
+        a, b, (z, th) = augment(*_sampled(point.speed, h, "longitudinal"), [_Z, _THETA],
+                                [gain("depth"), gain("pitch")])  # fmt: skip
         outer, inner = models["cascade_depth"], models["cascade_pitch"]
-        acl = cascade_loop(a, b, _Z, _THETA, outer, inner)
-        pz, pt = response(a, b, _Z, h, w), response(a, b, _THETA, h, w)
+        acl = cascade_loop(a, b, z, th, outer, inner)
+        pz, pt = response(a, b, z, h, w), response(a, b, th, h, w)
         loop = STERN_SIGN_CASCADE * inner.response(w) * (PITCH_CMD_SIGN * outer.response(w) * pz
                                                          + pt)  # fmt: skip
     radius = stability_measure(acl, h)
@@ -243,6 +261,29 @@ def check_axis(
                   f"{margin:.3g}, below the stated {MIN_MODULUS_MARGIN:g} (min |1 + L| at the "
                   "fin)")  # fmt: skip
     return LoopCheck(point.speed, gains, radius, margin, reason)
+
+
+def check_law(law: AxisController) -> LoopCheck:
+    """:func:`check_axis` of the law as it flies now: its active type's stages, integral paths
+    and measurement filters, at the operating point of its last measured speed."""
+    active = law.active_type
+    stages = {s: (active, law.config_of(s, active), law.integral_config(s)) for s in law.stages}
+    structure = law.cfg.structure if law.axis == "depth" else "direct"
+    return check_axis(law.axis, structure, stages, law.cfg.control_period, law.speed,
+                      filter_taus(law.cfg))  # fmt: skip
+
+
+def refusal_grade(check: LoopCheck) -> float:
+    """How far a refused axis is from acceptable, in [0, 1] (0: safe): the margin's shortfall
+    (0-0.5), an unstable pole (0.5-1, by its excess over the unit circle), near-zero gains (1).
+    A search that treats refused sets as infeasible moves down this grade towards acceptance."""
+    if check.safe:
+        return 0.0
+    if not math.isfinite(check.spectral_radius):
+        return 1.0
+    if check.spectral_radius >= 1.0:
+        return 0.5 + 0.5 * min(1.0, check.spectral_radius - 1.0)
+    return 0.5 * max(0.0, 1.0 - check.modulus_margin / MIN_MODULUS_MARGIN)
 
 
 @dataclass(frozen=True)
@@ -314,7 +355,8 @@ def review(
     if tuple(stages) != STAGES[(law.axis, structure)]:
         return Verdict(True)
     try:
-        check = check_axis(law.axis, structure, stages, law.cfg.control_period, law.speed)
+        check = check_axis(law.axis, structure, stages, law.cfg.control_period, law.speed,
+                           filter_taus(law.cfg))  # fmt: skip
     except ValueError as err:  # no small-signal model of the configuration
         check = LoopCheck(math.nan, {}, math.nan, math.nan,
                           f"no small-signal model to check it against ({err})")  # fmt: skip

@@ -182,6 +182,12 @@ def test_malformed_param_files(tmp_path, text, match):
     assert str(path) in str(info.value)
 
 
+def test_an_overlay_of_run_settings_alone_loads(tmp_path):
+    path = tmp_path / "filters.yaml"
+    path.write_text("/**:\n  ros__parameters:\n    depth_filter_tau: 1.0\n    yaw_filter_tau: 0.3\n")
+    assert load_param_file(path) == {"depth_filter_tau": 1.0, "yaw_filter_tau": 0.3}
+
+
 def test_missing_param_file(tmp_path):
     with pytest.raises(ConfigError, match=r"missing\.yaml: cannot read parameter file"):
         load_param_file(str(tmp_path / "missing.yaml"))

@@ -13,7 +13,7 @@ import pytest
 from auv_control_node.axis import AxisController
 from auv_control_node.paramfile import load_param_file, packaged_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
-from auv_control_node.safety import check_axis
+from auv_control_node.safety import check_law
 from auv_score.objectives import score_run
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 
@@ -37,11 +37,7 @@ def test_a_robust_set_flies_as_it_was_tuned(type_name: str):
     rec = run_mission(MissionSpec(**axes), shadow=False)
     assert score_run(rec.to_run(), "tracking").value == pytest.approx(recorded, rel=0, abs=1e-9)
     for axis, setup in axes.items():
-        law = AxisController(axis, setup.cfg, setup.params)
-        stages = {s: (type_name, law.config_of(s, type_name), law.integral_config(s))
-                  for s in law.stages}  # fmt: skip
-        structure = setup.cfg.structure if axis == "depth" else "direct"
-        assert check_axis(axis, structure, stages, setup.cfg.control_period).safe
+        assert check_law(AxisController(axis, setup.cfg, setup.params)).safe
 
 
 @pytest.mark.graph
