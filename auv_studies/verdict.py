@@ -276,15 +276,11 @@ def gain_check(files: Sequence[Path], type_name: str) -> str:
     """Why the controller nodes' runtime gain check (:mod:`auv_control_node.safety`) would refuse
     a swap to this stack at the cruise ("" if it would not)."""
     from auv_control_node.axis import AxisController
-    from auv_control_node.safety import check_axis
+    from auv_control_node.safety import check_law
 
     for axis in ("heading", "depth"):
         setup = axis_setup_from_files(*files, controller_type=type_name)
-        law = AxisController(axis, setup.cfg, setup.params)
-        stages = {s: (type_name, law.config_of(s, type_name), law.integral_config(s))
-                  for s in law.stages}  # fmt: skip
-        structure = setup.cfg.structure if axis == "depth" else "direct"
-        check = check_axis(axis, structure, stages, setup.cfg.control_period)
+        check = check_law(AxisController(axis, setup.cfg, setup.params))
         if not check.safe:
             return check.reason
     return ""

@@ -254,6 +254,26 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="widen the box as tuner/data/robust_ranges.yaml says (SIFOFLC heading r from 0.3)",
     )
+    tune.add_argument(
+        "--filters",
+        action="store_true",
+        help="also search the measurement filters' time constants (yaw, depth, pitch; "
+        "tuner/data/filter_ranges.yaml)",
+    )
+    tune.add_argument(
+        "--gain-check",
+        action="store_true",
+        help="refuse, unflown, every particle the controller nodes' runtime gain check would "
+        "refuse (auv_control_node.safety): a tuning then never ends on a set a node rejects",
+    )
+    tune.add_argument(
+        "--start-from",
+        action="append",
+        default=[],
+        metavar="FILE",
+        help="a controller parameter file whose values start one particle (a warm start; "
+        "repeatable, at most one per particle; loaded after the graph's own controller files)",
+    )
     tune.add_argument("--no-progress", action="store_true")
 
     rep = sub.add_parser(
@@ -324,6 +344,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             scenario=args.scenario, held_out=None if args.no_validate else args.held_out,
             objective=args.objective, aggregate=args.aggregate,
             cvar_fraction=args.cvar_fraction, aids=args.aids, robust_ranges=args.robust_ranges,
+            filters=args.filters, gain_check=args.gain_check, initial=args.start_from,
         )  # fmt: skip
     return run_score(args)
 

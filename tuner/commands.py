@@ -13,7 +13,7 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -302,6 +302,9 @@ def tune(
     cvar_fraction: float = 0.25,
     aids: bool = False,
     robust_ranges: bool = False,
+    filters: bool = False,
+    gain_check: bool = False,
+    initial: Sequence[str] = (),
 ) -> int:
     """Tune one controller type with the paper's HPSO over real graph runs (see tuner.search);
     with ``scenario`` a robust tuning over that set, with ``held_out`` the best re-run there and
@@ -312,7 +315,8 @@ def tune(
     from tuner.search.tune import tune as run_tune
 
     robust = f"_{objective}_{scenario}" if scenario or objective != "eq12" else ""
-    stem = name or f"{controller}_{structure}{'_aids' if aids else ''}{robust}_seed{seed}"
+    extras = "".join(x for x, on in (("_aids", aids), ("_filters", filters)) if on)
+    stem = name or f"{controller}_{structure}{extras}{robust}_seed{seed}"
     try:
         results = output_folder(out, "--out") / f"{stem}.jsonl"
     except TunerError as err:
@@ -349,6 +353,7 @@ def tune(
             objective=objective,
             aggregate=aggregate,
             cvar_fraction=cvar_fraction,
+            gain_check=gain_check,
         )
         with _interrupt_on_sigterm():
             result = run_tune(
@@ -356,7 +361,7 @@ def tune(
                 generations=generations, particles=particles, backend=backend, address=address,
                 results_path=results, resume=resume, prune_bags=not keep_bags, end_time=end_time,
                 progress=show, evaluation=evaluation, aids=aids, held_out=held_out,
-                robust_ranges=robust_ranges,
+                robust_ranges=robust_ranges, filters=filters, initial=initial,
             )  # fmt: skip
     except TuneInterrupted as err:
         print(f"interrupted after {err.evaluations} evaluations; resume with --resume", file=log)

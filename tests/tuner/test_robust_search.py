@@ -7,6 +7,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from auv_control_node.paramfile import load_param_file
@@ -106,3 +107,64 @@ def test_a_robust_tuning_reruns_its_best_held_out_and_in_the_graph(tmp_path: Pat
     assert result.validation_path is not None and result.validation_path.is_file()
     best = load_param_file(result.params_path)
     assert best["feedforward_speed"] == 1.5436 and "integral" in best["cascade_depth"]
+
+
+def test_the_filters_are_run_setting_dimensions_of_each_node(tmp_path: Path):
+    aided = build_space("ts_flc", structure="cascade", aids=True)
+    filtered = build_space("ts_flc", structure="cascade", aids=True, filters=True)
+    assert filtered.names[len(aided.names) :] == (
+        "heading_controller.yaw_filter_tau", "depth_controller.depth_filter_tau",
+        "depth_controller.pitch_filter_tau")  # fmt: skip
+    direct = build_space("ts_flc", filters=True)
+    assert direct.names[-2:] == ("heading_controller.yaw_filter_tau",
+                                 "depth_controller.depth_filter_tau")  # no pitch measured
+    params = filtered.ros_parameters(tuple(filtered.upper))
+    f = tmp_path / "p.yaml"
+    f.write_text(json.dumps({"/**": {"ros__parameters": params}}))
+    assert load_param_file(f)["depth_filter_tau"] == filtered.upper[-2]
+
+
+def test_a_set_the_nodes_would_refuse_is_not_flown_and_scores_graded(tmp_path: Path):
+    space = build_space("fopid", structure="cascade", filters=True)
+    opts = EvaluationOptions(engine="mission", end_time=20.0, objective="tracking",
+                             gain_check=True)  # fmt: skip
+    names = space.names
+    x = (space.lower + space.upper) / 2
+    slow, slower = x.copy(), x.copy()
+    slow[names.index("heading_controller.yaw_filter_tau")] = 2.0
+    slower[names.index("heading_controller.heading.fopid.kp")] = space.upper[
+        names.index("heading_controller.heading.fopid.kp")]  # fmt: skip
+    slower[names.index("heading_controller.yaw_filter_tau")] = 2.0
+    a, b = (evaluate(make_task(0, 0, p, space, opts, tmp_path))[-1] for p in (slow, slower))
+    for rec in (a, b):
+        assert rec.status == "refused" and rec.final and rec.metrics is None
+        assert "gain check" in rec.message and rec.summary["refused"]
+        assert opts.penalty / 2 <= rec.fitness <= 0.6 * opts.penalty
+        assert rec.wall_time == 0.0  # nothing was flown
+    assert a.fitness != b.fitness  # graded
+    header = run_config(space, HpsoOptions(), 1, opts)["evaluation"]
+    assert header["gain_check"] is True
+    assert "gain_check" not in run_config(space, HpsoOptions(), 1, EvaluationOptions())[
+        "evaluation"]  # fmt: skip
+
+
+def test_a_warm_start_puts_the_files_values_in_the_first_particles():
+    from auv_control_node.paramfile import packaged_param_file
+    from tuner.search.hpso import Hpso
+    from tuner.search.tune import initial_positions
+
+    space = build_space("sifoflc", structure="cascade", aids=True, filters=True)
+    water = packaged_param_file("sifoflc").parent / "aids_water.yaml"
+    start = initial_positions(space, [water], EvaluationOptions())
+    values = dict(zip(space.names, start[0], strict=True))
+    assert values["heading_controller.yaw_rate_ff_gain"] == 0.539  # from aids_water.yaml
+    assert values["depth_controller.cascade_depth.integral.ki"] == -0.05
+    assert values["heading_controller.yaw_filter_tau"] == 0.0  # not in the file: the default
+    cold = Hpso(space.lower, space.upper, HpsoOptions(), seed=4)
+    warm = Hpso(space.lower, space.upper, HpsoOptions(), seed=4, initial=start)
+    x, y = cold.ask(), warm.ask()
+    assert np.array_equal(y[0], np.clip(start[0], space.lower, space.upper))
+    assert np.array_equal(x[1:], y[1:])  # the rest of the swarm is the seed's
+    config = run_config(space, HpsoOptions(), 4, EvaluationOptions(), start)
+    assert len(config["initial"]) == 1
+    assert "initial" not in run_config(space, HpsoOptions(), 4, EvaluationOptions())

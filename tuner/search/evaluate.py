@@ -33,9 +33,13 @@ can never look better than a flown one. Statuses: ``ok``; ``diverged`` (non-fini
 :attr:`auv_score.bagdata.RunData.gaps` -, the bag's verdict is not ``finished`` or is missing -
 :attr:`auv_score.bagdata.RunData.verdict` -, scoring raised, any other exception);
 ``interrupted`` (the graph was stopped by a signal: the search stops, the point is re-run on
-resume). ``timeout`` and ``failed`` are retried ``retries`` times (default once); a divergence
-is a deterministic property of the parameters and is not retried. Every attempt is returned;
-:func:`tuner.search.tune.tune` stores each one and logs the failures (logger ``tuner.search``).
+resume); ``refused`` (``gain_check``: the controller nodes would refuse the set,
+:func:`auv_control_node.safety.check_law` at the cruise, so it is not flown: its fitness is
+``penalty / 2`` plus :func:`~auv_control_node.safety.refusal_grade` times ``penalty / 10``,
+above every flown run and graded towards acceptance). ``timeout`` and ``failed`` are retried
+``retries`` times (default once); a divergence is a deterministic property of the parameters
+and is not retried. Every attempt is returned; :func:`tuner.search.tune.tune` stores each one
+and logs the failures (logger ``tuner.search``).
 An attempt runs in a fresh folder ``<run_dir>/a<attempt>`` (left-overs of a killed run are
 removed first, so a resumed evaluation never trips over an old bag).
 """
@@ -104,6 +108,11 @@ class EvaluationOptions:
     cvar_fraction: float = param(
         0.25, "cvar: the mean of the worst ceil(fraction n) scores", lo=0.01, hi=1.0
     )
+    gain_check: bool = param(
+        False,
+        "Refuse a particle the controller nodes' runtime gain check (auv_control_node.safety) "
+        "would refuse, before any run: status refused, fitness penalty / 2 + its grade",
+    )
     scoring: ScoringOptions = field(default_factory=ScoringOptions)
 
     def __post_init__(self) -> None:
@@ -120,7 +129,7 @@ class EvaluationOptions:
         return not self.scenarios and self.objective == "eq12"
 
 
-ROBUST_FIELDS = ("scenarios", "objective", "aggregate", "cvar_fraction")
+ROBUST_FIELDS = ("scenarios", "objective", "aggregate", "cvar_fraction", "gain_check")
 """The fields beyond the paper's evaluation; a results header leaves them out while they are at
 their defaults, so files written before them still resume."""
 
@@ -178,7 +187,7 @@ def _run_graph(
     grouped = opts.mode == "process" and not opts.graph  # the default graph: two processes
     flown = {} if scenario.nominal else scenario_run_overrides(scenario, run_dir / "vehicle")
     result = launch(
-        _graph_path(opts),
+        graph_path(opts),
         mode=opts.mode,
         overrides={**(TUNER_OVERRIDES if grouped else {}), **task.overrides, **flown},
         run_dir=run_dir,
@@ -202,7 +211,8 @@ def _run_graph(
     return "ok", "", run, bag_path
 
 
-def _graph_path(options: EvaluationOptions) -> str:
+def graph_path(options: EvaluationOptions) -> str:
+    """The graph description file a run flies (the default spiral dive unless given)."""
     return options.graph or str(
         importlib.resources.files("auv_launch") / "graphs" / "spiral_dive.yaml"
     )
@@ -238,7 +248,7 @@ def _mission_spec(task: EvaluationTask) -> Any:
     from auv_sim_node.sensors import sensor_config_from_files
     from tuner.mission import AXIS_RUN_KEYS, AxisSetup, MissionSpec, axis_setup_from_files
 
-    desc = load_description(_graph_path(task.options))
+    desc = load_description(graph_path(task.options))
     setups = {}
     for node in ("heading_controller", "depth_controller"):
         spec = desc.node(node)
@@ -332,8 +342,36 @@ def _robust_summary(flown: dict[str, _Flown], opts: EvaluationOptions) -> dict[s
     return out
 
 
+def gain_refusal(task: EvaluationTask) -> tuple[str, float]:
+    """(reason, grade) of the runtime gain check of the particle's set at the cruise
+    (:func:`auv_control_node.safety.check_law`, both controllers); ``("", 0.0)``: accepted."""
+    from auv_control_node.axis import AxisController
+    from auv_control_node.safety import check_law, refusal_grade
+
+    spec = _mission_spec(task)
+    for axis, setup in (("heading", spec.heading), ("depth", spec.depth)):
+        check = check_law(AxisController(axis, setup.cfg, setup.params))
+        if not check.safe:
+            return check.reason, refusal_grade(check)
+    return "", 0.0
+
+
+def _refused(task: EvaluationTask, attempt: int, reason: str, grade: float) -> EvaluationRecord:
+    penalty = task.options.penalty
+    return EvaluationRecord(
+        generation=task.generation, particle=task.particle, attempt=attempt, final=False,
+        status="refused", fitness=penalty / 2 + grade * penalty / 10, params=dict(task.params),
+        position=task.position, message=f"the runtime gain check refuses it: {reason}",
+        summary={"refused": reason, "refusal_grade": grade},
+    )  # fmt: skip
+
+
 def _attempt(task: EvaluationTask, attempt: int) -> EvaluationRecord:
     opts, t0 = task.options, time.monotonic()
+    if opts.gain_check:
+        reason, grade = gain_refusal(task)
+        if reason:
+            return _refused(task, attempt, reason, grade)
     status, message, bag, metrics, summary = "failed", "", None, None, {}
     fit = opts.penalty
     scenarios = training_scenarios(opts.scenarios)

@@ -161,6 +161,10 @@ class Hpso:
         upper: Upper bounds xmax, shape (D,), each > lower.
         options: Coefficients and bound handling (default: the paper's).
         seed: Seed (int) or a Generator the optimizer takes over; all draws come from it.
+        initial: Positions that replace the first particles of the uniform initial swarm (a warm
+            start; shape (k, D), k <= particles, clipped into the box; a NaN keeps the particle's
+            uniform draw in that dimension). The draws are made either way, so the rest of the
+            run's random numbers are those of the same seed without it.
     """
 
     def __init__(
@@ -170,6 +174,7 @@ class Hpso:
         options: HpsoOptions | None = None,
         *,
         seed: int | np.random.Generator,
+        initial: Sequence[Sequence[float]] | np.ndarray | None = None,
     ) -> None:
         self.lower = np.array(lower, dtype=float)
         self.upper = np.array(upper, dtype=float)
@@ -185,6 +190,14 @@ class Hpso:
         shape = (o.particles, self.lower.size)
         self.vmax = (o.velocity_clamp if o.velocity_clamp > 0 else 1.0) * span / o.dt
         self._x = self.lower + span * self._rng.random(shape)
+        if initial is not None and len(initial):
+            start = np.array(initial, dtype=float)
+            if start.ndim != 2 or start.shape[1] != self.lower.size or len(start) > shape[0]:
+                raise HpsoError(f"initial positions of shape {start.shape}: expected (k, "
+                                f"{self.lower.size}) with k <= {shape[0]} particles")  # fmt: skip
+            given = np.isfinite(start)
+            block = self._x[: len(start)]
+            block[given] = np.clip(start, self.lower, self.upper)[given]
         self._v = np.zeros(shape)
         if o.init_velocity == "uniform":
             self._v = self.vmax * (2.0 * self._rng.random(shape) - 1.0)

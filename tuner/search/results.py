@@ -76,7 +76,7 @@ class EvaluationRecord:
     attempt: int
     final: bool
     status: str
-    """``ok`` | ``diverged`` | ``failed`` | ``timeout`` | ``interrupted``."""
+    """``ok`` | ``diverged`` | ``failed`` | ``timeout`` | ``interrupted`` | ``refused``."""
     fitness: float
     """Eq. 12 fitness, or the penalty when the run did not give one."""
     params: dict[str, float]

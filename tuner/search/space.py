@@ -19,10 +19,13 @@ files, never from code literals:
   integral paths' ``ki`` of the heading stage and the cascade's depth stage
   (``<node>.<stage>.integral.ki``) and the heading node's ``yaw_rate_ff_gain``
   (``<node>.<field>``: a run setting, no stage), with the feed-forward on for both nodes from the
-  speed through the water of ``auv_control_node/params/aids_water.yaml`` (fixed overrides).
+  speed through the water of ``auv_control_node/params/aids_water.yaml`` (fixed overrides);
+* the measurement filters (``filters=True``; ``tuner/data/filter_ranges.yaml``): the time
+  constants of the low-passes on the measured yaw (heading node) and on the depth and pitch
+  (depth node), run settings of each node (``<node>.<field>``).
 
 Dimension order: heading first, then the depth stages (outer before inner), fields in file order;
-the aids last (heading integral, depth integral, run settings).
+then the aids (heading integral, depth integral, run settings), the filters last (heading, depth).
 Every range is checked against the controller config's own limits (paramspec ``lo``/``hi``), so
 every point of the box builds a valid controller.
 """
@@ -50,6 +53,7 @@ CASCADE_FILE = "cascade_ranges.yaml"
 PROJECT_FILE = "project_ranges.yaml"
 AIDS_FILE = "aids_ranges.yaml"
 ROBUST_FILE = "robust_ranges.yaml"
+FILTER_FILE = "filter_ranges.yaml"
 AIDS_SETTINGS = ("feedforward", "feedforward_speed")
 """Run settings of ``auv_control_node/params/aids_water.yaml`` an aids search fixes (both nodes)."""
 PAPER_FILES = {
@@ -152,6 +156,24 @@ class SearchSpace:
                 continue
             params.setdefault(d.stage, {}).setdefault(d.type_name, {})[d.field] = float(x)
         return params
+
+    def position_of(self, laws: Mapping[str, Any]) -> np.ndarray:
+        """The position of the values the controllers fly (``{node: AxisController}``, e.g. from
+        a parameter file): a warm start of the search. A value outside the box is kept (the
+        optimizer clips it); a node not given leaves NaN (a uniform draw)."""
+        out = np.full(len(self.dimensions), np.nan)
+        for i, d in enumerate(self.dimensions):
+            law = laws.get(d.node)
+            if law is None:
+                continue
+            if not d.stage:
+                out[i] = float(getattr(law.cfg, d.field))
+            elif d.type_name == INTEGRAL:
+                integ = law.integral_config(d.stage)
+                out[i] = float(getattr(integ, d.field)) if integ is not None else 0.0
+            else:
+                out[i] = float(getattr(law.config_of(d.stage, d.type_name), d.field))
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data (results file header)."""
@@ -265,6 +287,7 @@ def build_space(
     depth_node: str = DEPTH_NODE,
     aids: bool = False,
     robust_ranges: bool = False,
+    filters: bool = False,
 ) -> SearchSpace:
     """The search space of ``controller_type`` (``sifoflc`` | ``fopid`` | ``ts_flc``).
 
@@ -276,6 +299,7 @@ def build_space(
         aids: Also search the structural aids (cascade only; module docstring).
         robust_ranges: Replace the ranges ``tuner/data/robust_ranges.yaml`` names (a robust
             tuning's wider box; module docstring).
+        filters: Also search the measurement filters' time constants (module docstring).
 
     Raises:
         SearchSpaceError: unknown type or structure, aids with the direct structure, or a bad
@@ -304,7 +328,22 @@ def build_space(
             raise SearchSpaceError("the aids are searched in the cascade structure only")
         dims += aid_dimensions(heading_node, depth_node)
         fixed += aid_settings(heading_node, depth_node)
+    if filters:
+        dims += filter_dimensions(heading_node, depth_node, structure)
     return SearchSpace(controller_type, structure, tuple(dims), fixed)
+
+
+def filter_dimensions(heading_node: str, depth_node: str, structure: str) -> list[Dimension]:
+    """The measurement filters' dimensions (``tuner/data/filter_ranges.yaml``): each node's run
+    settings (the direct depth loop measures no pitch: its pitch filter is left out)."""
+    ranges = load_ranges(FILTER_FILE)
+    dims = []
+    for axis, node in (("heading", heading_node), ("depth", depth_node)):
+        section = dict(ranges.get(axis) or {})
+        if axis == "depth" and structure == "direct":
+            section.pop("pitch_filter_tau", None)
+        dims += dimensions_from({"": {"": section}}, FILTER_FILE, "", "", node, config=AxisConfig)
+    return dims
 
 
 def widened(dims: list[Dimension], controller_type: str) -> list[Dimension]:

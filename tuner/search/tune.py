@@ -22,7 +22,7 @@ import json
 import logging
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,6 +38,7 @@ from tuner.search.evaluate import (
     EvaluationOptions,
     EvaluationTask,
     evaluate,
+    graph_path,
     make_task,
     training_scenarios,
 )
@@ -49,7 +50,7 @@ from tuner.search.results import (
     ResultsLog,
     tuner_version,
 )
-from tuner.search.space import SearchSpace, build_space
+from tuner.search.space import DEPTH_NODE, HEADING_NODE, SearchSpace, build_space
 from tuner.search.validate import Validation, format_scenarios, format_validation, validate
 
 _logger = logging.getLogger("tuner.search")
@@ -113,10 +114,41 @@ class TuneResult:
     """``<stem>_validation.txt`` (its table; ``.json`` beside it holds every record)."""
 
 
+def initial_positions(
+    space: SearchSpace, files: Sequence[str | Path], evaluation: EvaluationOptions
+) -> np.ndarray:
+    """A warm start: the position of each parameter file, loaded after the graph's own files of
+    each controller node (as ``--params-file`` would), shape (len(files), D).
+
+    Raises:
+        ConfigError: a file does not load (naming it).
+    """
+    from auv_control_node.axis import AxisController
+    from auv_launch import load_description
+    from tuner.mission import axis_setup_from_files
+
+    desc = load_description(graph_path(evaluation))
+    fixed = dict(space.fixed)
+    rows = []
+    for f in files:
+        laws = {}
+        for node, axis in ((HEADING_NODE, "heading"), (DEPTH_NODE, "depth")):
+            run = {k.partition(".")[2]: v for k, v in fixed.items() if k.startswith(node + ".")}
+            setup = axis_setup_from_files(*desc.node(node).param_files, f, **run)
+            laws[node] = AxisController(axis, setup.cfg, setup.params)
+        rows.append(space.position_of(laws))
+    return np.array(rows).reshape(len(rows), len(space))
+
+
 def run_config(
-    space: SearchSpace, options: HpsoOptions, seed: int, evaluation: EvaluationOptions
+    space: SearchSpace,
+    options: HpsoOptions,
+    seed: int,
+    evaluation: EvaluationOptions,
+    initial: np.ndarray | None = None,
 ) -> dict[str, Any]:
-    """The config stored in (and checked against) the results header; ``timeout`` is left out."""
+    """The config stored in (and checked against) the results header; ``timeout`` is left out;
+    a warm start's positions only when there is one (older files resume)."""
     ev = dataclasses.asdict(evaluation)
     ev.pop("timeout")
     defaults = EvaluationOptions()
@@ -125,13 +157,16 @@ def run_config(
             ev.pop(name)
     if evaluation.scenarios:  # the file's content, not only its name
         ev["scenarios_digest"] = _scenario_digest(evaluation.scenarios)
-    return {
+    config = {
         "version": tuner_version(),
         "seed": seed,
         "space": space.to_dict(),
         "hpso": dataclasses.asdict(options),
         "evaluation": ev,
     }
+    if initial is not None and len(initial):
+        config["initial"] = [[None if math.isnan(x) else float(x) for x in row] for row in initial]
+    return config
 
 
 def _scenario_digest(ref: str) -> str:
@@ -159,6 +194,8 @@ def tune(
     evaluation: EvaluationOptions | None = None,
     aids: bool = False,
     robust_ranges: bool = False,
+    filters: bool = False,
+    initial: Sequence[str | Path] = (),
     held_out: str | None = None,
     validate_graph: bool = True,
 ) -> TuneResult:
@@ -183,6 +220,9 @@ def tune(
             scenarios, objective and aggregate of a robust tuning).
         aids: Also search the structural aids (:func:`~tuner.search.space.build_space`).
         robust_ranges: Widen the box as ``tuner/data/robust_ranges.yaml`` says.
+        filters: Also search the measurement filters (``tuner/data/filter_ranges.yaml``).
+        initial: Parameter files whose values start the first particles (a warm start,
+            :func:`initial_positions`; stored in the results header).
         held_out: Re-run the best on these scenarios (a :mod:`tuner.scenarios` reference) and
             nominally in the plain loop and the recorded graph (:mod:`tuner.search.validate`);
             ``None``: no re-run.
@@ -200,15 +240,16 @@ def tune(
     the usual ``if __name__ == "__main__":`` guard.
     """
     space = build_space(controller_type, structure=structure, aids=aids,
-                        robust_ranges=robust_ranges)  # fmt: skip
+                        robust_ranges=robust_ranges, filters=filters)  # fmt: skip
     opts = options or HpsoOptions(particles=particles, generations=generations)
     ev = dataclasses.replace(evaluation or EvaluationOptions(), end_time=end_time)
     path = Path(results_path)
     stem = path.parent / path.stem
-    config = run_config(space, opts, seed, ev)
+    start = initial_positions(space, initial, ev) if initial else None
+    config = run_config(space, opts, seed, ev, start)
     metric_set = ev.scoring.metric_set()
     session: _Session | None = None
-    opt = Hpso(space.lower, space.upper, opts, seed=seed)
+    opt = Hpso(space.lower, space.upper, opts, seed=seed, initial=start)
     try:  # the backend first: one that cannot start leaves no results file behind
         with make_backend(backend, workers=workers, address=address) as pool:
             log = None
