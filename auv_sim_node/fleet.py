@@ -20,20 +20,24 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import check_ranges, param
+from auv_contract.vehicles import (
+    VEHICLES_PARAM,
+    VehicleNaming,
+    check_distinct,
+    in_namespace,
+    vehicle_names,
+)
 from auv_sim_node.lockstep import input_key
 from auv_sim_node.plant import PhysicsConfig
 from auv_sim_node.run_config import SimRunConfig
 from auv_sim_node.simulator import AppliedFins, VehicleSimulator
 from auv_sim_node.vehicle import VehicleParams, load_vehicle
 
-VEHICLES_PARAM = "vehicles"
-"""The simulator parameter listing the hosted vehicles."""
 VEHICLES_DESCRIPTION = (
     "Vehicles this simulator hosts in one world on one /clock, e.g. [remus1, remus2]; each is "
     "configured by its <vehicle>.* parameters and publishes under its namespace. Empty = one "
@@ -42,19 +46,13 @@ VEHICLES_DESCRIPTION = (
 )
 FINS = ("rudder", "stern")
 """The fin inputs of every vehicle."""
-_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 
 
 @dataclass(frozen=True, kw_only=True)
-class VehicleConfig:
-    """The per-vehicle parameters of a hosted vehicle (``<vehicle>.<field>``)."""
+class VehicleConfig(VehicleNaming):
+    """The per-vehicle parameters of a hosted vehicle (``<vehicle>.<field>``): its naming
+    (:class:`auv_contract.vehicles.VehicleNaming`) and what the simulator needs."""
 
-    namespace: str = param(
-        "", "Namespace of the vehicle's topics; empty = /<vehicle>", read_only=True
-    )
-    frame_prefix: str = param(
-        "", "Put before the vehicle's frame ids; empty = '<vehicle>/'", read_only=True
-    )
     vehicle_file: str = param(
         "", "Vehicle coefficient YAML file; empty = the simulator's vehicle_file", read_only=True
     )
@@ -121,7 +119,7 @@ class HostedVehicle:
 
     def topic(self, name: str) -> str:
         """A relative contract topic name under the vehicle's namespace."""
-        return f"{self.namespace}/{name}" if self.namespace else name
+        return in_namespace(self.namespace, name)
 
     def source(self, fin: str) -> str:
         """The source node of its ``fin`` (``"rudder"`` or ``"stern"``) input."""
@@ -135,25 +133,6 @@ class HostedVehicle:
         return dataclasses.replace(
             phys, initial_north=north, initial_east=east, initial_depth=depth, initial_yaw=yaw
         )
-
-
-def check_vehicle_names(names: Sequence[str]) -> tuple[str, ...]:
-    """The ``vehicles`` parameter as names: letters, digits and ``_``, unique.
-
-    Raises:
-        ConfigError: a malformed or repeated name.
-    """
-    out = tuple(names)
-    for name in out:
-        if not isinstance(name, str) or not _NAME.match(name):
-            raise ConfigError(
-                f"{VEHICLES_PARAM}: {name!r} is not a vehicle name (a letter, then letters, "
-                "digits and '_')"
-            )
-    dup = sorted({n for n in out if out.count(n) > 1})
-    if dup:
-        raise ConfigError(f"{VEHICLES_PARAM}: repeated name(s) {', '.join(dup)}")
-    return out
 
 
 def single_vehicle(run: SimRunConfig) -> HostedVehicle:
@@ -174,16 +153,12 @@ def _in_namespace(source: str, namespace: str) -> str:
 
 def hosted_vehicle(name: str, cfg: VehicleConfig, run: SimRunConfig) -> HostedVehicle:
     """Vehicle ``name`` of a world, its empty settings filled from ``run`` and its name."""
-    namespace = cfg.namespace or f"/{name}"
-    if not namespace.startswith("/"):
-        namespace = f"/{namespace}"
-    namespace = namespace.rstrip("/")
-    if not namespace:
-        raise ConfigError(f"{name}.namespace: a hosted vehicle needs a namespace other than '/'")
+    names = vehicle_names(name, cfg)
+    namespace = names.namespace
     return HostedVehicle(
         name=name,
         namespace=namespace,
-        frame_prefix=cfg.frame_prefix or f"{name}/",
+        frame_prefix=names.frame_prefix,
         vehicle_file=cfg.vehicle_file or run.vehicle_file,
         rudder_source=_in_namespace(cfg.rudder_source or run.rudder_source, namespace),
         stern_source=_in_namespace(cfg.stern_source or run.stern_source, namespace),
@@ -209,11 +184,7 @@ def check_world(vehicles: Sequence[HostedVehicle], run: SimRunConfig, sensors: b
         raise ConfigError(
             f"the sensors.* model runs on a single vehicle: turn it off or drop {VEHICLES_PARAM}"
         )
-    for what in ("namespace", "frame_prefix"):
-        values = [getattr(v, what) for v in vehicles]
-        dup = sorted({x for x in values if values.count(x) > 1})
-        if dup:
-            raise ConfigError(f"vehicles share a {what}: {', '.join(dup)}")
+    check_distinct(vehicles)
 
 
 class Fleet:

@@ -30,8 +30,10 @@ from rclpy.parameter import Parameter
 
 from auv_contract.errors import ConfigError
 from auv_contract.paramspec import ParamInfo, as_dict, config_from_mapping, fields_of
+from auv_contract.vehicles import VEHICLES_PARAM, VehicleNaming, check_vehicle_names
 
 C = TypeVar("C")
+V = TypeVar("V", bound=VehicleNaming)
 
 _BIG = 1e300
 
@@ -166,3 +168,20 @@ def warn_undeclared_overrides(node: Node, *, ignore: tuple[str, ...] = ()) -> li
             + ", ".join(unknown)
         )
     return unknown
+
+
+def declare_vehicles(
+    node: Node, description: str, cls: type[V] = VehicleNaming
+) -> tuple[tuple[str, V], ...]:
+    """Declare the ``vehicles`` parameter (read only, a string list, default empty) and each
+    listed vehicle's ``<vehicle>.*`` parameters of ``cls``; ``(name, its config)`` per vehicle.
+
+    Raises:
+        ConfigError: a malformed or repeated vehicle name, or an invalid ``<vehicle>.*`` value.
+    """
+    descriptor = ParameterDescriptor(description=description, read_only=True, dynamic_typing=True)
+    names = node.declare_parameter(VEHICLES_PARAM, [], descriptor).value or []
+    return tuple(
+        (name, ConfigParameters(node, cls, prefix=f"{name}.").current)
+        for name in check_vehicle_names(list(names))
+    )

@@ -18,7 +18,6 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
@@ -43,7 +42,11 @@ from auv_contract.interface import (
 )
 from auv_contract.nodecli import NodeUsage, param_group, render_usage
 from auv_contract.ros.bus import Inlet, Outlet, Source
-from auv_contract.ros.declare import ConfigParameters, warn_undeclared_overrides
+from auv_contract.ros.declare import (
+    ConfigParameters,
+    declare_vehicles,
+    warn_undeclared_overrides,
+)
 from auv_contract.ros.qos import qos_profile
 from auv_contract.ros.spin import run_command_line
 from auv_sim_node.fleet import (
@@ -53,7 +56,6 @@ from auv_sim_node.fleet import (
     Fleet,
     HostedVehicle,
     VehicleConfig,
-    check_vehicle_names,
     check_world,
     hosted_vehicle,
     single_vehicle,
@@ -190,16 +192,8 @@ class SimNode(Node):
 
     def _declare_vehicles(self, run: SimRunConfig) -> tuple[HostedVehicle, ...]:
         """The hosted vehicles: the ``vehicles`` parameter and each one's ``<vehicle>.*``."""
-        descriptor = ParameterDescriptor(
-            description=VEHICLES_DESCRIPTION, read_only=True, dynamic_typing=True
-        )
-        names = self.declare_parameter(VEHICLES_PARAM, [], descriptor).value or []
-        hosted = [
-            hosted_vehicle(
-                name, ConfigParameters(self, VehicleConfig, prefix=f"{name}.").current, run
-            )
-            for name in check_vehicle_names(list(names))
-        ]
+        declared = declare_vehicles(self, VEHICLES_DESCRIPTION, VehicleConfig)
+        hosted = [hosted_vehicle(name, cfg, run) for name, cfg in declared]
         return tuple(hosted) or (single_vehicle(run),)
 
     def _source(self, name: str) -> str:

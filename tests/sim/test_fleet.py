@@ -7,10 +7,10 @@ import math
 import pytest
 
 from auv_contract.errors import ConfigError
+from auv_contract.vehicles import check_vehicle_names
 from auv_sim_node.fleet import (
     Fleet,
     VehicleConfig,
-    check_vehicle_names,
     check_world,
     hosted_vehicle,
     single_vehicle,
