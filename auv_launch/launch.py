@@ -41,10 +41,13 @@ from auv_launch.description import GraphDescription, load_description
 from auv_launch.domains import allocate_domain
 from auv_launch.errors import GraphError
 from auv_launch.groups import parse_group_option, with_groups
+from auv_launch.live import DEFAULT_PORT, with_live_view
 from auv_launch.params import parse_override
 from auv_launch.result import GraphResult, GraphStatus
 
 MODES = ("process", "composed")
+LAYOUT_FILE = "foxglove_layout.json"
+"""The live view's Foxglove layout in the run folder (``--live --run-dir DIR``)."""
 RECORDER_CLASS = "auv_bag.ros.recorder_node:RecorderNode"
 """The recorder's class in a description: the launcher writes the run's verdict next to its
 ``output`` bag (:func:`write_verdicts`)."""
@@ -311,18 +314,46 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_false",
         help="composed mode: every message through DDS (default: the in-process bus)",
     )
+    p.add_argument(
+        "--live",
+        nargs="?",
+        const=DEFAULT_PORT,
+        type=_port,
+        metavar="PORT",
+        help=f"add the live view for Foxglove of the simulator's vehicles (WebSocket on "
+        f"127.0.0.1:PORT, default {DEFAULT_PORT}; with --run-dir, its layout in "
+        f"DIR/{LAYOUT_FILE})",
+    )
     p.add_argument("--json", action="store_true", help="print the result as one JSON line")
     return p
+
+
+def _port(text: str) -> int:
+    """A TCP port 1-65535 (argparse type)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a port number") from None
+    if not 0 < value < 65536:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a port in 1..65535")
+    return value
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``python -m auv_launch``; returns the exit code."""
     args = build_parser().parse_args(argv)
     try:
+        description: GraphDescription | Path = args.description
+        overrides: list[str] = args.overrides
+        if args.live is not None:  # the view shows the vehicles the overrides leave
+            layout = args.run_dir / LAYOUT_FILE if args.run_dir else None
+            loaded = load_description(args.description).with_overrides(_overrides(overrides))
+            description, overrides = with_live_view(loaded, port=args.live, layout=layout), []
+            print(f"live view: open ws://127.0.0.1:{args.live} in Foxglove", file=sys.stderr)
         result = launch(
-            args.description,
+            description,
             mode=args.mode,
-            overrides=args.overrides,
+            overrides=overrides,
             without=args.without,
             run_dir=args.run_dir,
             timeout=args.timeout,

@@ -7,6 +7,10 @@ messages that do go out carry the sim time of the tick they show. 0 sends every 
 The hull defaults are the packaged vehicle's (``auv_sim_node/data/remus100_prestero.yaml``: ``L``,
 ``d``, ``x_fin``, ``fin_area``; a test keeps them equal); ``auv-tuner run --live`` passes the loaded
 vehicle's values.
+
+Which vehicles it shows is the node's ``vehicles`` parameter (:data:`VEHICLES_DESCRIPTION`; each
+one's ``<vehicle>.namespace`` and ``<vehicle>.frame_prefix``, named as the simulator names them:
+:mod:`auv_contract.vehicles`), a list that is no field here.
 """
 
 from __future__ import annotations
@@ -16,6 +20,13 @@ from dataclasses import dataclass
 from auv_contract.paramspec import check_ranges, param
 
 RATE_HI = 1000.0
+VEHICLES_DESCRIPTION = (
+    "Vehicles to show, as the simulator's vehicles parameter lists them, e.g. [remus1, remus2]: "
+    "each one's odom_ned, guidance/reference and fins/state under its namespace (<vehicle>."
+    "namespace, default /<vehicle>), drawn in its frames (<vehicle>.frame_prefix, default "
+    "'<vehicle>/') below the shared odom frame, its plots on <namespace>/tracking and "
+    "<namespace>/fins. Empty = the one vehicle of the node's namespace, frames unprefixed"
+)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -31,6 +42,12 @@ class ViewConfig:
         8765, "TCP port of the Foxglove WebSocket server; 0 = any free port", lo=0, hi=65535,
         read_only=True,
     )  # fmt: skip
+    layout_file: str = param(
+        "",
+        "Write the Foxglove layout for the shown vehicles (3D, error and fin plots) to this file "
+        "at start-up; empty = none",
+        read_only=True,
+    )
     transform_rate: float = param(
         30.0, "Most frames per wall second on /tf and /vehicle/model; 0 = every tick",
         unit="Hz", lo=0.0, hi=RATE_HI,

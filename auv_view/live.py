@@ -4,7 +4,8 @@
 turns them into Foxglove messages with :mod:`auv_view.scene` and logs them with the sim time of
 their tick as log time (the server also advertises the ``time`` capability and broadcasts the sim
 time, so Foxglove's clock follows the simulation). Each channel is sent at most at its configured
-wall-clock rate and only while a client subscribes to it. Channels (see :data:`CHANNELS`):
+wall-clock rate and only while a client subscribes to it. Channels of the single vehicle (see
+:data:`CHANNELS`):
 
 ============== =========================== ====================================================
 topic          schema                      content
@@ -17,6 +18,13 @@ topic          schema                      content
                                            yaw_error [deg]
 /fins          JSON auv_view.Fins          rudder and stern-plane angles [deg]
 ============== =========================== ====================================================
+
+Several vehicles (``vehicles``, :class:`auv_contract.vehicles.VehicleNames`) share ``/tf``,
+``/vehicle/model`` and ``/paths``: each vehicle's frame ids carry its frame prefix
+(``remus1/base_link``, :func:`auv_view.scene.vehicle_transforms`) and its entity ids the same
+prefix (``remus1/remus100``, ``remus1/actual_path``); its plots go to channels under its
+namespace (``/remus1/tracking``, ``/remus1/fins``; :func:`channels`). Each vehicle's messages are
+rate-limited on their own.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ from __future__ import annotations
 import math
 import socket
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 from urllib.parse import quote
 
@@ -49,6 +57,7 @@ from foxglove.messages import (
 from foxglove.websocket import Capability
 
 from auv_contract.interface import FRAME_BASE, FRAME_ODOM_NED, ns_to_stamp
+from auv_contract.vehicles import SINGLE_VEHICLE, VehicleNames, check_distinct
 from auv_view.config import ViewConfig
 from auv_view.errors import ServerError
 from auv_view.scene import (
@@ -66,14 +75,33 @@ from auv_view.scene import (
 )
 
 TF, MODEL, PATHS, TRACKING, FINS = "/tf", "/vehicle/model", "/paths", "/tracking", "/fins"
-CHANNELS: dict[str, str] = {
+SCHEMAS: dict[str, str] = {
     TF: "foxglove.FrameTransforms",
     MODEL: "foxglove.SceneUpdate",
     PATHS: "foxglove.SceneUpdate",
     TRACKING: "auv_view.Tracking",
     FINS: "auv_view.Fins",
 }
-"""Every channel of the live view and its schema name."""
+"""The schema name of each kind of channel."""
+PER_VEHICLE = (TRACKING, FINS)
+"""The kinds of channel each vehicle has its own of (under its namespace)."""
+MODEL_ID, ACTUAL_ID, DESIRED_ID = "remus100", "actual_path", "desired_path"
+"""Scene entity ids of the single vehicle (a prefixed vehicle's carry its frame prefix)."""
+
+
+def vehicle_topic(vehicle: VehicleNames, kind: str) -> str:
+    """The channel of ``vehicle`` for one kind of channel: the plots under its namespace
+    (``/remus1/tracking``), the scene channels shared (``/tf``)."""
+    return vehicle.namespace + kind if kind in PER_VEHICLE else kind
+
+
+def channels(vehicles: Sequence[VehicleNames] = (SINGLE_VEHICLE,)) -> dict[str, str]:
+    """Every channel of a live view of ``vehicles`` and its schema name."""
+    return {vehicle_topic(v, kind): schema for v in vehicles for kind, schema in SCHEMAS.items()}
+
+
+CHANNELS: dict[str, str] = channels()
+"""Every channel of the live view of the single vehicle and its schema name."""
 
 
 def _number(description: str) -> dict[str, str]:
@@ -188,19 +216,54 @@ def _line(points: Iterable[Vec3], color: Color, thickness: float) -> LinePrimiti
     )  # fmt: skip
 
 
+class _Shown:
+    """One vehicle as the view shows it: its names, samples, path, rate gates and channels."""
+
+    def __init__(self, names: VehicleNames, cfg: ViewConfig) -> None:
+        self.names = names
+        self.prefix = names.frame_prefix
+        self.topics = {kind: vehicle_topic(names, kind) for kind in SCHEMAS}
+        self.refs = ReferenceBuffer()
+        self.fin_angles = (0.0, 0.0)
+        self.last_t_ns = -1
+        self.path = PathTracker(cfg.path_spacing, cfg.path_max_points)
+        self.gates: dict[str, _Gate] = {}
+
+    def reconfigure(self, cfg: ViewConfig) -> None:
+        self.gates = {
+            TF: _Gate(cfg.transform_rate),
+            MODEL: _Gate(cfg.transform_rate),
+            PATHS: _Gate(cfg.path_rate),
+            TRACKING: _Gate(cfg.plot_rate),
+            FINS: _Gate(cfg.plot_rate),
+        }
+        self.path.resize(cfg.path_spacing, cfg.path_max_points)
+
+
 class LiveView:
-    """A Foxglove WebSocket server showing the vehicle, its paths, errors and fins.
+    """A Foxglove WebSocket server showing the vehicles, their paths, errors and fins.
 
     Args:
         cfg: Server address, per-channel rates, path and hull settings.
+        vehicles: The vehicles shown (default: the single vehicle, no namespace or prefix); the
+            samples name theirs by :attr:`VehicleNames.name`.
         clock: Wall clock for the rate limits [s] (tests pass a fake one).
 
     Raises:
         ServerError: The server cannot bind ``cfg.host:cfg.port``.
+        ConfigError: Two vehicles share a namespace or a frame prefix.
     """
 
-    def __init__(self, cfg: ViewConfig, *, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self,
+        cfg: ViewConfig,
+        vehicles: Sequence[VehicleNames] = (SINGLE_VEHICLE,),
+        *,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        check_distinct(vehicles)
         self._clock = clock
+        self._vehicles = {v.name: _Shown(v, cfg) for v in vehicles}
         self._ctx = foxglove.Context()
         try:
             self._server = foxglove.start_server(
@@ -216,19 +279,15 @@ class LiveView:
         self._tf = FrameTransformsChannel(TF, context=self._ctx)
         self._model = SceneUpdateChannel(MODEL, context=self._ctx)
         self._paths = SceneUpdateChannel(PATHS, context=self._ctx)
-        self._tracking = foxglove.Channel(TRACKING, schema=TRACKING_SCHEMA, context=self._ctx)
-        self._fins = foxglove.Channel(FINS, schema=FINS_SCHEMA, context=self._ctx)
-        self._channels: dict[str, Any] = {
-            TF: self._tf, MODEL: self._model, PATHS: self._paths,
-            TRACKING: self._tracking, FINS: self._fins,
-        }  # fmt: skip
-        self.sent: dict[str, int] = dict.fromkeys(CHANNELS, 0)
+        self._channels: dict[str, Any] = {TF: self._tf, MODEL: self._model, PATHS: self._paths}
+        for v in self._vehicles.values():
+            for kind, schema in ((TRACKING, TRACKING_SCHEMA), (FINS, FINS_SCHEMA)):
+                topic = v.topics[kind]
+                self._channels[topic] = foxglove.Channel(topic, schema=schema, context=self._ctx)
+        self.channels = channels([v.names for v in self._vehicles.values()])
+        """Every channel of this view and its schema name (:func:`channels`)."""
+        self.sent: dict[str, int] = dict.fromkeys(self.channels, 0)
         """Messages logged per channel (while a client was subscribed)."""
-        self._refs = ReferenceBuffer()
-        self._fin_angles = (0.0, 0.0)
-        self._fins_t_ns = -1
-        self._last_t_ns = -1
-        self._path = PathTracker(cfg.path_spacing, cfg.path_max_points)
         self.reconfigure(cfg)
 
     @property
@@ -247,57 +306,59 @@ class LiveView:
 
     def reconfigure(self, cfg: ViewConfig) -> None:
         """Apply new rates, path and hull settings (host and port stay)."""
-        self._gates = {
-            TF: _Gate(cfg.transform_rate),
-            MODEL: _Gate(cfg.transform_rate),
-            PATHS: _Gate(cfg.path_rate),
-            TRACKING: _Gate(cfg.plot_rate),
-            FINS: _Gate(cfg.plot_rate),
-        }
+        for v in self._vehicles.values():
+            v.reconfigure(cfg)
         self._hull = HullGeometry(
             length=cfg.hull_length, diameter=cfg.hull_diameter, nose_x=cfg.nose_x,
             fin_x=cfg.fin_x, fin_area=cfg.fin_area,
         )  # fmt: skip
         self._hull_solids = hull_solids(self._hull)
-        self._path.resize(cfg.path_spacing, cfg.path_max_points)
 
     # -- samples in ----------------------------------------------------------------------------
-    def reference(self, t_ns: int, depth: float, yaw: float) -> None:
-        """The guidance references for stamp ``t_ns`` [ns]: depth [m], NED yaw [rad]."""
-        self._refs.add(t_ns, depth, yaw)
+    def reference(self, t_ns: int, depth: float, yaw: float, *, vehicle: str = "") -> None:
+        """The guidance references of ``vehicle`` for stamp ``t_ns`` [ns]: depth [m], NED yaw
+        [rad]."""
+        self._vehicles[vehicle].refs.add(t_ns, depth, yaw)
 
-    def fins(self, t_ns: int, rudder: float, stern: float) -> None:
-        """The fin angles applied from stamp ``t_ns`` [ns] on [rad]."""
-        self._fin_angles, self._fins_t_ns = (rudder, stern), t_ns
+    def fins(self, t_ns: int, rudder: float, stern: float, *, vehicle: str = "") -> None:
+        """The fin angles ``vehicle`` applies from stamp ``t_ns`` [ns] on [rad]."""
+        v = self._vehicles[vehicle]
+        v.fin_angles = (rudder, stern)
         now = self._clock()
-        if self._open(FINS, now):
+        if self._open(v, FINS, now):
             msg = {
                 "t": t_ns * 1e-9,
                 "rudder_deg": math.degrees(rudder),
                 "stern_plane_deg": math.degrees(stern),
             }
-            self._fins.log(msg, log_time=t_ns)
-            self._sent(FINS, now)
+            self._channels[v.topics[FINS]].log(msg, log_time=t_ns)
+            self._sent(v, FINS, now)
 
     def odometry(
-        self, t_ns: int, position_ned: tuple[float, ...], q_ned_fsd: tuple[float, ...]
+        self,
+        t_ns: int,
+        position_ned: tuple[float, ...],
+        q_ned_fsd: tuple[float, ...],
+        *,
+        vehicle: str = "",
     ) -> None:
-        """One ``odom_ned`` tick: stamp [ns], NED position [m], FSD-in-NED quaternion (x, y, z,
-        w)."""
-        refs = self._refs.at(t_ns)
-        self._path.add(t_ns * 1e-9, position_ned, refs)
-        self._last_t_ns = t_ns
+        """One ``odom_ned`` tick of ``vehicle``: stamp [ns], NED position [m], FSD-in-NED
+        quaternion (x, y, z, w)."""
+        v = self._vehicles[vehicle]
+        refs = v.refs.at(t_ns)
+        v.path.add(t_ns * 1e-9, position_ned, refs)
+        v.last_t_ns = t_ns
         now = self._clock()
         q = (q_ned_fsd[0], q_ned_fsd[1], q_ned_fsd[2], q_ned_fsd[3])
-        if self._open(TF, now):
-            self._log_transforms(t_ns, position_ned, q)
-            self._sent(TF, now)
-        if self._open(MODEL, now):
-            self._model.log(self._model_update(t_ns), log_time=t_ns)
-            self._sent(MODEL, now)
-        if refs is not None and self._open(TRACKING, now):
+        if self._open(v, TF, now):
+            self._log_transforms(t_ns, position_ned, q, v.prefix)
+            self._sent(v, TF, now)
+        if self._open(v, MODEL, now):
+            self._model.log(self._model_update(t_ns, v), log_time=t_ns)
+            self._sent(v, MODEL, now)
+        if refs is not None and self._open(v, TRACKING, now):
             tr = tracking(t_ns * 1e-9, position_ned[2], ned_yaw(q), *refs)
-            self._tracking.log(
+            self._channels[v.topics[TRACKING]].log(
                 {
                     "t": tr.t,
                     "depth_m": tr.depth,
@@ -309,34 +370,35 @@ class LiveView:
                 },
                 log_time=t_ns,
             )
-            self._sent(TRACKING, now)
-        if self._open(PATHS, now):
-            self._paths.log(self._paths_update(t_ns), log_time=t_ns)
-            self._sent(PATHS, now)
+            self._sent(v, TRACKING, now)
+        if self._open(v, PATHS, now):
+            self._paths.log(self._paths_update(t_ns, v), log_time=t_ns)
+            self._sent(v, PATHS, now)
 
     def close(self) -> None:
-        """Send the final paths (the whole run) and stop the server."""
-        if self._last_t_ns >= 0 and self._paths.has_sinks():
-            self._paths.log(self._paths_update(self._last_t_ns), log_time=self._last_t_ns)
-            self.sent[PATHS] += 1
+        """Send each vehicle's final paths (the whole run) and stop the server."""
+        for v in self._vehicles.values():
+            if v.last_t_ns >= 0 and self._paths.has_sinks():
+                self._paths.log(self._paths_update(v.last_t_ns, v), log_time=v.last_t_ns)
+                self.sent[PATHS] += 1
         self._server.stop()
 
     # -- messages out --------------------------------------------------------------------------
-    def _open(self, topic: str, now: float) -> bool:
-        return self._gates[topic].due(now) and self._channels[topic].has_sinks()
+    def _open(self, v: _Shown, kind: str, now: float) -> bool:
+        return v.gates[kind].due(now) and self._channels[v.topics[kind]].has_sinks()
 
-    def _sent(self, topic: str, now: float) -> None:
-        self._gates[topic].sent(now)
-        self.sent[topic] += 1
+    def _sent(self, v: _Shown, kind: str, now: float) -> None:
+        v.gates[kind].sent(now)
+        self.sent[v.topics[kind]] += 1
 
-    def _log_transforms(self, t_ns: int, position_ned: Any, q: Any) -> None:
+    def _log_transforms(self, t_ns: int, position_ned: Any, q: Any, prefix: str) -> None:
         stamp = _timestamp(t_ns)
-        frames = [_frame(tr, stamp) for tr in vehicle_transforms(position_ned, q)]
+        frames = [_frame(tr, stamp) for tr in vehicle_transforms(position_ned, q, prefix)]
         self._tf.log(FrameTransforms(transforms=frames), log_time=t_ns)
         self._server.broadcast_time(t_ns)
 
-    def _model_update(self, t_ns: int) -> SceneUpdate:
-        solids = self._hull_solids + fin_solids(self._hull, *self._fin_angles)
+    def _model_update(self, t_ns: int, v: _Shown) -> SceneUpdate:
+        solids = self._hull_solids + fin_solids(self._hull, *v.fin_angles)
         cylinders = [
             CylinderPrimitive(
                 pose=_pose(s),
@@ -359,24 +421,24 @@ class LiveView:
             if s.kind == "cube"
         ]
         entity = SceneEntity(
-            timestamp=_timestamp(t_ns), frame_id=FRAME_BASE, id="remus100", frame_locked=True,
-            cylinders=cylinders, spheres=spheres, cubes=cubes,
+            timestamp=_timestamp(t_ns), frame_id=v.prefix + FRAME_BASE, id=v.prefix + MODEL_ID,
+            frame_locked=True, cylinders=cylinders, spheres=spheres, cubes=cubes,
         )  # fmt: skip
         return SceneUpdate(entities=[entity])
 
-    def _paths_update(self, t_ns: int) -> SceneUpdate:
+    def _paths_update(self, t_ns: int, v: _Shown) -> SceneUpdate:
         stamp = _timestamp(t_ns)
         return SceneUpdate(
             entities=[
                 SceneEntity(
                     timestamp=stamp,
-                    frame_id=FRAME_ODOM_NED,
-                    id=name,
+                    frame_id=v.prefix + FRAME_ODOM_NED,
+                    id=v.prefix + name,
                     lines=[_line(points, color, 2.0)],
                 )
                 for name, points, color in (
-                    ("actual_path", self._path.actual, ACTUAL_COLOR),
-                    ("desired_path", self._path.desired, DESIRED_COLOR),
+                    (ACTUAL_ID, v.path.actual, ACTUAL_COLOR),
+                    (DESIRED_ID, v.path.desired, DESIRED_COLOR),
                 )
             ]
         )

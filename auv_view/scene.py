@@ -6,7 +6,11 @@ turns these records into Foxglove messages).
 * Frames: the pose of ``base_link`` (FLU) in ``odom`` (ENU, REP-105), of ``base_link_fsd`` in
   ``odom_ned`` (the model's own NED/FSD state, REP-156 draft), and the fixed ``odom -> odom_ned``
   rotation, so that the tree ``odom -> {base_link, odom_ned -> base_link_fsd}`` puts both body
-  frames at the same place whichever display frame is chosen.
+  frames at the same place whichever display frame is chosen. A vehicle with a frame prefix
+  (``remus1/``) has the same tree in its prefixed frames (``remus1/odom -> remus1/base_link``, the
+  names the simulator's ``/tf`` gives them) hung from the shared world frame ``odom`` by an
+  identity (the simulator puts every vehicle's odometry in one world with one origin), so one
+  display frame shows every vehicle.
 * Hull: a cylinder of the vehicle's length and diameter along the body x axis, ending in a nose
   sphere and a tail cone, and the four fins at the fin post, turned by the applied fin angles.
 * Desired path: the path the vehicle would trace if it held the yaw and depth references exactly
@@ -55,15 +59,25 @@ ODOM_TO_ODOM_NED = Transform(FRAME_ODOM, FRAME_ODOM_NED, (0.0, 0.0, 0.0), Q_ENU_
 """The fixed rotation of the NED world frame in the ENU one (same origin)."""
 
 
-def vehicle_transforms(position_ned: Sequence[float], q_ned_fsd: Quat) -> tuple[Transform, ...]:
+def vehicle_transforms(
+    position_ned: Sequence[float], q_ned_fsd: Quat, prefix: str = ""
+) -> tuple[Transform, ...]:
     """``odom -> base_link`` (ENU/FLU), ``odom_ned -> base_link_fsd`` (NED/FSD) and the fixed
-    ``odom -> odom_ned``, from one ``odom_ned`` odometry pose [m, quaternion (x, y, z, w)]."""
+    ``odom -> odom_ned``, from one ``odom_ned`` odometry pose [m, quaternion (x, y, z, w)].
+
+    With a frame ``prefix`` (``"remus1/"``) every frame id carries it, and a fourth transform,
+    the identity ``odom -> remus1/odom``, joins the vehicle's tree to the shared world frame.
+    """
     x, y, z = position_ned[0], position_ned[1], position_ned[2]
+    odom, odom_ned = prefix + FRAME_ODOM, prefix + FRAME_ODOM_NED
     enu = Transform(
-        FRAME_ODOM, FRAME_BASE, ned_to_enu_position(x, y, z), ned_to_enu_orientation(q_ned_fsd)
+        odom, prefix + FRAME_BASE, ned_to_enu_position(x, y, z), ned_to_enu_orientation(q_ned_fsd)
     )
-    ned = Transform(FRAME_ODOM_NED, FRAME_BASE_FSD, (x, y, z), tuple(q_ned_fsd))  # type: ignore[arg-type]
-    return enu, ned, ODOM_TO_ODOM_NED
+    ned = Transform(odom_ned, prefix + FRAME_BASE_FSD, (x, y, z), tuple(q_ned_fsd))  # type: ignore[arg-type]
+    if not prefix:
+        return enu, ned, ODOM_TO_ODOM_NED
+    fixed = Transform(odom, odom_ned, ODOM_TO_ODOM_NED.translation, ODOM_TO_ODOM_NED.rotation)
+    return enu, ned, fixed, Transform(FRAME_ODOM, odom, (0.0, 0.0, 0.0), IDENTITY)
 
 
 def rotate(q: Quat, v: Sequence[float]) -> Vec3:

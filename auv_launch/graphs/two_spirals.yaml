@@ -3,7 +3,8 @@
 # namespace (/remus1, /remus2), the two spirals 20 m apart (remus2 starts 20 m east), both
 # recorded in one bag by one recorder. Run it with
 #   python -m auv_launch auv_launch/graphs/two_spirals.yaml --run-dir runs/pair [--mode composed] \
-#       [-p auv_sim.end_time:=60.0]
+#       [-p auv_sim.end_time:=60.0] [--live [PORT]]
+# (--live: both vehicles in Foxglove, each in its own frames: docs/live_view.md)
 # and score one vehicle of the bag with
 #   python -m auv_score runs/pair/two_spirals.mcap --namespace /remus2
 # Schema: auv_launch/description.py (namespace: pushes the node into a namespace).

@@ -114,6 +114,31 @@ def connect_when_up(
     return client
 
 
+def frame_transforms(
+    payload: bytes,
+) -> dict[tuple[str, str], tuple[tuple[float, ...], tuple[float, ...]]]:
+    """FrameTransforms payload -> {(parent, child): (translation, rotation)} (proto3: 0 omitted)."""
+    out = {}
+    for raw in protobuf_fields(payload)[1]:
+        f = protobuf_fields(raw)
+        tr, rot = protobuf_fields(f[4][0]) if 4 in f else {}, protobuf_fields(f[5][0])
+        out[(f[2][0].decode(), f[3][0].decode())] = (
+            tuple(tr.get(i, [0.0])[0] for i in (1, 2, 3)),
+            tuple(rot.get(i, [0.0])[0] for i in (1, 2, 3, 4)),
+        )
+    return out
+
+
+def scene_entities(payload: bytes) -> dict[str, dict[int, list]]:
+    """SceneUpdate payload -> {entity id: its fields} (2 frame_id, 5 frame_locked, 8-10 cubes,
+    spheres, cylinders, 11 lines)."""
+    out = {}
+    for raw in protobuf_fields(payload)[2]:
+        f = protobuf_fields(raw)
+        out[f[3][0].decode()] = f
+    return out
+
+
 def protobuf_fields(data: bytes) -> dict[int, list[Any]]:
     """Field number -> values of one protobuf message: varints as int, 64-bit as float (double),
     32-bit as float, length-delimited as bytes (decode nested messages with another call)."""

@@ -15,7 +15,13 @@ import sys
 import time
 
 import pytest
-from foxglove_client import SUBPROTOCOL, FoxgloveClient, protobuf_fields
+from foxglove_client import (
+    SUBPROTOCOL,
+    FoxgloveClient,
+    frame_transforms,
+    protobuf_fields,
+    scene_entities,
+)
 from graph_helpers import RESPONDER_SOURCES, Responder, odom_state, spin_until
 from rclpy.experimental import EventsExecutor
 from rclpy.parameter import Parameter
@@ -43,30 +49,6 @@ def _subscribed_client(view: LiveView) -> FoxgloveClient:
     client.subscribe(list(CHANNELS))
     assert _wait(lambda: view.subscribed() == set(CHANNELS))
     return client
-
-
-def _transforms(
-    payload: bytes,
-) -> dict[tuple[str, str], tuple[tuple[float, ...], tuple[float, ...]]]:
-    """FrameTransforms payload -> {(parent, child): (translation, rotation)} (proto3: 0 omitted)."""
-    out = {}
-    for raw in protobuf_fields(payload)[1]:
-        f = protobuf_fields(raw)
-        tr, rot = protobuf_fields(f[4][0]) if 4 in f else {}, protobuf_fields(f[5][0])
-        out[(f[2][0].decode(), f[3][0].decode())] = (
-            tuple(tr.get(i, [0.0])[0] for i in (1, 2, 3)),
-            tuple(rot.get(i, [0.0])[0] for i in (1, 2, 3, 4)),
-        )
-    return out
-
-
-def _entities(payload: bytes) -> dict[str, dict[int, list]]:
-    """SceneUpdate payload -> {entity id: its fields}."""
-    out = {}
-    for raw in protobuf_fields(payload)[2]:
-        f = protobuf_fields(raw)
-        out[f[3][0].decode()] = f
-    return out
 
 
 def test_advertises_every_channel_with_its_schema():
@@ -193,7 +175,7 @@ def test_every_channel_during_a_run_of_the_simulator_graph(ros_context):
         for m in resp.odom_ned
     }
     for t_ns, payload in client.received("/tf")[:: len(stamps) // 6]:
-        frames = _transforms(payload)
+        frames = frame_transforms(payload)
         assert set(frames) == {
             (FRAME_ODOM, FRAME_BASE),
             (FRAME_ODOM_NED, FRAME_BASE_FSD),
@@ -221,12 +203,12 @@ def test_every_channel_during_a_run_of_the_simulator_graph(ros_context):
     assert fins[-1]["stern_plane_deg"] == pytest.approx(math.degrees(STERN))
 
     # /vehicle/model: the hull and four fins, locked to base_link
-    model = _entities(client.received("/vehicle/model")[-1][1])["remus100"]
+    model = scene_entities(client.received("/vehicle/model")[-1][1])["remus100"]
     assert model[2][0].decode() == FRAME_BASE and model[5] == [1]  # frame_id, frame_locked
     assert (len(model[8]), len(model[9]), len(model[10])) == (4, 1, 2)  # cubes, spheres, cyl.
 
     # /paths: actual and desired line strips in odom_ned; the final update has the whole run
-    paths = _entities(client.received("/paths")[-1][1])
+    paths = scene_entities(client.received("/paths")[-1][1])
     assert set(paths) == {"actual_path", "desired_path"}
     for entity in paths.values():
         assert entity[2][0].decode() == FRAME_ODOM_NED
