@@ -10,9 +10,11 @@ Run it from the repository root (the report and the shipped files are relative p
 
 * **Tunings.** For every controller type and seed, two tuning methods in one search space (the
   cascade, the aids searched with the feed-forward from the speed through the water, the robust
-  ranges: :func:`tuner.search.space.build_space` with ``aids`` and ``robust_ranges``), each
-  :func:`tuner.search.tune.tune` on the plain loop (``engine="mission"``, bit-identical to the
-  graph) with two workers: ``paper`` scores each particle by the paper's Eq. 12 on the nominal
+  ranges, the measurement filters: :func:`tuner.search.space.build_space` with ``aids``,
+  ``robust_ranges`` and ``filters``), each :func:`tuner.search.tune.tune` on the plain loop
+  (``engine="mission"``, bit-identical to the graph) with two workers, both warm-started from
+  the same two sets (:func:`starts`) and both refusing, unflown, what the nodes' gain check
+  refuses (``gain_check``): ``paper`` scores each particle by the paper's Eq. 12 on the nominal
   run alone; ``robust`` by the ``tracking`` objective with the fin constraints
   (``auv_score/data/objectives.yaml``) in each of the 8 ``training`` scenarios, aggregated as
   the mean (:data:`AGGREGATE`). So the two differ in what a particle is scored on, nothing
@@ -93,13 +95,23 @@ LIMIT_SHARE = 0.01
 
 def evaluation(method: str, end_time: float = 300.0, training: str = TRAINING) -> EvaluationOptions:
     """How ``method`` scores a particle (module docstring); ``training``: the robust method's
-    scenarios (a :mod:`tuner.scenarios` reference)."""
+    scenarios (a :mod:`tuner.scenarios` reference). Both refuse, unflown, what the nodes' gain
+    check would refuse."""
     if method == "paper":
-        return EvaluationOptions(engine="mission", end_time=end_time)
+        return EvaluationOptions(engine="mission", end_time=end_time, gain_check=True)
     if method == "robust":
         return EvaluationOptions(engine="mission", end_time=end_time, scenarios=training,
-                                 objective=OBJECTIVE, aggregate=AGGREGATE)  # fmt: skip
+                                 objective=OBJECTIVE, aggregate=AGGREGATE,
+                                 gain_check=True)  # fmt: skip
     raise ValueError(f"method {method!r}; expected one of: {', '.join(METHODS)}")
+
+
+def starts(type_name: str) -> tuple[Path, ...]:
+    """The warm starts of both methods' tunings of a type (``tuner/data/starts``): the robust set
+    of the search without measurement filters, and the quiet set of
+    :mod:`auv_studies.quiet_starts`."""
+    folder = Path(str(resources.files("tuner") / "data" / "starts"))
+    return (folder / f"{type_name}_unfiltered.yaml", folder / f"{type_name}_quiet.yaml")
 
 
 def judging(end_time: float = 300.0) -> EvaluationOptions:
@@ -148,7 +160,8 @@ def run_tuning(plan: Plan, method: str, type_name: str, seed: int) -> TuneResult
                 resume=path.exists(), end_time=plan.end_time, generations=plan.generations,
                 particles=plan.particles,
                 evaluation=evaluation(method, plan.end_time, plan.training),
-                aids=True, robust_ranges=True)  # fmt: skip
+                aids=True, robust_ranges=True, filters=True,
+                initial=starts(type_name))  # fmt: skip
 
 
 @dataclass(frozen=True)

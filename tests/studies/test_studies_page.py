@@ -22,7 +22,7 @@ from auv_studies.report import (
 
 ROOT = Path(__file__).resolve().parents[2]
 MODULES = ("stability", "control_rate", "aids", "tuning", "sensors", "realtime", "robustness",
-           "swaps", "verdict")  # fmt: skip
+           "swaps", "verdict", "quiet_starts")  # fmt: skip
 """The studies run as ``python -m auv_studies.<name>``."""
 
 

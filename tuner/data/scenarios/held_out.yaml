@@ -1,6 +1,6 @@
 # The held-out scenarios (tuner.scenarios): what a tuning is judged on, never what it is scored
 # on. Other coefficient draws (seeds 201-203), other current directions (135, 225, 270 deg),
-# other noise seeds and larger noise, slower fins, sensor latency, and the thesis ballast alone
+# other noise seeds (the same sensor), slower fins, sensor latency, and the thesis ballast alone
 # (the one deterministic condition also in training.yaml: its check compares it with nominal).
 source: >-
   this project's off-nominal conditions, drawn apart from training.yaml: the thesis ballast

@@ -21,11 +21,12 @@ scenarios:
     note: fin servo lag 0.1 s and rate limit 20 deg/s
     physics: {fin_time_constant: 0.1, fin_rate_limit: 0.3490658503988659}
   noise:
-    note: depth noise 3 cm, heading 0.5 deg, pitch 0.2 deg (1 sigma), seed 11
+    note: depth noise 5 cm, heading 1 deg, pitch 0.3 deg (1 sigma), one tick of latency, seed 11
     sensors:
-      depth_noise: 0.03
-      yaw_noise: 0.008726646259971648
-      pitch_noise: 0.003490658503988659
+      depth_noise: 0.05
+      yaw_noise: 0.017453292519943295
+      pitch_noise: 0.005235987755982988
+      latency_ticks: 1
       seed: 11
   coefficients_a:
     note: every hydrodynamic coefficient x U(0.8, 1.2), seed 101
