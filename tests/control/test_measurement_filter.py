@@ -4,6 +4,7 @@ low-pass, its place in the axis, and its small-signal model in the gain check's 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -44,7 +45,7 @@ def test_a_yaw_filter_is_continuous_through_180_degrees():
     f = LowPass(0.5, H, angle=True)
     yaws = [math.pi - 0.01, -math.pi + 0.01, -math.pi + 0.03]  # crossing +-180 deg
     out = [f.step(y) for y in yaws]
-    assert all(abs(b - a) < 0.05 for a, b in zip(out, out[1:], strict=False))  # no 2 pi jump
+    assert all(abs(b - a) < 0.05 for a, b in itertools.pairwise(out))  # no 2 pi jump
     assert out[1] > math.pi - 0.01  # moved towards the next yaw, beyond +180 deg, unwrapped
 
 
@@ -80,6 +81,18 @@ def _fly_linear(law: AxisController, a, b, rows, x0: np.ndarray, n: int) -> np.n
     return np.array(out)
 
 
+def _model_states(acl: np.ndarray, x0: np.ndarray, n: int) -> np.ndarray:
+    """The plant states of the closed-loop matrix from x0, the filters at the first measurement
+    (0: the output starts at 0) and the controller at rest."""
+    z = np.zeros((acl.shape[0], 1))
+    z[: len(x0)] = x0
+    out = []
+    for _ in range(n):
+        out.append(z[: len(x0)].ravel().copy())
+        z = acl @ z
+    return np.array(out)
+
+
 @pytest.mark.parametrize("tau", [0.0, 0.4, 1.0])
 def test_the_heading_loop_model_with_a_filter_is_what_the_axis_does(tau: float):
     """From rest at zero error, the closed-loop matrix of the gain check (plant augmented with
@@ -94,13 +107,8 @@ def test_the_heading_loop_model_with_a_filter_is_what_the_axis_does(tau: float):
     aa, bb, (psi,) = augment(a, b, [_PSI], [filter_gain(tau, H)])
     ctrl = controller_ss("fopid", law.config_of("heading", "fopid"), H)
     acl = single_loop(aa, bb, psi, ctrl, RUDDER_SIGN)
-    z = np.zeros((acl.shape[0], 1))
-    z[:5] = x0  # the filter starts at the first measurement (0), the controller at rest
-    model = []
-    for _ in range(300):
-        model.append(z[:5].ravel().copy())
-        z = acl @ z
-    np.testing.assert_allclose(flown, np.array(model), rtol=0, atol=1e-9 * np.abs(flown).max())
+    np.testing.assert_allclose(flown, _model_states(acl, x0, 300), rtol=0,
+                               atol=1e-9 * np.abs(flown).max())  # fmt: skip
 
 
 def test_the_cascade_loop_model_with_filters_is_what_the_axis_does():
@@ -115,13 +123,8 @@ def test_the_cascade_loop_model_with_filters_is_what_the_axis_does():
     outer = controller_ss("fopid", law.config_of("cascade_depth", "fopid"), H)
     inner = controller_ss("fopid", law.config_of("cascade_pitch", "fopid"), H)
     acl = cascade_loop(aa, bb, z_row, th_row, outer, inner)
-    z = np.zeros((acl.shape[0], 1))
-    z[:4] = x0
-    model = []
-    for _ in range(300):
-        model.append(z[:4].ravel().copy())
-        z = acl @ z
-    np.testing.assert_allclose(flown, np.array(model), rtol=0, atol=1e-9 * np.abs(flown).max())
+    np.testing.assert_allclose(flown, _model_states(acl, x0, 300), rtol=0,
+                               atol=1e-9 * np.abs(flown).max())  # fmt: skip
 
 
 def test_the_gain_check_sees_the_lag_a_filter_adds():

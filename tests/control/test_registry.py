@@ -184,7 +184,8 @@ def test_malformed_param_files(tmp_path, text, match):
 
 def test_an_overlay_of_run_settings_alone_loads(tmp_path):
     path = tmp_path / "filters.yaml"
-    path.write_text("/**:\n  ros__parameters:\n    depth_filter_tau: 1.0\n    yaw_filter_tau: 0.3\n")
+    text = "/**:\n  ros__parameters:\n    depth_filter_tau: 1.0\n    yaw_filter_tau: 0.3\n"
+    path.write_text(text, encoding="utf-8")
     assert load_param_file(path) == {"depth_filter_tau": 1.0, "yaw_filter_tau": 0.3}
 
 

@@ -116,8 +116,10 @@ def test_the_filters_are_run_setting_dimensions_of_each_node(tmp_path: Path):
         "heading_controller.yaw_filter_tau", "depth_controller.depth_filter_tau",
         "depth_controller.pitch_filter_tau")  # fmt: skip
     direct = build_space("ts_flc", filters=True)
-    assert direct.names[-2:] == ("heading_controller.yaw_filter_tau",
-                                 "depth_controller.depth_filter_tau")  # no pitch measured
+    assert direct.names[-2:] == (
+        "heading_controller.yaw_filter_tau",
+        "depth_controller.depth_filter_tau",
+    )  # no pitch measured
     params = filtered.ros_parameters(tuple(filtered.upper))
     f = tmp_path / "p.yaml"
     f.write_text(json.dumps({"/**": {"ros__parameters": params}}))
