@@ -74,7 +74,7 @@ from auv_studies.equal_terms.stats import describe, min_mwu_p, rank_tests
 from auv_studies.missions import TUNED_BESTS, param_file
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 from tuner.scenarios import NOMINAL, Scenario, resolve
-from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate
+from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate, training_scenarios
 from tuner.search.results import EvaluationRecord
 from tuner.search.tune import TuneResult, fitness_label, tune, write_param_file
 from tuner.search.validate import validate
@@ -360,6 +360,34 @@ def file_alone(plan: Plan, shipped: Path, type_name: str, options: EvaluationOpt
     return evaluate(task)[-1]
 
 
+@dataclass(frozen=True)
+class TuningCost:
+    """What one tuning cost, from its results file."""
+
+    minutes: float
+    """From the first evaluation's start to the last one's end (the records' time stamps) [min]."""
+    flown: int
+    """Evaluations flown (every one but the refused)."""
+    refused: int
+    """Evaluations the gain check refused (not flown)."""
+
+
+def tuning_cost(path: Path) -> TuningCost:
+    """The wall time and the flown / refused evaluations of a results file."""
+    stamps, flown, refused, first = [], 0, 0, 0.0
+    for line in path.read_text(encoding="utf-8").splitlines():
+        d = json.loads(line)
+        if d.get("kind") != "evaluation":
+            continue
+        if not stamps:
+            first = float(d.get("wall_time", 0.0))
+        stamps.append(datetime.fromisoformat(d["time"]))
+        refused += d["status"] == "refused"
+        flown += d["status"] != "refused"
+    span = (max(stamps) - min(stamps)).total_seconds() + first if stamps else math.nan
+    return TuningCost(span / 60.0, flown, refused)
+
+
 # -- formatting ------------------------------------------------------------------------------------
 def _f(x: float, fmt: str = ".4g") -> str:
     return format(x, fmt) if isinstance(x, int | float) and math.isfinite(x) else "-"
@@ -453,6 +481,8 @@ def render(
             p = pr.pairs[0]
             lines.append(f"* {display_name(t)}: paper vs robust, Mann-Whitney U {_f(p.u, '.3g')}, "
                          f"p {_f(p.p, '.3g')}")  # fmt: skip
+    lines += _claims(plan, groups)
+    lines += _costs(plan)
     lines += ["", "Each type's best of each method (by its training score) nominally in the "
               "recorded graph (composed, bag) against the plain loop, same objective:",
               ""]  # fmt: skip
@@ -503,6 +533,63 @@ def render(
                          f"{c['ballast']:.3g} m vs nominal {c['nominal']:.3g} m (check <= "
                          f"max(2x, 1 mm): {'yes' if c['ballast_ok'] else 'NO'})")  # fmt: skip
     return "\n".join(lines) + "\n"
+
+
+def _held_eq12(j: Judged) -> float:
+    """The mean Eq. 12 fitness of a best over its held-out runs."""
+    vals = [e.get("eq12", math.nan) for e in j.scenarios.values()]
+    return float(np.mean(vals)) if vals else math.nan
+
+
+def _claims(plan: Plan, groups: dict[tuple[str, str], list[Judged]]) -> list[str]:
+    """The paper's Sect. 5 claim (the SIFOFLC tunes to the best fitness of the three laws),
+    re-asked on the held-out set for each method: by the held-out score and by Eq. 12 there."""
+    if "sifoflc" not in plan.types or len(plan.types) < 2:
+        return []
+    lines = ["", "The paper's Sect. 5 claim, re-asked on the held-out set: \"the SIFOFLC gives the "
+             "best fitness of the three laws\" (per method: each type's median over the seeds of "
+             "the held-out score, and of the mean held-out Eq. 12; the claim holds when the "
+             "SIFOFLC's is the lowest, and the two-sided Mann-Whitney p against each other type "
+             "says how sure):", ""]  # fmt: skip
+    for method in METHODS:
+        for label, value in (("held-out score", lambda j: j.held.fitness),
+                             ("held-out Eq. 12", _held_eq12)):  # fmt: skip
+            by = {t: [value(j) for j in groups.get((method, t), [])] for t in plan.types}
+            med = {t: float(np.median(v)) if v else math.nan for t, v in by.items()}
+            best = min(med, key=lambda t: med[t] if math.isfinite(med[t]) else math.inf)
+            tests = rank_tests({display_name(t): v for t, v in by.items()})
+            sifo = display_name("sifoflc")
+            ps = "; ".join(f"vs {p.b if p.a == sifo else p.a} p {_f(p.p, '.3g')}"
+                           for p in tests.pairs if sifo in (p.a, p.b))  # fmt: skip
+            meds = ", ".join(f"{display_name(t)} {_f(m)}" for t, m in med.items())
+            verdict = "holds" if best == "sifoflc" else f"does not hold ({display_name(best)})"
+            lines.append(f"* {method}, {label}: {meds}: {verdict}; SIFOFLC {ps}")
+    return lines
+
+
+def _costs(plan: Plan) -> list[str]:
+    """The tunings' wall times (from their results files) and what they flew."""
+    rows = []
+    for method in METHODS:
+        n = len(training_scenarios(plan.training)) if method == "robust" else 1
+        for t in plan.types:
+            costs = [tuning_cost(plan.results_path(method, t, s)) for s in plan.seeds
+                     if plan.results_path(method, t, s).is_file()]  # fmt: skip
+            if not costs:
+                continue
+            mins = [c.minutes for c in costs]
+            med = _f(float(np.median(mins)), ".3g")
+            flown = sum(c.flown for c in costs)
+            rows.append([method, display_name(t), str(len(costs)), med, _f(max(mins), ".3g"),
+                         str(flown), str(sum(c.refused for c in costs)),
+                         str(n * flown)])  # fmt: skip
+    if not rows:
+        return []
+    return ["", "Tuning wall times (each tuning's results file: first evaluation's start to last "
+            "one's end, two workers on this shared 2-core machine; the gain check's refusals are "
+            "not flown):", "",
+            *_md_table(["method", "type", "seeds", "median [min]", "max [min]",
+                        "evaluations flown", "refused", "missions flown"], rows)]  # fmt: skip
 
 
 def _invocations(out: Path, started: str, load: str) -> list[dict[str, str]]:

@@ -93,10 +93,16 @@ def _parser() -> argparse.ArgumentParser:
     group.add_argument(
         "--params",
         metavar="FILE",
-        help="controller parameter file (default: the working cascade set)",
+        help="controller parameter file, loaded alone (default: the shipped robust set "
+        "auv_control_node/params/<controller>_robust.yaml over the graph's own files)",
     )
     group.add_argument(
         "--paper", action="store_true", help="the paper's Table 3 parameters and direct structure"
+    )
+    group.add_argument(
+        "--working",
+        action="store_true",
+        help="the hand-designed working cascade set (auv_control_node/params/<type>_cascade.yaml)",
     )
     run.add_argument("--out", default="bags", help="folder for the run folder (default: bags)")
     run.add_argument(
@@ -310,10 +316,10 @@ def _dispatch(args: argparse.Namespace) -> int:
 
     if args.command == "run":
         return commands.run(
-            controller=args.controller, params=args.params, paper=args.paper, out=args.out,
-            mode=args.mode, end_time=args.end_time, name=args.name, plots=not args.no_plots,
-            as_json=args.json, progress=not args.no_progress, live=args.live,
-            scenario=args.scenario,
+            controller=args.controller, params=args.params, paper=args.paper,
+            working=args.working, out=args.out, mode=args.mode, end_time=args.end_time,
+            name=args.name, plots=not args.no_plots, as_json=args.json,
+            progress=not args.no_progress, live=args.live, scenario=args.scenario,
         )  # fmt: skip
     if args.command == "bag":
         return commands.bag_repair(source=args.source, output=args.output, as_json=args.json)

@@ -74,6 +74,27 @@ def check_controller_file(path: Path, controller: str) -> None:
             raise ConfigError(refusal(controller, missing, structure=structure, what=what))
 
 
+def robust_param_file(controller: str) -> Path | None:
+    """The shipped robust set of ``controller`` (``<type>_robust.yaml``: the robust tuning's best,
+    complete when loaded after the graph's own controller files), if there is one."""
+    robust = Path(str(PARAMS / f"{controller}_robust.yaml"))
+    return robust if robust.is_file() else None
+
+
+def run_params(
+    controller: str, params: str | None, *, paper: bool, working: bool
+) -> tuple[Path, bool]:
+    """The parameter file the main job flies and whether it loads over the graph's own controller
+    files: a given file (alone), the paper's Table 3 set, the working cascade set, or by default
+    the shipped robust set (over the graph's files; the working set when there is none)."""
+    if params:
+        return Path(params), False
+    robust = None if paper or working else robust_param_file(controller)
+    if robust is not None:
+        return robust, True
+    return default_param_file(controller, paper=paper), False
+
+
 def default_param_file(controller: str, *, paper: bool) -> Path:
     """The working parameter set of ``controller`` (``<type>_cascade.yaml``), or with ``paper``
     the paper's Table 3 set (``<type>.yaml``, direct structure)."""
@@ -108,6 +129,7 @@ def run(
     controller: str = "sifoflc",
     params: str | None = None,
     paper: bool = False,
+    working: bool = False,
     out: str = "bags",
     mode: str = "process",
     end_time: float = 300.0,
@@ -129,9 +151,10 @@ def run(
         )
         return 2
     try:
-        param_file = Path(params) if params else default_param_file(controller, paper=paper)
+        param_file, over_graph = run_params(controller, params, paper=paper, working=working)
         check_controller_file(param_file, controller)  # before any node starts
-        desc, overrides = spiral_dive_graph(controller, param_file, end_time)
+        desc, overrides = spiral_dive_graph(controller, param_file, end_time,
+                                            over_graph_files=over_graph)  # fmt: skip
         live_note = ""
         if live is not None:
             from auv_view import ViewConfig, app_url, check_port, websocket_url  # foxglove-sdk

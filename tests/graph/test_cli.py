@@ -42,7 +42,7 @@ def short_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
 def test_run_records_summarizes_and_plots(short_run):
     folder, record = short_run
     assert record["graph_status"] == "finished"
-    assert record["param_file"].endswith("sifoflc_cascade.yaml")  # the working set by default
+    assert record["param_file"].endswith("sifoflc_robust.yaml")  # the robust set by default
     assert Path(record["bag"]).is_file()
     assert {Path(p).name for p in record["plots"]} == {
         "spiral_dive_trajectory.png",

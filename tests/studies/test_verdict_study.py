@@ -4,13 +4,12 @@ run says so."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
-from auv_studies.verdict import FULL, Plan, evaluation, main
-
-pytestmark = pytest.mark.graph
+from auv_studies.verdict import FULL, Plan, evaluation, main, tuning_cost
 
 
 def test_the_plan_knows_a_full_study_from_a_reduced_one(tmp_path: Path):
@@ -27,6 +26,29 @@ def test_the_plan_knows_a_full_study_from_a_reduced_one(tmp_path: Path):
     )
 
 
+def test_a_tunings_cost_is_read_from_its_results_file(tmp_path: Path):
+    lines = ['{"kind": "header"}']
+    for k, (status, stamp) in enumerate([("ok", "12:00:00"), ("refused", "12:00:30"),
+                                         ("ok", "12:02:00")]):  # fmt: skip
+        lines.append(
+            json.dumps(
+                {
+                    "kind": "evaluation",
+                    "status": status,
+                    "wall_time": 6.0,
+                    "time": f"2026-12-24T{stamp}.000+00:00",
+                    "particle": k,
+                }
+            )
+        )
+    path = tmp_path / "r.jsonl"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    cost = tuning_cost(path)
+    assert (cost.flown, cost.refused) == (2, 1)
+    assert cost.minutes == pytest.approx((120.0 + 6.0) / 60.0)  # the first one's run included
+
+
+@pytest.mark.graph
 def test_a_tiny_reduced_run_goes_through_every_step(tmp_path: Path):
     report = tmp_path / "verdict.txt"
     args = ["--types", "ts_flc", "--seeds", "1", "--particles", "1", "--generations", "0",
@@ -38,6 +60,7 @@ def test_a_tiny_reduced_run_goes_through_every_step(tmp_path: Path):
     assert "T-S FLC robust: graph" in text and "|difference| 0" in text
     assert "| sifoflc working |" in text and "| gain check |" in text
     assert "The SIFOFLC set that holds best on the held-out scenarios" in text
+    assert "Tuning wall times" in text and "| robust | T-S FLC | 1 |" in text
     kept = (tmp_path / "w" / "params" / "ts_flc_robust.yaml").is_file()  # no --ship: not shipped
     assert kept == ("| ts_flc robust (this study) |" in text)  # only a set the nodes accept
     assert kept or "Refused by the runtime gain check" in text

@@ -170,3 +170,16 @@ def test_a_warm_start_puts_the_files_values_in_the_first_particles():
     config = run_config(space, HpsoOptions(), 4, EvaluationOptions(), start)
     assert len(config["initial"]) == 1
     assert "initial" not in run_config(space, HpsoOptions(), 4, EvaluationOptions())
+
+
+def test_the_main_job_flies_the_robust_set_unless_told_otherwise(tmp_path: Path):
+    from tuner.commands import run_params
+
+    path, over = run_params("sifoflc", None, paper=False, working=False)
+    assert path.name == "sifoflc_robust.yaml" and over  # over the graph's own files
+    assert run_params("sifoflc", None, paper=False, working=True)[0].name == (
+        "sifoflc_cascade.yaml")  # fmt: skip
+    paper, alone = run_params("fopid", None, paper=True, working=False)
+    assert paper.name == "fopid.yaml" and not alone  # the paper's Table 3 set, alone
+    mine = tmp_path / "mine.yaml"
+    assert run_params("ts_flc", str(mine), paper=False, working=False) == (mine, False)
