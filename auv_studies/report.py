@@ -91,14 +91,15 @@ STUDIES = (
     Study(
         "quiet_starts",
         "Quiet warm starts of the robust tunings (accepted by the gain check, quiet in noise)",
-        "auv_studies.quiet_starts", (), "docs/stability_output/study_quiet_starts.txt", 5.0,
+        "auv_studies.quiet_starts", (), "docs/stability_output/study_quiet_starts.txt", 4.0,
         fenced=True, writes_output=False,
     ),
     Study(
         "verdict",
         "The verdict when the vehicle is not the model: paper-objective and robust tuning, "
-        "judged on held-out scenarios",
-        "auv_studies.verdict", ("--ship",), "docs/stability_output/study_verdict.txt", 75.0,
+        "judged on held-out scenarios (reduced: seeds 1-3, 10 x 20)",
+        "auv_studies.verdict", ("--seeds", "1", "2", "3", "--ship"),
+        "docs/stability_output/study_verdict.txt", 90.0,
     ),
 )  # fmt: skip
 """The studies of the page, in its order."""

@@ -325,7 +325,9 @@ def ship(plan: Plan, best: Judged, path: Path, nominal_score: float) -> Path:
         f"# (auv_control_node.safety); objective {OBJECTIVE} with the fin constraints over the 8\n"
         f"# training scenarios (tuner/data/scenarios/training.yaml), their {AGGREGATE}.\n"
         f"# Search space: cascade, the aids (integral ki, yaw_rate_ff_gain; feed-forward from the\n"
-        f"# speed through the water) and tuner/data/robust_ranges.yaml.\n"
+        f"# speed through the water), tuner/data/robust_ranges.yaml and the measurement filters\n"
+        f"# (tuner/data/filter_ranges.yaml); the gain check on, warm-started from\n"
+        f"# tuner/data/starts/{best.type_name}_unfiltered.yaml and {best.type_name}_quiet.yaml.\n"
         f"# Load after the graph's own controller files (auv_launch/graphs/spiral_dive.yaml:\n"
         f"# fopid_cascade, ts_flc_cascade, sifoflc_cascade) and nothing else.\n"
         f"# training fitness ({AGGREGATE} over the scenarios): {r.best_fitness!r}\n"
@@ -433,7 +435,10 @@ def render(
         f"{plan.workers} worker(s){resumed}: {kind}; {budget}.",
         "",
         "Both methods tune the same space (cascade, the aids with the feed-forward from the speed "
-        "through the water, the robust ranges) on the plain loop; `paper` scores Eq. 12 on the "
+        "through the water, the robust ranges, the measurement filters) on the plain loop, "
+        "warm-started from the same two sets (`tuner/data/starts/<type>_unfiltered.yaml`, "
+        "`<type>_quiet.yaml`) and refusing, unflown, what the nodes' gain check refuses; "
+        "`paper` scores Eq. 12 on the "
         "nominal dive, `robust` the `tracking` objective with the fin constraints over the 8 "
         "training scenarios (their mean). Every seed's best is judged on the 8 held-out "
         "scenarios by `tracking` with the constraints (their mean; an infeasible run scores above "
