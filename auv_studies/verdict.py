@@ -161,7 +161,7 @@ def run_tuning(plan: Plan, method: str, type_name: str, seed: int) -> TuneResult
                 particles=plan.particles,
                 evaluation=evaluation(method, plan.end_time, plan.training),
                 aids=True, robust_ranges=True, filters=True,
-                initial=starts(type_name))  # fmt: skip
+                initial=starts(type_name)[: plan.particles])  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -23,8 +23,9 @@ STARTS = Path(__file__).resolve().parents[2] / "tuner" / "data" / "starts"
 
 
 def test_a_candidate_is_stage_fields_and_run_settings():
-    params = overlay("ts_flc", {"cascade_depth.r": -0.2, "heading.integral.ki": 0.0,
-                                "depth_filter_tau": 1.0})
+    params = overlay(
+        "ts_flc", {"cascade_depth.r": -0.2, "heading.integral.ki": 0.0, "depth_filter_tau": 1.0}
+    )
     assert params["cascade_depth"] == {"ts_flc": {"r": -0.2}}
     assert params["heading"] == {"integral": {"ki": 0.0}}
     assert params["depth_filter_tau"] == 1.0 and params["structure"] == "cascade"
@@ -53,5 +54,10 @@ def test_every_start_is_accepted_and_in_the_robust_box(type_name: str):
                             filters=True)  # fmt: skip
         (x,) = initial_positions(space, [start], EvaluationOptions())
         assert all(lo <= v <= hi for v, lo, hi in zip(x, space.lower, space.upper, strict=True)), (
-            start.name, [(n, v) for n, v, lo, hi in zip(space.names, x, space.lower, space.upper,
-                                                        strict=True) if not lo <= v <= hi])
+            start.name,
+            [
+                (n, v)
+                for n, v, lo, hi in zip(space.names, x, space.lower, space.upper, strict=True)
+                if not lo <= v <= hi
+            ],
+        )

@@ -5,6 +5,7 @@ run says so."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -57,7 +58,8 @@ def test_a_tiny_reduced_run_goes_through_every_step(tmp_path: Path):
     assert main(args, log=lambda _: None) == 0
     text = report.read_text(encoding="utf-8")
     assert "a REDUCED run" in text and "| T-S FLC | robust |" in text
-    assert "T-S FLC robust: graph" in text and "|difference| 0" in text
+    diff = re.search(r"T-S FLC robust: graph \S+, plain loop \S+, \|difference\| (\S+)", text)
+    assert diff is not None and float(diff.group(1)) < 1e-12  # the graph flies the plain loop
     assert "| sifoflc working |" in text and "| gain check |" in text
     assert "The SIFOFLC set that holds best on the held-out scenarios" in text
     assert "Tuning wall times" in text and "| robust | T-S FLC | 1 |" in text
