@@ -83,7 +83,7 @@ def test_launch_a_binary_description(capsys, binary):
 
 
 @pytest.mark.parametrize("command", ["run", "tune"])
-@pytest.mark.parametrize("name", ["../../../x", "a/b", "..", "/tmp/x"])
+@pytest.mark.parametrize("name", ["../../../x", "a/b", "..", "/abs/x"])
 def test_a_name_is_a_name_not_a_path(capsys, tmp_path, command, name):
     _exits_2(tuner_cli.main, [command, "--out", str(tmp_path), "--name", name])
     _one_error_line(capsys, "--name", "not a name")

@@ -13,13 +13,14 @@ from auv_launch.live import DEFAULT_PORT, LIVE_VIEW, VIEW_CLASS, with_live_view
 GRAPHS = Path(__file__).resolve().parents[2] / "auv_launch" / "graphs"
 
 
-def test_the_single_vehicle_graph_gets_the_view_of_its_one_vehicle():
+def test_the_single_vehicle_graph_gets_the_view_of_its_one_vehicle(tmp_path: Path):
     desc = load_description(GRAPHS / "spiral_dive.yaml")
-    live = with_live_view(desc, port=9000, host="0.0.0.0", layout=Path("/tmp/run/layout.json"))
+    layout = tmp_path / "layout.json"
+    live = with_live_view(desc, port=9000, host="0.0.0.0", layout=layout)
     view = live.node(LIVE_VIEW)
     assert (view.cls, view.module) == (VIEW_CLASS, "auv_view")
     assert dict(view.parameters) == {
-        "port": 9000, "host": "0.0.0.0", "layout_file": "/tmp/run/layout.json",
+        "port": 9000, "host": "0.0.0.0", "layout_file": str(layout),
     }  # fmt: skip
     waited = desc.end_node.parameters.get("min_subscribers", 1)
     assert live.end_node.parameters["min_subscribers"] == waited + 1
