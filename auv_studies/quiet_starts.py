@@ -26,6 +26,7 @@ import argparse
 import itertools
 import math
 import sys
+import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,12 +35,11 @@ from typing import Any
 import numpy as np
 import yaml
 
-from auv_control_node.axis import AxisController
 from auv_control_node.safety import check_law
 from auv_score.objectives import score_run
 from auv_studies.missions import param_file
 from tuner.mission import AxisSetup, MissionSpec, axis_setup_from_files, run_mission
-from tuner.scenarios import NOMINAL, Scenario, resolve
+from tuner.scenarios import Scenario, resolve
 
 GRAPH_FILES = ("fopid_cascade", "ts_flc_cascade", "sifoflc_cascade")
 """The graph's controller files, in its order (auv_launch/graphs/spiral_dive.yaml)."""
@@ -117,12 +117,13 @@ def grid(spec: Mapping[str, Sequence[float]]) -> Iterator[dict[str, float]]:
         yield dict(zip(names, combo, strict=True))
 
 
-def judge(type_name: str, axis: str, params: Mapping[str, Any], noise: Scenario,
-          tmp: Path) -> Candidate | None:  # fmt: skip
-    """A candidate's ranking figures; ``None`` when the gain check refuses its axis."""
-    heading, depth = setups(type_name, params, tmp)
+def judge(type_name: str, axis: str, values: Mapping[str, float], fixed: Mapping[str, float],
+          noise: Scenario, tmp: Path) -> Candidate | None:  # fmt: skip
+    """The grid point ``values`` (the rest at ``fixed``) and its ranking figures; ``None`` when
+    the gain check refuses its axis."""
+    heading, depth = setups(type_name, overlay(type_name, {**fixed, **values}), tmp)
     setup = heading if axis == "heading" else depth
-    if not check_law(AxisController(axis, setup.cfg, setup.params)).safe:
+    if not check_law(setup.law(axis)).safe:
         return None
     spec = MissionSpec(heading=heading, depth=depth)
     fin = FIN[axis]
@@ -136,17 +137,15 @@ def judge(type_name: str, axis: str, params: Mapping[str, Any], noise: Scenario,
         err = nominal.depth_ref - nominal.state[:, 2]
     else:
         err = np.unwrap(nominal.yaw_ref - nominal.state[:, 5])
-    return Candidate({}, bad, res.constraints[f"{fin}_at_limit"], float(np.sqrt(np.mean(err**2))))
+    return Candidate(dict(values), bad, res.constraints[f"{fin}_at_limit"],
+                     float(np.sqrt(np.mean(err**2))))  # fmt: skip
 
 
 def best_of(type_name: str, axis: str, fixed: Mapping[str, float], spec: Mapping[str, Any],
             noise: Scenario, tmp: Path, log: Any) -> Candidate:  # fmt: skip
     """The best accepted grid point of one axis (the others at ``fixed``)."""
-    found = []
-    for values in grid(spec):
-        c = judge(type_name, axis, overlay(type_name, {**fixed, **values}), noise, tmp)
-        if c is not None:
-            found.append(Candidate(values, c.violations, c.at_limit, c.rms))
+    judged = (judge(type_name, axis, values, fixed, noise, tmp) for values in grid(spec))
+    found = [c for c in judged if c is not None]
     if not found:
         raise RuntimeError(f"{type_name} {axis}: the gain check refuses every grid point")
     found.sort(key=lambda c: c.key)
@@ -200,9 +199,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=OUT)
     args = p.parse_args(argv)
     noise = {s.name: s for s in resolve("training")}["noise"]
-    _ = NOMINAL
-    import tempfile
-
     with tempfile.TemporaryDirectory() as tmp_dir:
         tmp = Path(tmp_dir) / "candidate.yaml"
         for t in args.types:

@@ -74,8 +74,14 @@ from auv_studies.equal_terms.stats import describe, min_mwu_p, rank_tests
 from auv_studies.missions import TUNED_BESTS, param_file
 from tuner.mission import MissionSpec, axis_setup_from_files, run_mission
 from tuner.scenarios import NOMINAL, Scenario, resolve
-from tuner.search.evaluate import EvaluationOptions, EvaluationTask, evaluate, training_scenarios
-from tuner.search.results import EvaluationRecord
+from tuner.search.evaluate import (
+    EvaluationOptions,
+    EvaluationTask,
+    evaluate,
+    first_refusal,
+    training_scenarios,
+)
+from tuner.search.results import EvaluationRecord, read_results
 from tuner.search.tune import TuneResult, fitness_label, tune, write_param_file
 from tuner.search.validate import validate
 
@@ -288,15 +294,9 @@ def robustness(
 def gain_check(files: Sequence[Path], type_name: str) -> str:
     """Why the controller nodes' runtime gain check (:mod:`auv_control_node.safety`) would refuse
     a swap to this stack at the cruise ("" if it would not)."""
-    from auv_control_node.axis import AxisController
-    from auv_control_node.safety import check_law
-
-    for axis in ("heading", "depth"):
-        setup = axis_setup_from_files(*files, controller_type=type_name)
-        check = check_law(AxisController(axis, setup.cfg, setup.params))
-        if not check.safe:
-            return check.reason
-    return ""
+    setup = axis_setup_from_files(*files, controller_type=type_name)
+    check = first_refusal(setup, setup)
+    return "" if check is None else check.reason
 
 
 def tuned_files(j: Judged) -> tuple[Path, ...]:
@@ -375,19 +375,15 @@ class TuningCost:
 
 
 def tuning_cost(path: Path) -> TuningCost:
-    """The wall time and the flown / refused evaluations of a results file."""
-    stamps, flown, refused, first = [], 0, 0, 0.0
-    for line in path.read_text(encoding="utf-8").splitlines():
-        d = json.loads(line)
-        if d.get("kind") != "evaluation":
-            continue
-        if not stamps:
-            first = float(d.get("wall_time", 0.0))
-        stamps.append(datetime.fromisoformat(d["time"]))
-        refused += d["status"] == "refused"
-        flown += d["status"] != "refused"
-    span = (max(stamps) - min(stamps)).total_seconds() + first if stamps else math.nan
-    return TuningCost(span / 60.0, flown, refused)
+    """The wall time and the flown / refused evaluations of a results file
+    (:func:`tuner.search.results.read_results`)."""
+    records = read_results(path).evaluations
+    if not records:
+        return TuningCost(math.nan, 0, 0)
+    stamps = [datetime.fromisoformat(r.time) for r in records]
+    span = (max(stamps) - min(stamps)).total_seconds() + records[0].wall_time
+    refused = sum(r.status == "refused" for r in records)
+    return TuningCost(span / 60.0, len(records) - refused, refused)
 
 
 # -- formatting ------------------------------------------------------------------------------------

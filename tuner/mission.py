@@ -53,6 +53,10 @@ class AxisSetup:
     cfg: AxisConfig = field(default_factory=AxisConfig)
     params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
+    def law(self, axis: str) -> AxisController:
+        """A fresh controller of ``axis`` (``heading`` | ``depth``) with these settings."""
+        return AxisController(axis, self.cfg, self.params)
+
 
 def axis_setup_from_files(*paths: str | Path, **run: Any) -> AxisSetup:
     """An :class:`AxisSetup` from controller parameter files (later files win) and overrides."""

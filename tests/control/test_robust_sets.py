@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auv_control_node.axis import AxisController
 from auv_control_node.paramfile import load_param_file, packaged_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_control_node.safety import check_law
@@ -37,7 +36,7 @@ def test_a_robust_set_flies_as_it_was_tuned(type_name: str):
     rec = run_mission(MissionSpec(**axes), shadow=False)
     assert score_run(rec.to_run(), "tracking").value == pytest.approx(recorded, rel=0, abs=1e-9)
     for axis, setup in axes.items():
-        assert check_law(AxisController(axis, setup.cfg, setup.params)).safe
+        assert check_law(setup.law(axis)).safe
 
 
 @pytest.mark.graph

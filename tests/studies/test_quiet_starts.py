@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from auv_control_node.axis import AxisController
 from auv_control_node.paramfile import load_param_file
 from auv_control_node.registry import CONTROLLER_TYPES
 from auv_control_node.safety import check_law
@@ -48,7 +47,7 @@ def test_every_start_is_accepted_and_in_the_robust_box(type_name: str):
     for start in (STARTS / f"{type_name}_quiet.yaml", STARTS / f"{type_name}_unfiltered.yaml"):
         for axis in ("heading", "depth"):
             setup = axis_setup_from_files(*files, start, controller_type=type_name)
-            check = check_law(AxisController(axis, setup.cfg, setup.params))
+            check = check_law(setup.law(axis))
             assert check.safe, (start.name, axis, check.reason)
         space = build_space(type_name, structure="cascade", aids=True, robust_ranges=True,
                             filters=True)  # fmt: skip

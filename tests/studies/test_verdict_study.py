@@ -4,13 +4,13 @@ run says so."""
 
 from __future__ import annotations
 
-import json
 import re
 from pathlib import Path
 
 import pytest
 
 from auv_studies.verdict import FULL, Plan, evaluation, main, tuning_cost
+from tuner.search.results import EvaluationRecord, ResultsFile
 
 
 def test_the_plan_knows_a_full_study_from_a_reduced_one(tmp_path: Path):
@@ -28,22 +28,12 @@ def test_the_plan_knows_a_full_study_from_a_reduced_one(tmp_path: Path):
 
 
 def test_a_tunings_cost_is_read_from_its_results_file(tmp_path: Path):
-    lines = ['{"kind": "header"}']
-    for k, (status, stamp) in enumerate([("ok", "12:00:00"), ("refused", "12:00:30"),
-                                         ("ok", "12:02:00")]):  # fmt: skip
-        lines.append(
-            json.dumps(
-                {
-                    "kind": "evaluation",
-                    "status": status,
-                    "wall_time": 6.0,
-                    "time": f"2026-12-24T{stamp}.000+00:00",
-                    "particle": k,
-                }
-            )
-        )
     path = tmp_path / "r.jsonl"
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    with ResultsFile.create(path, {"seed": 1}, metric_set="m") as out:
+        for k, (status, stamp) in enumerate([("ok", "12:00:00"), ("refused", "12:00:30"),
+                                             ("ok", "12:02:00")]):  # fmt: skip
+            out.append(EvaluationRecord(0, k, 1, True, status, 1.0, {}, (), wall_time=6.0,
+                                        time=f"2026-12-24T{stamp}.000+00:00"))  # fmt: skip
     cost = tuning_cost(path)
     assert (cost.flown, cost.refused) == (2, 1)
     assert cost.minutes == pytest.approx((120.0 + 6.0) / 60.0)  # the first one's run included

@@ -68,6 +68,8 @@ from tuner.search.results import EvaluationRecord
 from tuner.search.robust import AGGREGATES, aggregate
 
 if TYPE_CHECKING:
+    from auv_control_node.safety import LoopCheck
+    from tuner.mission import AxisSetup
     from tuner.search.space import SearchSpace
 
 ENGINES = ("graph", "mission")
@@ -342,18 +344,26 @@ def _robust_summary(flown: dict[str, _Flown], opts: EvaluationOptions) -> dict[s
     return out
 
 
+def first_refusal(heading: AxisSetup, depth: AxisSetup) -> LoopCheck | None:
+    """The first axis the controller nodes' runtime gain check
+    (:func:`auv_control_node.safety.check_law`) refuses at the cruise; ``None``: both accepted."""
+    from auv_control_node.safety import check_law
+
+    for axis, setup in (("heading", heading), ("depth", depth)):
+        check = check_law(setup.law(axis))
+        if not check.safe:
+            return check
+    return None
+
+
 def gain_refusal(task: EvaluationTask) -> tuple[str, float]:
-    """(reason, grade) of the runtime gain check of the particle's set at the cruise
-    (:func:`auv_control_node.safety.check_law`, both controllers); ``("", 0.0)``: accepted."""
-    from auv_control_node.axis import AxisController
-    from auv_control_node.safety import check_law, refusal_grade
+    """(reason, grade) of the runtime gain check of the particle's set (:func:`first_refusal`);
+    ``("", 0.0)``: accepted."""
+    from auv_control_node.safety import refusal_grade
 
     spec = _mission_spec(task)
-    for axis, setup in (("heading", spec.heading), ("depth", spec.depth)):
-        check = check_law(AxisController(axis, setup.cfg, setup.params))
-        if not check.safe:
-            return check.reason, refusal_grade(check)
-    return "", 0.0
+    check = first_refusal(spec.heading, spec.depth)
+    return ("", 0.0) if check is None else (check.reason, refusal_grade(check))
 
 
 def _refused(task: EvaluationTask, attempt: int, reason: str, grade: float) -> EvaluationRecord:

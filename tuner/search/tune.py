@@ -123,7 +123,6 @@ def initial_positions(
     Raises:
         ConfigError: a file does not load (naming it).
     """
-    from auv_control_node.axis import AxisController
     from auv_launch import load_description
     from tuner.mission import axis_setup_from_files
 
@@ -135,7 +134,7 @@ def initial_positions(
         for node, axis in ((HEADING_NODE, "heading"), (DEPTH_NODE, "depth")):
             run = {k.partition(".")[2]: v for k, v in fixed.items() if k.startswith(node + ".")}
             setup = axis_setup_from_files(*desc.node(node).param_files, f, **run)
-            laws[node] = AxisController(axis, setup.cfg, setup.params)
+            laws[node] = setup.law(axis)
         rows.append(space.position_of(laws))
     return np.array(rows).reshape(len(rows), len(space))
 
