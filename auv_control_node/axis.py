@@ -29,9 +29,24 @@ offset), and a retuned integral path continues from the old path's value (its ga
 error from there on; a path switched off hands its value to the decaying offset). Which retunes
 may apply at all is :mod:`auv_control_node.safety`'s question (the node asks it).
 
-Measurements may be low-pass filtered before any stage sees them (``yaw_filter_tau``,
-``depth_filter_tau``, ``pitch_filter_tau``: :mod:`auv_control_node.measurement_filter`; off by
-default, fixed for a run); the feed-forward's speed is never filtered.
+What the measurements add to each stage's error may be low-pass filtered before the stage sees
+it (``yaw_filter_tau``, ``depth_filter_tau``, ``pitch_filter_tau``:
+:mod:`auv_control_node.measurement_filter`; off by default, fixed for a run): the filter acts on
+the tracking error, so a ramping reference (the spiral's yaw and depth) costs no steady lag, and
+its noise is the measurement's; the feed-forward's speed is never filtered.
+
+Gyro rate damping (beyond the paper; ``yaw_rate_damping`` on the heading axis,
+``pitch_rate_damping`` on the depth axis; off by default, fixed for a run): the fin gets
+``k (rate - rate_ref)`` in the plant's convention on top of the law, the Euler rate of the
+angle the axis steers from what a rate gyro and the attitude measure (the odometry's body rates
+q, r, roll and pitch): psi_dot = (q sin(phi) + r cos(phi)) / cos(theta) for the rudder with the
+reference yaw rate as rate_ref, theta_dot = q cos(phi) - r sin(phi) for the stern plane with
+rate_ref = 0. On the REMUS both fins' moments oppose a positive rate (``plant_linear.yaml``:
+dr/d(rudder) < 0, dq/d(stern) < 0), so k > 0 damps. A law that differentiates a noisy compass
+or depth gauge gets its lead from the gyro instead, and its error may be filtered harder for the
+same margin. The term is common to every controller
+type (a swap or retune does not touch it) and goes into the gain check
+(:func:`auv_control_node.safety.check_axis`).
 """
 
 from __future__ import annotations
@@ -132,8 +147,9 @@ class AxisConfig:
     )
     depth_filter_tau: float = param(
         0.0,
-        "Depth axis: time constant of the first-order low-pass on the measured depth "
-        "(auv_control_node.measurement_filter); 0 = off (the paper's raw measurement)",
+        "Depth axis: time constant of the first-order low-pass on the depth error (what the "
+        "measured depth adds to it; auv_control_node.measurement_filter); 0 = off (the paper's "
+        "raw measurement)",
         unit="s",
         lo=0.0,
         hi=30.0,
@@ -141,7 +157,7 @@ class AxisConfig:
     )
     pitch_filter_tau: float = param(
         0.0,
-        "Cascade depth axis: time constant of the low-pass on the measured pitch; 0 = off",
+        "Cascade depth axis: time constant of the low-pass on the pitch error; 0 = off",
         unit="s",
         lo=0.0,
         hi=30.0,
@@ -149,11 +165,30 @@ class AxisConfig:
     )
     yaw_filter_tau: float = param(
         0.0,
-        "Heading axis: time constant of the low-pass on the measured yaw (continuous through "
+        "Heading axis: time constant of the low-pass on the yaw error (continuous through "
         "+-180 deg); 0 = off",
         unit="s",
         lo=0.0,
         hi=30.0,
+        read_only=True,
+    )
+    yaw_rate_damping: float = param(
+        0.0,
+        "Heading axis: gyro rate damping, rudder + k (psi_dot - psi_dot_ref) with the yaw rate "
+        "from the measured body rates and attitude (beyond the paper; module docstring); "
+        "0 = off",
+        unit="rad/(rad/s)",
+        lo=0.0,
+        hi=50.0,
+        read_only=True,
+    )
+    pitch_rate_damping: float = param(
+        0.0,
+        "Depth axis: gyro rate damping, stern plane + k theta_dot with the pitch rate from the "
+        "measured body rates and roll (beyond the paper); 0 = off",
+        unit="rad/(rad/s)",
+        lo=0.0,
+        hi=50.0,
         read_only=True,
     )
     swap_blend_time: float = param(
@@ -171,13 +206,18 @@ class AxisConfig:
 
 @dataclass(frozen=True)
 class Measurement:
-    """What the axes need from the odometry (NED): yaw [rad], depth [m], pitch [rad], and the
-    forward speed u [m/s] (only the pitch feed-forward uses it; NaN = unknown)."""
+    """What the axes need from the odometry (NED): yaw [rad], depth [m], pitch [rad], the
+    forward speed u [m/s] (only the pitch feed-forward uses it; NaN = unknown), and the roll
+    [rad] and body pitch and yaw rates q, r [rad/s] (only the rate damping uses them; NaN =
+    unknown)."""
 
     psi: float
     z: float
     theta: float
     u: float = math.nan
+    phi: float = math.nan
+    q: float = math.nan
+    r: float = math.nan
 
     def finite(self) -> bool:
         """No NaN or infinity."""
@@ -228,8 +268,8 @@ class AxisController:
             LowPass(cfg.depth_filter_tau, h),
             LowPass(cfg.pitch_filter_tau, h),
         )
-        self.filtering = any(f.enabled for f in self._filters)
-        """Whether any measurement is filtered (the filters' time constants are read-only)."""
+        self.damping = cfg.yaw_rate_damping if axis == "heading" else cfg.pitch_rate_damping
+        """The axis's gyro rate damping [rad/(rad/s)] (0: off; read-only)."""
         self.speed = math.nan
         """Forward speed of the last finite measurement [m/s] (NaN before): the operating point
         of the gain check."""
@@ -257,7 +297,7 @@ class AxisController:
     def set_run_config(self, cfg: AxisConfig) -> None:
         """Apply a new run config at a tick boundary (type swap, limits, swap mode)."""
         fixed = ("structure", "control_period", "depth_filter_tau", "pitch_filter_tau",
-                 "yaw_filter_tau")  # fmt: skip
+                 "yaw_filter_tau", "yaw_rate_damping", "pitch_rate_damping")  # fmt: skip
         if any(getattr(cfg, f) != getattr(self.cfg, f) for f in fixed):
             raise ConfigError(f"{', '.join(fixed)} cannot change during a run")
         swapping = cfg.controller_type != self.cfg.controller_type
@@ -356,44 +396,58 @@ class AxisController:
         """One control period: the fin angle [rad] in the plant convention.
 
         ``depth_rate`` [m/s] and ``yaw_rate`` [rad/s] are the references' rates (guidance's
-        feed-forward rates; used only with ``feedforward``). A non-finite measurement or
-        reference holds the previous output (counted in ``held``).
+        feed-forward rates; used by ``feedforward`` and, the yaw rate, by ``yaw_rate_damping``;
+        NaN: 0 for the damping). A non-finite measurement or
+        reference holds the previous output (counted in ``held``), and so does a non-finite
+        body rate when the axis damps with it.
         """
-        if not (meas.finite() and math.isfinite(depth_ref) and math.isfinite(yaw_ref)):
+        rate = self._rate_error(meas, yaw_rate) if self.damping > 0.0 else 0.0
+        if not (meas.finite() and math.isfinite(depth_ref) and math.isfinite(yaw_ref)) or (
+            not math.isfinite(rate)
+        ):
             self.held += 1
             return self.output
         if math.isfinite(meas.u):
             self.speed = meas.u
-        if self.filtering:
-            yaw, depth, pitch = self._filters
-            meas = Measurement(
-                yaw.step(meas.psi), depth.step(meas.z), pitch.step(meas.theta), meas.u
-            )
         self._step(meas, depth_ref, yaw_ref, depth_rate, yaw_rate)
+        if rate:
+            limit = self.limit(self.stages[-1], self.active_type)
+            self.output = min(max(self.output + self.damping * rate, -limit), limit)
         self._outgoing = None  # a swap's transfer has started
         return self.output
+
+    def _rate_error(self, meas: Measurement, yaw_rate: float) -> float:
+        """The damped Euler rate minus its reference [rad/s] (module docstring; NaN: a rate or
+        angle is unknown)."""
+        sph, cph = math.sin(meas.phi), math.cos(meas.phi)
+        if self.axis == "depth":
+            return meas.q * cph - meas.r * sph
+        r_ref = yaw_rate if math.isfinite(yaw_rate) else 0.0
+        return (meas.q * sph + meas.r * cph) / math.cos(meas.theta) - r_ref
 
     def _step(
         self, meas: Measurement, depth_ref: float, yaw_ref: float, z_dot: float, r_ref: float
     ) -> None:
         ff = self.cfg.feedforward
+        yaw_f, depth_f, pitch_f = self._filters
         if self.axis == "heading":
-            self.output = RUDDER_SIGN * self._stage("heading", heading_error(yaw_ref, meas.psi))
+            e_psi = yaw_f.step(heading_error(yaw_ref, meas.psi))
+            self.output = RUDDER_SIGN * self._stage("heading", e_psi)
             if ff and math.isfinite(r_ref):
                 limit = self.limit("heading", self.active_type)
                 rudder = self.output + self.cfg.yaw_rate_ff_gain * r_ref
                 self.output = min(max(rudder, -limit), limit)
         elif self.stages == ("depth",):
-            self.output = STERN_SIGN_DIRECT * self._stage("depth", depth_error(depth_ref, meas.z))
+            e_z = depth_f.step(depth_error(depth_ref, meas.z))
+            self.output = STERN_SIGN_DIRECT * self._stage("depth", e_z)
         else:
-            theta_cmd = PITCH_CMD_SIGN * self._stage(
-                "cascade_depth", depth_error(depth_ref, meas.z)
-            )
+            e_z = depth_f.step(depth_error(depth_ref, meas.z))
+            theta_cmd = PITCH_CMD_SIGN * self._stage("cascade_depth", e_z)
             if ff:
                 lim = self.cfg.pitch_limit
                 speed = self.cfg.feedforward_speed or meas.u  # through the water, or u
                 theta_cmd += pitch_feedforward(z_dot, speed, lim)
                 theta_cmd = min(max(theta_cmd, -lim), lim)
             self.pitch_command = theta_cmd
-            e_theta = pitch_error(theta_cmd, meas.theta)
+            e_theta = pitch_f.step(pitch_error(theta_cmd, meas.theta))
             self.output = STERN_SIGN_CASCADE * self._stage("cascade_pitch", e_theta)

@@ -51,8 +51,8 @@ class StateSpace:
         """k * self + add_d (a static gain added to the feedthrough)."""
         return StateSpace(self.a, self.b, k * self.c, k * self.d + add_d, self.h)
 
-    def plus(self, other: StateSpace) -> StateSpace:
-        """Parallel sum of two controllers with the same period.
+    def _joined(self, other: StateSpace) -> np.ndarray:
+        """The block-diagonal state matrix of both systems (same period).
 
         Raises:
             ValueError: the periods differ.
@@ -62,9 +62,33 @@ class StateSpace:
         n, m = self.a.shape[0], other.a.shape[0]
         a = np.zeros((n + m, n + m))
         a[:n, :n], a[n:, n:] = self.a, other.a
+        return a
+
+    def plus(self, other: StateSpace) -> StateSpace:
+        """Parallel sum of two controllers with the same period.
+
+        Raises:
+            ValueError: the periods differ.
+        """
         return StateSpace(
-            a, np.vstack([self.b, other.b]), np.hstack([self.c, other.c]), self.d + other.d, self.h
+            self._joined(other),
+            np.vstack([self.b, other.b]),
+            np.hstack([self.c, other.c]),
+            self.d + other.d,
+            self.h,
         )
+
+    def then(self, other: StateSpace) -> StateSpace:
+        """Series connection: ``other`` driven by this system's output (same period).
+
+        Raises:
+            ValueError: the periods differ.
+        """
+        a = self._joined(other)
+        a[self.a.shape[0] :, : self.a.shape[0]] = other.b @ self.c
+        b = np.vstack([self.b, other.b * self.d])
+        c = np.hstack([other.d * self.c, other.c])
+        return StateSpace(a, b, c, other.d * self.d, self.h)
 
     def response(self, w: np.ndarray) -> np.ndarray:
         """Frequency response at angular frequencies ``w`` [rad/s] (z = exp(j w h) if discrete)."""

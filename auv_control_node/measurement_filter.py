@@ -1,20 +1,25 @@
-"""First-order low-pass filters on the measurements a control axis uses (pure; off by default).
+"""First-order low-pass filters on the tracking errors a control axis uses (pure; off by default).
 
 A law that differentiates its error (the SIFOFLC's D^alpha e, the FOPID's D^mu e, the T-S FLC's
 error rate) turns sensor noise into fin activity: with 5 cm of depth noise and 0.3 deg of pitch
 noise at 20 Hz every tuned set puts the stern plane at its limit most of a run. A real autopilot
-filters what it measures. Each measured quantity may have its own filter, a time constant tau [s]
-(0 = off: the raw measurement, as in the paper):
+filters what it measures. Each stage's error (yaw, depth, and the cascade's pitch error) may have
+its own filter, a time constant tau [s] (0 = off: the raw measurement, as in the paper):
 
     f_k = f_(k-1) + a (m_k - f_(k-1)),   a = 1 - exp(-T / tau),
 
-stepped at the control period T with the measurement m_k of that tick: the exact discretization
-of tau f' = m - f for a measurement held over the period. The first measurement initialises the
-filter (no start-up transient). A yaw filter integrates the wrapped innovation, so it is
-continuous through +-180 deg (its output is unwrapped).
+stepped at the control period T with the error m_k of that tick: the exact discretization of
+tau f' = m - f for an input held over the period. The first error initialises the filter (no
+start-up transient). A yaw filter integrates the wrapped innovation, so it is continuous through
++-180 deg (its output is unwrapped).
 
-In the small-signal loop (:mod:`auv_control_node.safety`) the filter is a state of the plant's
-measured output: :func:`filter_gain` gives ``a``, :func:`augment` the sampled plant with it.
+The filter acts on the error, not on the measurement: the reference is exact, so the error's
+noise is the measurement's, but a ramping reference (the spiral's yaw at 0.042 rad/s, its depth
+at 0.1 m/s) passes without the steady lag tau * rate a filtered measurement would have behind
+it (a 1 s yaw filter: 2.4 deg). About a fixed reference the two are the same.
+
+In the small-signal loop (:mod:`auv_control_node.safety`) the filter is in series before its
+stage: :func:`filter_gain` gives ``a``, :func:`lowpass_ss` the system.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import math
 
 import numpy as np
 
+from auv_control_node.linear import StateSpace, static_gain
 from auv_control_node.tracking import wrap_pi
 
 
@@ -61,26 +67,10 @@ class LowPass:
         return self.value
 
 
-def augment(
-    a: np.ndarray, b: np.ndarray, rows: list[np.ndarray], gains: list[float]
-) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
-    """The sampled plant (a, b) with a filter on each output row (gain 1: unfiltered).
-
-    Filter state s_k = f_(k-1): s_(k+1) = (1 - g) s_k + g c x_k, and the filtered output the
-    controller sees, f_k = (1 - g) s_k + g c x_k. Returns (A, B, the filtered output rows) of the
-    augmented state [x, s_1, ... (one per filtered row)].
-    """
-    n = a.shape[0]
-    filtered = [i for i, g in enumerate(gains) if g < 1.0]
-    m = n + len(filtered)
-    big_a = np.zeros((m, m))
-    big_a[:n, :n] = a
-    big_b = np.vstack([b, np.zeros((len(filtered), b.shape[1]))])
-    out = [np.hstack([row, np.zeros((1, len(filtered)))]) for row in rows]
-    for j, i in enumerate(filtered):
-        g, s = gains[i], n + j
-        big_a[s, :n] = g * rows[i][0]
-        big_a[s, s] = 1.0 - g
-        out[i] = np.hstack([g * rows[i], np.zeros((1, len(filtered)))])
-        out[i][0, s] = 1.0 - g
-    return big_a, big_b, out
+def lowpass_ss(gain: float, period: float) -> StateSpace:
+    """The filter as a discrete system of its input (state s_k = f_(k-1)):
+    s_(k+1) = (1 - g) s_k + g e_k, f_k = (1 - g) s_k + g e_k; gain 1 (off) is a unit gain."""
+    if gain >= 1.0:
+        return static_gain(1.0, period)
+    keep = 1.0 - gain
+    return StateSpace(np.array([[keep]]), np.array([[gain]]), np.array([[keep]]), gain, period)

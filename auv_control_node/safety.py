@@ -10,7 +10,9 @@ would leave is uncontrolled or unstable in the small-signal sense:
    controlled;
 2. **unstable**: the closed loop of the axis (heading: yaw error -> rudder; depth: direct or
    cascade) on the plant at the current operating point, with the axis's measurement filters
-   (:mod:`auv_control_node.measurement_filter`), has a pole on or outside the unit circle;
+   (:mod:`auv_control_node.measurement_filter`) and its gyro rate damping
+   (:class:`~auv_control_node.axis.AxisConfig` ``yaw_rate_damping``, ``pitch_rate_damping``),
+   has a pole on or outside the unit circle;
 3. **below the stability margin**: the modulus margin min |1 + L|, the loop broken at the fin,
    is below :data:`MIN_MODULUS_MARGIN` = 0.1 (the Nyquist curve passes closer than that to -1:
    a 10 % change of the fins' effectiveness makes it unstable).
@@ -56,7 +58,7 @@ from auv_control_node.closed_loop import (
     zoh,
 )
 from auv_control_node.linear import StateSpace, controller_ss, oustaloup_ss
-from auv_control_node.measurement_filter import augment, filter_gain
+from auv_control_node.measurement_filter import filter_gain, lowpass_ss
 from auv_control_node.registry import CONTROLLER_TYPES, make_config
 from auv_control_node.tracking import (
     PITCH_CMD_SIGN,
@@ -196,6 +198,53 @@ def filter_taus(cfg: AxisConfig) -> dict[str, float]:
             "pitch": cfg.pitch_filter_tau}  # fmt: skip
 
 
+def axis_loop(
+    axis: str,
+    structure: str,
+    models: Mapping[str, StateSpace],
+    h: float,
+    speed: float,
+    filter_taus: Mapping[str, float],
+    rate_damping: float,
+    w: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(closed-loop matrix, return ratio at the fin over ``w``) of one axis on the sampled plant
+    at the trim ``speed`` [m/s]: the stage models, each after its error's filter
+    (:func:`auv_control_node.measurement_filter.lowpass_ss`), and the gyro rate damping on the
+    Euler rate (the plant's own kinematic row of psi or theta), as :func:`check_axis` takes them.
+    The closed-loop state is [plant, then each stage's filter and controller states]
+    (:mod:`auv_control_node.closed_loop`)."""
+    point = operating_point(speed)
+
+    def filtered(name: str, stage: str) -> StateSpace:
+        return lowpass_ss(filter_gain(float(filter_taus.get(name, 0.0)), h), h).then(models[stage])
+
+    k = float(rate_damping)
+    if axis == "heading":
+        (a, b), rate = _sampled(point.speed, h, "lateral"), point.a_lat[2:3]
+        ctrl = filtered("yaw", "heading")
+        acl = single_loop(a + k * b @ rate, b, _PSI, ctrl, RUDDER_SIGN)
+        loop = RUDDER_SIGN * ctrl.response(w) * response(a, b, _PSI, h, w)
+    else:
+        (a, b), rate = _sampled(point.speed, h, "longitudinal"), point.a_lon[3:4]
+        if structure == "direct":
+            ctrl = filtered("depth", "depth")
+            acl = single_loop(a + k * b @ rate, b, _Z, ctrl, STERN_SIGN_DIRECT)
+            loop = STERN_SIGN_DIRECT * ctrl.response(w) * response(a, b, _Z, h, w)
+        else:
+            outer, inner = filtered("depth", "cascade_depth"), filtered("pitch", "cascade_pitch")
+            acl = cascade_loop(a + k * b @ rate, b, _Z, _THETA, outer, inner)
+            pz, pt = response(a, b, _Z, h, w), response(a, b, _THETA, h, w)
+            loop = (
+                STERN_SIGN_CASCADE
+                * inner.response(w)
+                * (PITCH_CMD_SIGN * outer.response(w) * pz + pt)
+            )
+    if k:  # fin = law - L_law fin + k rate: the return ratio loses k times the rate's response
+        loop = loop - k * response(a, b, rate, h, w)
+    return acl, loop
+
+
 def check_axis(
     axis: str,
     structure: str,
@@ -203,6 +252,7 @@ def check_axis(
     h: float,
     speed: float = math.nan,
     filter_taus: Mapping[str, float] | None = None,
+    rate_damping: float = 0.0,
 ) -> LoopCheck:
     """Check one axis: ``stages`` maps each stage of the axis to ``(type, config, integral)``.
 
@@ -212,9 +262,11 @@ def check_axis(
         stages: The laws that would fly.
         h: Control period [s].
         speed: Forward speed of the operating point [m/s] (NaN: the nominal cruise).
-        filter_taus: The measurement filters' time constants [s] (``yaw``, ``depth``,
-            ``pitch``; missing or 0: unfiltered), part of the loop
-            (:func:`auv_control_node.measurement_filter.augment`).
+        filter_taus: The error filters' time constants [s] (``yaw``, ``depth``, ``pitch``;
+            missing or 0: unfiltered), each in series before its stage.
+        rate_damping: The axis's gyro rate damping [rad/(rad/s)]: the fin gets
+            ``rate_damping`` times the Euler rate (psi_dot, or theta_dot for the depth axis) on
+            top of the law, unfiltered; the loop broken at the fin includes it.
     """
     taus = filter_taus or {}
     point = operating_point(speed)
@@ -228,27 +280,7 @@ def check_axis(
                   f"every frequency: the {axis} axis would be uncontrolled")  # fmt: skip
         return LoopCheck(point.speed, gains, math.nan, math.nan, reason)
 
-    def gain(name: str) -> float:
-        return filter_gain(float(taus.get(name, 0.0)), h)
-
-    if axis == "heading":
-        a, b, (psi,) = augment(*_sampled(point.speed, h, "lateral"), [_PSI], [gain("yaw")])
-        ctrl = models["heading"]
-        acl = single_loop(a, b, psi, ctrl, RUDDER_SIGN)
-        loop = RUDDER_SIGN * ctrl.response(w) * response(a, b, psi, h, w)
-    elif structure == "direct":
-        a, b, (z,) = augment(*_sampled(point.speed, h, "longitudinal"), [_Z], [gain("depth")])
-        ctrl = models["depth"]
-        acl = single_loop(a, b, z, ctrl, STERN_SIGN_DIRECT)
-        loop = STERN_SIGN_DIRECT * ctrl.response(w) * response(a, b, z, h, w)
-    else:
-        a, b, (z, th) = augment(*_sampled(point.speed, h, "longitudinal"), [_Z, _THETA],
-                                [gain("depth"), gain("pitch")])  # fmt: skip
-        outer, inner = models["cascade_depth"], models["cascade_pitch"]
-        acl = cascade_loop(a, b, z, th, outer, inner)
-        pz, pt = response(a, b, z, h, w), response(a, b, th, h, w)
-        loop = STERN_SIGN_CASCADE * inner.response(w) * (PITCH_CMD_SIGN * outer.response(w) * pz
-                                                         + pt)  # fmt: skip
+    acl, loop = axis_loop(axis, structure, models, h, point.speed, taus, rate_damping, w)
     radius = stability_measure(acl, h)
     if not radius < 1.0:
         reason = (f"the {axis} closed loop would be unstable at {point.speed:g} m/s: a pole at "
@@ -270,7 +302,7 @@ def check_law(law: AxisController) -> LoopCheck:
     stages = {s: (active, law.config_of(s, active), law.integral_config(s)) for s in law.stages}
     structure = law.cfg.structure if law.axis == "depth" else "direct"
     return check_axis(law.axis, structure, stages, law.cfg.control_period, law.speed,
-                      filter_taus(law.cfg))  # fmt: skip
+                      filter_taus(law.cfg), law.damping)  # fmt: skip
 
 
 def refusal_grade(check: LoopCheck) -> float:
@@ -356,7 +388,7 @@ def review(
         return Verdict(True)
     try:
         check = check_axis(law.axis, structure, stages, law.cfg.control_period, law.speed,
-                           filter_taus(law.cfg))  # fmt: skip
+                           filter_taus(law.cfg), law.damping)  # fmt: skip
     except ValueError as err:  # no small-signal model of the configuration
         check = LoopCheck(math.nan, {}, math.nan, math.nan,
                           f"no small-signal model to check it against ({err})")  # fmt: skip

@@ -1,4 +1,4 @@
-"""Quiet warm starts of the robust tunings: a grid over each axis's gains and measurement filters
+"""Quiet warm starts of the robust tunings: a grid over each axis's gains and error filters
 that the runtime gain check accepts and that keeps the fin off its limit in sensor noise.
 
     python -m auv_studies.quiet_starts            # writes tuner/data/starts/<type>_quiet.yaml
@@ -9,7 +9,10 @@ box (Table A1 with the cascade, aids, robust and filter ranges) is refused by th
 nodes' gain check (:mod:`auv_control_node.safety`): a uniform swarm rarely starts where a set is
 both accepted and quiet. This study finds such a set per type on the TRAINING scenarios only
 (``nominal`` and ``noise`` of ``tuner/data/scenarios/training.yaml``; the held-out set stays
-unseen) and writes it as a start for ``auv-tuner tune --start-from``.
+unseen) and writes it as a start for ``auv-tuner tune --start-from``. The packaged starts and
+``docs/stability_output/study_quiet_starts.txt`` were written when the filters acted on the
+measurements and the training noise had no gyro noise; a rerun now filters the errors (no lag
+behind the ramps) and measures in the training set's gyro noise too.
 
 Method (plain loop, 300 s; :data:`DEPTH_GRID`, :data:`HEADING_GRID`): every stack is the graph's
 controller files, then ``auv_control_node/params/aids_water.yaml`` (feed-forward from the speed

@@ -10,15 +10,16 @@ Run it from the repository root (the report and the shipped files are relative p
 
 * **Tunings.** For every controller type and seed, two tuning methods in one search space (the
   cascade, the aids searched with the feed-forward from the speed through the water, the robust
-  ranges, the measurement filters: :func:`tuner.search.space.build_space` with ``aids``,
-  ``robust_ranges`` and ``filters``), each :func:`tuner.search.tune.tune` on the plain loop
-  (``engine="mission"``, bit-identical to the graph) with two workers, both warm-started from
-  the same two sets (:func:`starts`) and both refusing, unflown, what the nodes' gain check
-  refuses (``gain_check``): ``paper`` scores each particle by the paper's Eq. 12 on the nominal
-  run alone; ``robust`` by the ``tracking`` objective with the fin constraints
-  (``auv_score/data/objectives.yaml``) in each of the 8 ``training`` scenarios, aggregated as
-  the mean (:data:`AGGREGATE`). So the two differ in what a particle is scored on, nothing
-  else. Each tuning has its results file under ``<out>/tuning/`` and resumes.
+  ranges, the error filters and the gyro rate damping: :func:`tuner.search.space.build_space`
+  with ``aids``, ``robust_ranges``, ``filters`` and ``damping``), each
+  :func:`tuner.search.tune.tune` on the plain loop (``engine="mission"``, bit-identical to the
+  graph) with two workers, both warm-started from the same three sets (:func:`starts`) and both
+  refusing, unflown, what the nodes' gain check refuses (``gain_check``): ``paper`` scores each
+  particle by the paper's Eq. 12 on the nominal run alone; ``robust`` by the ``tracking``
+  objective with the fin constraints (``auv_score/data/objectives.yaml``) in each of the 8
+  ``training`` scenarios, aggregated as the mean (:data:`AGGREGATE`). So the two differ in what
+  a particle is scored on, nothing else. Each tuning has its results file under
+  ``<out>/tuning/`` and resumes.
 * **Judged on the held-out set.** Each seed's best is flown in every ``held_out`` scenario
   (:mod:`tuner.search.validate`; other coefficient draws, current directions, noise seeds,
   slower fins, latency) and scored by ``tracking`` with the constraints, the same yardstick for
@@ -37,7 +38,8 @@ Run it from the repository root (the report and the shipped files are relative p
 * **The robust sets** (``--ship``): the robust best of each type (the lowest training score,
   never the held-out one, among the seeds' bests that the controller nodes' runtime gain check,
   :mod:`auv_control_node.safety`, accepts at the cruise: a set a node would refuse to swap to is
-  not shipped) written to ``auv_control_node/params/<type>_robust.yaml``, complete
+  not shipped; and of those, first the ones whose training ballast run meets the ballast check,
+  :func:`training_ballast_ok`) written to ``auv_control_node/params/<type>_robust.yaml``, complete
   when loaded after the graph's own controller files; checked: its file alone (loaded after the
   graph's files, no override) reproduces the tuning's training fitness to 1e-9, the graph
   reproduces the plain loop, and on every held-out scenario no fin is at its limit more than 1 %
@@ -114,10 +116,11 @@ def evaluation(method: str, end_time: float = 300.0, training: str = TRAINING) -
 
 def starts(type_name: str) -> tuple[Path, ...]:
     """The warm starts of both methods' tunings of a type (``tuner/data/starts``): the robust set
-    of the search without measurement filters, and the quiet set of
-    :mod:`auv_studies.quiet_starts`."""
+    of the search without measurement filters, the quiet set of :mod:`auv_studies.quiet_starts`
+    and that set with filters and gyro rate damping (``<type>_damped.yaml``, its rule in the
+    file)."""
     folder = Path(str(resources.files("tuner") / "data" / "starts"))
-    return (folder / f"{type_name}_unfiltered.yaml", folder / f"{type_name}_quiet.yaml")
+    return tuple(folder / f"{type_name}_{kind}.yaml" for kind in ("unfiltered", "quiet", "damped"))
 
 
 def judging(end_time: float = 300.0) -> EvaluationOptions:
@@ -166,7 +169,7 @@ def run_tuning(plan: Plan, method: str, type_name: str, seed: int) -> TuneResult
                 resume=path.exists(), end_time=plan.end_time, generations=plan.generations,
                 particles=plan.particles,
                 evaluation=evaluation(method, plan.end_time, plan.training),
-                aids=True, robust_ranges=True, filters=True,
+                aids=True, robust_ranges=True, filters=True, damping=True,
                 initial=starts(type_name)[: plan.particles])  # fmt: skip
 
 
@@ -299,6 +302,20 @@ def gain_check(files: Sequence[Path], type_name: str) -> str:
     return "" if check is None else check.reason
 
 
+def training_ballast_ok(j: Judged) -> bool:
+    """Whether a robust best keeps the training ``ballast_thesis`` run within max(2x, 1 mm) of
+    its training nominal depth RMS: the ship check's ballast rule on the training scenarios
+    (so a set that drifts under the ballast is not shipped; the held-out set decides nothing
+    here). True when the training set has no such pair."""
+    record = j.result.best_record
+    runs = record.summary.get("scenarios", {}) if record is not None else {}
+    nominal, ballast = runs.get("nominal", {}), runs.get("ballast_thesis", {})
+    key = "rms_depth_error_last200_m"
+    if key not in nominal or key not in ballast:
+        return True
+    return bool(ballast[key] <= max(2.0 * nominal[key], 1e-3))
+
+
 def tuned_files(j: Judged) -> tuple[Path, ...]:
     """The stack a tuning's best flies: the graph's controller files, then its parameter file."""
     return (*(param_file(f"{x}_cascade") for x in _graph_order()), j.result.params_path)
@@ -322,12 +339,15 @@ def ship(plan: Plan, best: Judged, path: Path, nominal_score: float) -> Path:
         f"# Robust {display_name(best.type_name)} set (python -m auv_studies.verdict --ship): the\n"
         f"# robust tuning's best of {budget}{'' if plan.full else ' (a reduced run)'}: the lowest\n"
         f"# training score among the seeds' bests the nodes' runtime gain check accepts\n"
-        f"# (auv_control_node.safety); objective {OBJECTIVE} with the fin constraints over the 8\n"
-        f"# training scenarios (tuner/data/scenarios/training.yaml), their {AGGREGATE}.\n"
+        f"# (auv_control_node.safety), first among those whose training ballast run is within\n"
+        f"# max(2x, 1 mm) of their training nominal depth RMS; objective {OBJECTIVE} with the\n"
+        f"# fin constraints over the 8 training scenarios (tuner/data/scenarios/training.yaml),\n"
+        f"# their {AGGREGATE}.\n"
         f"# Search space: cascade, the aids (integral ki, yaw_rate_ff_gain; feed-forward from the\n"
-        f"# speed through the water), tuner/data/robust_ranges.yaml and the measurement filters\n"
-        f"# (tuner/data/filter_ranges.yaml); the gain check on, warm-started from\n"
-        f"# tuner/data/starts/{best.type_name}_unfiltered.yaml and {best.type_name}_quiet.yaml.\n"
+        f"# speed through the water), tuner/data/robust_ranges.yaml, the error filters\n"
+        f"# (tuner/data/filter_ranges.yaml) and the gyro rate damping\n"
+        f"# (tuner/data/damping_ranges.yaml); the gain check on, warm-started from\n"
+        f"# tuner/data/starts/{best.type_name}_unfiltered.yaml, _quiet.yaml and _damped.yaml.\n"
         f"# Load after the graph's own controller files (auv_launch/graphs/spiral_dive.yaml:\n"
         f"# fopid_cascade, ts_flc_cascade, sifoflc_cascade) and nothing else.\n"
         f"# training fitness ({AGGREGATE} over the scenarios): {r.best_fitness!r}\n"
@@ -431,9 +451,10 @@ def render(
         f"{plan.workers} worker(s){resumed}: {kind}; {budget}.",
         "",
         "Both methods tune the same space (cascade, the aids with the feed-forward from the speed "
-        "through the water, the robust ranges, the measurement filters) on the plain loop, "
-        "warm-started from the same two sets (`tuner/data/starts/<type>_unfiltered.yaml`, "
-        "`<type>_quiet.yaml`) and refusing, unflown, what the nodes' gain check refuses; "
+        "through the water, the robust ranges, the error filters, the gyro rate damping) on the "
+        "plain loop, warm-started from the same three sets (`tuner/data/starts/"
+        "<type>_unfiltered.yaml`, `<type>_quiet.yaml`, `<type>_damped.yaml`) and refusing, "
+        "unflown, what the nodes' gain check refuses; "
         "`paper` scores Eq. 12 on the "
         "nominal dive, `robust` the `tracking` objective with the fin constraints over the 8 "
         "training scenarios (their mean). Every seed's best is judged on the 8 held-out "
@@ -492,8 +513,8 @@ def render(
                      f"|difference| {abs(graph - loop):.3g}")  # fmt: skip
     lines += ["", "The robustness of the shipped sets (plain loop, 300 s; depth RMS over the last "
               "200 s [m]; mismatch: the worse of the two pure coefficient draws; noise: 5 cm / "
-              "1 deg / 0.3 deg with one tick of latency; feasible and relay: of the 8 held-out "
-              "runs; F: nominal Eq. 12):", ""]  # fmt: skip
+              "1 deg / 0.3 deg / 0.2 deg/s, a 0.05 deg/s gyro bias and one tick of latency; "
+              "feasible and relay: of the 8 held-out runs; F: nominal Eq. 12):", ""]  # fmt: skip
     rows = []
     for label, runs in table.items():
         by = {r.scenario: r for r in runs}
@@ -522,7 +543,9 @@ def render(
     if shipped:
         lines += ["", "The shipped robust sets (`auv_control_node/params/<type>_robust.yaml`: "
                   "of each type the robust best with the lowest training score among those the "
-                  "runtime gain check accepts), each checked:", ""]  # fmt: skip
+                  "runtime gain check accepts, first among those whose training ballast run is "
+                  "within max(2x, 1 mm) of their training nominal depth RMS), each "
+                  "checked:", ""]  # fmt: skip
         for t, c in shipped.items():
             lines.append(f"* {display_name(t)}: {c['path']}: the file alone reproduces the "
                          f"training fitness {c['train']!r} as {c['alone']!r} (|difference| "
@@ -668,7 +691,8 @@ def main(argv: Sequence[str] | None = None, log: Callable[[str], None] = print) 
                     key=lambda j: (j.train, j.seed))  # fmt: skip
         if not ok:
             continue
-        b = ok[0]
+        held_ballast = [j for j in ok if training_ballast_ok(j)]
+        b = (held_ballast or ok)[0]
         nominal = b.nominal.fitness
         path = robust_file(t) if args.ship else plan.out / "params" / f"{t}_robust.yaml"
         robust_paths[t] = ship(plan, b, path, nominal)

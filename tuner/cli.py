@@ -267,6 +267,12 @@ def _parser() -> argparse.ArgumentParser:
         "tuner/data/filter_ranges.yaml)",
     )
     tune.add_argument(
+        "--damping",
+        action="store_true",
+        help="also search the gyro rate damping of both axes (yaw_rate_damping, "
+        "pitch_rate_damping; tuner/data/damping_ranges.yaml)",
+    )
+    tune.add_argument(
         "--gain-check",
         action="store_true",
         help="refuse, unflown, every particle the controller nodes' runtime gain check would "
@@ -350,7 +356,8 @@ def _dispatch(args: argparse.Namespace) -> int:
             scenario=args.scenario, held_out=None if args.no_validate else args.held_out,
             objective=args.objective, aggregate=args.aggregate,
             cvar_fraction=args.cvar_fraction, aids=args.aids, robust_ranges=args.robust_ranges,
-            filters=args.filters, gain_check=args.gain_check, initial=args.start_from,
+            filters=args.filters, damping=args.damping, gain_check=args.gain_check,
+            initial=args.start_from,
         )  # fmt: skip
     return run_score(args)
 

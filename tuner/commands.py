@@ -326,6 +326,7 @@ def tune(
     aids: bool = False,
     robust_ranges: bool = False,
     filters: bool = False,
+    damping: bool = False,
     gain_check: bool = False,
     initial: Sequence[str] = (),
 ) -> int:
@@ -338,7 +339,9 @@ def tune(
     from tuner.search.tune import tune as run_tune
 
     robust = f"_{objective}_{scenario}" if scenario or objective != "eq12" else ""
-    extras = "".join(x for x, on in (("_aids", aids), ("_filters", filters)) if on)
+    extras = "".join(
+        x for x, on in (("_aids", aids), ("_filters", filters), ("_damping", damping)) if on
+    )
     stem = name or f"{controller}_{structure}{extras}{robust}_seed{seed}"
     try:
         results = output_folder(out, "--out") / f"{stem}.jsonl"
@@ -384,7 +387,7 @@ def tune(
                 generations=generations, particles=particles, backend=backend, address=address,
                 results_path=results, resume=resume, prune_bags=not keep_bags, end_time=end_time,
                 progress=show, evaluation=evaluation, aids=aids, held_out=held_out,
-                robust_ranges=robust_ranges, filters=filters, initial=initial,
+                robust_ranges=robust_ranges, filters=filters, damping=damping, initial=initial,
             )  # fmt: skip
     except TuneInterrupted as err:
         print(f"interrupted after {err.evaluations} evaluations; resume with --resume", file=log)

@@ -141,8 +141,9 @@ class MissionRecord:
 
 def measure(state: tuple[float, ...]) -> Measurement:
     """What a controller node extracts from the ``odom_ned`` message of ``state``."""
-    _, theta, psi = euler_from_quat(quat_from_euler(state[3], state[4], state[5]))
-    return Measurement(psi=psi, z=float(state[2]), theta=theta, u=float(state[6]))
+    phi, theta, psi = euler_from_quat(quat_from_euler(state[3], state[4], state[5]))
+    return Measurement(psi=psi, z=float(state[2]), theta=theta, u=float(state[6]), phi=phi,
+                       q=float(state[10]), r=float(state[11]))  # fmt: skip
 
 
 @functools.cache

@@ -77,13 +77,15 @@ from auv_control_node.swap import missing_fields, refusal
 
 
 def measurement(data: bytes) -> tuple[int, Measurement]:
-    """(stamp [ns], yaw/depth/pitch/forward speed) of a serialized ``odom_ned`` Odometry (the
-    last one is remembered: both controllers of a composed graph get the same bytes)."""
+    """(stamp [ns], yaw/depth/pitch/forward speed/roll/body rates q, r) of a serialized ``odom_ned``
+    Odometry (the last one is remembered: both controllers of a composed graph get the same
+    bytes)."""
     if data is _LAST[0]:
         return _LAST[1]
     stamp, pose, twist = decode_odometry(data)
-    _, theta, psi = euler_from_quat(pose[3:7])
-    out = stamp, Measurement(psi=psi, z=pose[2], theta=theta, u=twist[0])
+    phi, theta, psi = euler_from_quat(pose[3:7])
+    out = stamp, Measurement(psi=psi, z=pose[2], theta=theta, u=twist[0], phi=phi, q=twist[4],
+                             r=twist[5])  # fmt: skip
     _LAST[:] = data, out
     return out
 
@@ -104,12 +106,12 @@ class ControllerNode(Node):
             for stage in STAGES[(axis, structure)]
             for t in CONTROLLER_TYPES
         }
-        used = {stage for stage, _ in self._params}
-        warn_undeclared_overrides(self, ignore=tuple(f"{s}." for s in ALL_STAGES if s not in used))
         self._integrals = {
             stage: ConfigParameters(self, IntegralConfig, prefix=f"{stage}.{INTEGRAL}.")
             for stage in STAGES[(axis, structure)]
         }
+        used = {stage for stage, _ in self._params}  # every parameter declared before the check
+        warn_undeclared_overrides(self, ignore=tuple(f"{s}." for s in ALL_STAGES if s not in used))
         given: dict[str, dict[str, Any]] = {}
         for (stage, t), binding in self._params.items():
             given.setdefault(stage, {})[t] = binding.current

@@ -53,6 +53,19 @@ def test_a_scenario_in_the_graph_is_the_plain_loop_and_its_bag_names_it(tmp_path
     assert json.loads(record["scenario_spec"])["sensors"]["latency_ticks"] == 1
 
 
+def _fly_graph(files: list[Path], sc, folder: Path) -> tuple:
+    """(the bag's run, the plain loop's axis setups) of the spiral with ``files`` on both
+    controllers in scenario ``sc``."""
+    desc, overrides = spiral_dive_graph("sifoflc", files[-1], END)
+    for node in ("heading_controller", "depth_controller"):
+        desc = desc.with_param_files(node, files)
+    overrides.update(scenario_run_overrides(sc, folder))
+    result = launch(desc, mode="composed", overrides=overrides, run_dir=folder, timeout=120)
+    assert result.ok, result.message
+    axes = {"heading": axis_setup_from_files(*files), "depth": axis_setup_from_files(*files)}
+    return load_run(folder / "spiral_dive.mcap"), axes
+
+
 def test_the_water_speed_feedforward_in_a_current_is_the_plain_loop(tmp_path: Path):
     params = packaged_param_file("sifoflc").parent
     files = [params / "sifoflc_cascade.yaml", params / "aids_water.yaml"]
@@ -60,15 +73,31 @@ def test_the_water_speed_feedforward_in_a_current_is_the_plain_loop(tmp_path: Pa
         "source: t\nscenarios:\n  drift:\n    current: {speed: 0.3, from_deg: 45.0}\n",
         where="drift.yaml",
     ).get("drift")
-    desc, overrides = spiral_dive_graph("sifoflc", files[-1], END)
-    for node in ("heading_controller", "depth_controller"):
-        desc = desc.with_param_files(node, files)
-    overrides.update(scenario_run_overrides(sc, tmp_path))
-    result = launch(desc, mode="composed", overrides=overrides, run_dir=tmp_path, timeout=120)
-    assert result.ok, result.message
-    run = load_run(tmp_path / "spiral_dive.mcap")
-    axes = {"heading": axis_setup_from_files(*files), "depth": axis_setup_from_files(*files)}
+    run, axes = _fly_graph(files, sc, tmp_path)
     ref = run_mission(sc.apply(MissionSpec(**axes, end_time=END)))
     assert axes["depth"].cfg.feedforward_speed > 0 and ref.current_ned != (0.0, 0.0, 0.0)
     assert np.array_equal(run.state[:, [0, 1, 2, 6, 7, 8]], ref.state[:, [0, 1, 2, 6, 7, 8]])
     assert np.array_equal(run.stern[:-1], ref.stern[:-1])
+
+
+def test_gyro_damping_and_error_filters_under_noise_are_the_plain_loop(tmp_path: Path):
+    """The rate damping reads the odometry's body rates and roll in the node as the plain loop
+    reads them from the state, noise, bias and latency included."""
+    params = packaged_param_file("sifoflc").parent
+    overlay = tmp_path / "damped.yaml"
+    overlay.write_text(
+        "/**:\n  ros__parameters:\n    yaw_rate_damping: 2.0\n    pitch_rate_damping: 1.5\n"
+        "    yaw_filter_tau: 0.5\n    depth_filter_tau: 0.5\n    pitch_filter_tau: 0.2\n"
+    )
+    files = [params / "sifoflc_cascade.yaml", overlay]
+    sc = parse_scenarios(
+        "source: t\nscenarios:\n  gyro:\n    sensors: {depth_noise: 0.05, yaw_noise: 0.017, "
+        "rate_noise: 0.0035, rate_bias: [0.0, 0.001, -0.001], latency_ticks: 1, seed: 3}\n",
+        where="gyro.yaml",
+    ).get("gyro")
+    run, axes = _fly_graph(files, sc, tmp_path)
+    assert axes["heading"].cfg.yaw_rate_damping == 2.0
+    ref = run_mission(sc.apply(MissionSpec(**axes, end_time=END)))
+    assert np.array_equal(run.state[:, [0, 1, 2, 6, 7, 8]], ref.state[:, [0, 1, 2, 6, 7, 8]])
+    assert np.array_equal(run.stern[:-1], ref.stern[:-1])
+    assert np.array_equal(run.rudder[:-1], ref.rudder[:-1])

@@ -21,11 +21,14 @@ files, never from code literals:
   (``<node>.<field>``: a run setting, no stage), with the feed-forward on for both nodes from the
   speed through the water of ``auv_control_node/params/aids_water.yaml`` (fixed overrides);
 * the measurement filters (``filters=True``; ``tuner/data/filter_ranges.yaml``): the time
-  constants of the low-passes on the measured yaw (heading node) and on the depth and pitch
-  (depth node), run settings of each node (``<node>.<field>``).
+  constants of the low-passes on the yaw error (heading node) and on the depth and pitch errors
+  (depth node), run settings of each node (``<node>.<field>``);
+* the gyro rate damping (``damping=True``; ``tuner/data/damping_ranges.yaml``): the heading
+  node's ``yaw_rate_damping`` and the depth node's ``pitch_rate_damping`` (run settings).
 
 Dimension order: heading first, then the depth stages (outer before inner), fields in file order;
-then the aids (heading integral, depth integral, run settings), the filters last (heading, depth).
+then the aids (heading integral, depth integral, run settings), the filters (heading, depth), the
+damping last (heading, depth).
 Every range is checked against the controller config's own limits (paramspec ``lo``/``hi``), so
 every point of the box builds a valid controller.
 """
@@ -54,6 +57,7 @@ PROJECT_FILE = "project_ranges.yaml"
 AIDS_FILE = "aids_ranges.yaml"
 ROBUST_FILE = "robust_ranges.yaml"
 FILTER_FILE = "filter_ranges.yaml"
+DAMPING_FILE = "damping_ranges.yaml"
 AIDS_SETTINGS = ("feedforward", "feedforward_speed")
 """Run settings of ``auv_control_node/params/aids_water.yaml`` an aids search fixes (both nodes)."""
 PAPER_FILES = {
@@ -288,6 +292,7 @@ def build_space(
     aids: bool = False,
     robust_ranges: bool = False,
     filters: bool = False,
+    damping: bool = False,
 ) -> SearchSpace:
     """The search space of ``controller_type`` (``sifoflc`` | ``fopid`` | ``ts_flc``).
 
@@ -300,6 +305,7 @@ def build_space(
         robust_ranges: Replace the ranges ``tuner/data/robust_ranges.yaml`` names (a robust
             tuning's wider box; module docstring).
         filters: Also search the measurement filters' time constants (module docstring).
+        damping: Also search the gyro rate damping (module docstring).
 
     Raises:
         SearchSpaceError: unknown type or structure, aids with the direct structure, or a bad
@@ -330,6 +336,8 @@ def build_space(
         fixed += aid_settings(heading_node, depth_node)
     if filters:
         dims += filter_dimensions(heading_node, depth_node, structure)
+    if damping:
+        dims += damping_dimensions(heading_node, depth_node)
     return SearchSpace(controller_type, structure, tuple(dims), fixed)
 
 
@@ -343,6 +351,17 @@ def filter_dimensions(heading_node: str, depth_node: str, structure: str) -> lis
         if axis == "depth" and structure == "direct":
             section.pop("pitch_filter_tau", None)
         dims += dimensions_from({"": {"": section}}, FILTER_FILE, "", "", node, config=AxisConfig)
+    return dims
+
+
+def damping_dimensions(heading_node: str, depth_node: str) -> list[Dimension]:
+    """The gyro rate damping's dimensions (``tuner/data/damping_ranges.yaml``): each node's run
+    setting."""
+    ranges = load_ranges(DAMPING_FILE)
+    dims = []
+    for axis, node in (("heading", heading_node), ("depth", depth_node)):
+        section = dict(ranges.get(axis) or {})
+        dims += dimensions_from({"": {"": section}}, DAMPING_FILE, "", "", node, config=AxisConfig)
     return dims
 
 

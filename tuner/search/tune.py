@@ -194,6 +194,7 @@ def tune(
     aids: bool = False,
     robust_ranges: bool = False,
     filters: bool = False,
+    damping: bool = False,
     initial: Sequence[str | Path] = (),
     held_out: str | None = None,
     validate_graph: bool = True,
@@ -220,6 +221,7 @@ def tune(
         aids: Also search the structural aids (:func:`~tuner.search.space.build_space`).
         robust_ranges: Widen the box as ``tuner/data/robust_ranges.yaml`` says.
         filters: Also search the measurement filters (``tuner/data/filter_ranges.yaml``).
+        damping: Also search the gyro rate damping (``tuner/data/damping_ranges.yaml``).
         initial: Parameter files whose values start the first particles (a warm start,
             :func:`initial_positions`; stored in the results header).
         held_out: Re-run the best on these scenarios (a :mod:`tuner.scenarios` reference) and
@@ -239,7 +241,8 @@ def tune(
     the usual ``if __name__ == "__main__":`` guard.
     """
     space = build_space(controller_type, structure=structure, aids=aids,
-                        robust_ranges=robust_ranges, filters=filters)  # fmt: skip
+                        robust_ranges=robust_ranges, filters=filters,
+                        damping=damping)  # fmt: skip
     opts = options or HpsoOptions(particles=particles, generations=generations)
     ev = dataclasses.replace(evaluation or EvaluationOptions(), end_time=end_time)
     path = Path(results_path)

@@ -6,7 +6,7 @@
 source: >-
   this project's off-nominal conditions: the thesis ballast B - W = +7 N (Prestero 2001,
   Table 2.3); fin servo lag and rate limit of an electric fin actuator; odometry noise of a
-  pressure sensor and a compass; +-20 % hydrodynamic coefficients (the spread of the copies of
+  pressure sensor, a compass and a MEMS rate gyro (0.2 deg/s); +-20 % hydrodynamic coefficients (the spread of the copies of
   Prestero's coefficients, auv_sim_node/data/remus100_prestero.yaml notes)
 scenarios:
   nominal:
@@ -21,11 +21,14 @@ scenarios:
     note: fin servo lag 0.1 s and rate limit 20 deg/s
     physics: {fin_time_constant: 0.1, fin_rate_limit: 0.3490658503988659}
   noise:
-    note: depth noise 5 cm, heading 1 deg, pitch 0.3 deg (1 sigma), one tick of latency, seed 11
+    note: >-
+      depth noise 5 cm, heading 1 deg, pitch 0.3 deg, body rates 0.2 deg/s (1 sigma), one tick
+      of latency, seed 11
     sensors:
       depth_noise: 0.05
       yaw_noise: 0.017453292519943295
       pitch_noise: 0.005235987755982988
+      rate_noise: 0.003490658503988659
       latency_ticks: 1
       seed: 11
   coefficients_a:
