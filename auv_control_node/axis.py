@@ -44,9 +44,8 @@ reference yaw rate as rate_ref, theta_dot = q cos(phi) - r sin(phi) for the ster
 rate_ref = 0. On the REMUS both fins' moments oppose a positive rate (``plant_linear.yaml``:
 dr/d(rudder) < 0, dq/d(stern) < 0), so k > 0 damps. A law that differentiates a noisy compass
 or depth gauge gets its lead from the gyro instead, and its error may be filtered harder for the
-same margin. The term is common to every controller
-type (a swap or retune does not touch it) and goes into the gain check
-(:func:`auv_control_node.safety.check_axis`).
+same margin. The term is common to every controller type (a swap or retune does not touch it)
+and goes into the gain check (:func:`auv_control_node.safety.check_axis`).
 """
 
 from __future__ import annotations
@@ -268,8 +267,6 @@ class AxisController:
             LowPass(cfg.depth_filter_tau, h),
             LowPass(cfg.pitch_filter_tau, h),
         )
-        self.damping = cfg.yaw_rate_damping if axis == "heading" else cfg.pitch_rate_damping
-        """The axis's gyro rate damping [rad/(rad/s)] (0: off; read-only)."""
         self.speed = math.nan
         """Forward speed of the last finite measurement [m/s] (NaN before): the operating point
         of the gain check."""
@@ -279,6 +276,11 @@ class AxisController:
         if stage == "cascade_depth":  # the outer stage's output is a pitch command
             cfg = dataclasses.replace(cfg, fin_limit=self.cfg.pitch_limit)
         return make_controller(type_name, cfg, self.cfg.control_period)
+
+    @property
+    def damping(self) -> float:
+        """The axis's gyro rate damping [rad/(rad/s)] (0: off; read-only)."""
+        return self.cfg.yaw_rate_damping if self.axis == "heading" else self.cfg.pitch_rate_damping
 
     @property
     def active_type(self) -> str:
@@ -397,9 +399,9 @@ class AxisController:
 
         ``depth_rate`` [m/s] and ``yaw_rate`` [rad/s] are the references' rates (guidance's
         feed-forward rates; used by ``feedforward`` and, the yaw rate, by ``yaw_rate_damping``;
-        NaN: 0 for the damping). A non-finite measurement or
-        reference holds the previous output (counted in ``held``), and so does a non-finite
-        body rate when the axis damps with it.
+        NaN: 0 for the damping). A non-finite measurement or reference holds the previous
+        output (counted in ``held``), and so does a non-finite body rate when the axis damps
+        with it.
         """
         rate = self._rate_error(meas, yaw_rate) if self.damping > 0.0 else 0.0
         if not (meas.finite() and math.isfinite(depth_ref) and math.isfinite(yaw_ref)) or (

@@ -313,7 +313,13 @@ def training_ballast_ok(j: Judged) -> bool:
     key = "rms_depth_error_last200_m"
     if key not in nominal or key not in ballast:
         return True
-    return bool(ballast[key] <= max(2.0 * nominal[key], 1e-3))
+    return ballast_within_rule(ballast[key], nominal[key])
+
+
+def ballast_within_rule(ballast: float, nominal: float) -> bool:
+    """The ship check's ballast rule: the +7 N ballast run's depth RMS within max(2x, 1 mm) of
+    the nominal run's [m]."""
+    return bool(ballast <= max(2.0 * nominal, 1e-3))
 
 
 def tuned_files(j: Judged) -> tuple[Path, ...]:
@@ -710,7 +716,7 @@ def main(argv: Sequence[str] | None = None, log: Callable[[str], None] = print) 
                       "limit_ok": max_limit <= LIMIT_SHARE,
                       "relays": sum(1 for e in held.values() if e.get("relay")),
                       "nominal": nominal_rms, "ballast": ballast,
-                      "ballast_ok": bool(ballast <= max(2.0 * nominal_rms, 1e-3))}  # fmt: skip
+                      "ballast_ok": ballast_within_rule(ballast, nominal_rms)}  # fmt: skip
     log("  the shipped sets on every held-out scenario")
     table = robustness(shipped_sets(robust_paths), plan.end_time, plan.held_out)
     text = render(plan, judged, graph_checks, table, shipped if args.ship else {},

@@ -344,24 +344,29 @@ def build_space(
 def filter_dimensions(heading_node: str, depth_node: str, structure: str) -> list[Dimension]:
     """The measurement filters' dimensions (``tuner/data/filter_ranges.yaml``): each node's run
     settings (the direct depth loop measures no pitch: its pitch filter is left out)."""
-    ranges = load_ranges(FILTER_FILE)
-    dims = []
-    for axis, node in (("heading", heading_node), ("depth", depth_node)):
-        section = dict(ranges.get(axis) or {})
-        if axis == "depth" and structure == "direct":
-            section.pop("pitch_filter_tau", None)
-        dims += dimensions_from({"": {"": section}}, FILTER_FILE, "", "", node, config=AxisConfig)
-    return dims
+    drop = ("pitch_filter_tau",) if structure == "direct" else ()
+    return run_setting_dimensions(FILTER_FILE, heading_node, depth_node, drop_depth=drop)
 
 
 def damping_dimensions(heading_node: str, depth_node: str) -> list[Dimension]:
     """The gyro rate damping's dimensions (``tuner/data/damping_ranges.yaml``): each node's run
     setting."""
-    ranges = load_ranges(DAMPING_FILE)
+    return run_setting_dimensions(DAMPING_FILE, heading_node, depth_node)
+
+
+def run_setting_dimensions(
+    file_name: str, heading_node: str, depth_node: str, drop_depth: Sequence[str] = ()
+) -> list[Dimension]:
+    """The dimensions of a range file whose ``heading`` and ``depth`` sections hold run settings
+    (:class:`~auv_control_node.axis.AxisConfig` fields) of each node; ``drop_depth``: fields of
+    the depth section left out."""
+    ranges = load_ranges(file_name)
     dims = []
     for axis, node in (("heading", heading_node), ("depth", depth_node)):
         section = dict(ranges.get(axis) or {})
-        dims += dimensions_from({"": {"": section}}, DAMPING_FILE, "", "", node, config=AxisConfig)
+        for name in drop_depth if axis == "depth" else ():
+            section.pop(name, None)
+        dims += dimensions_from({"": {"": section}}, file_name, "", "", node, config=AxisConfig)
     return dims
 
 
